@@ -1,0 +1,129 @@
+// Render parameters: the contract every client (CLI, WebSocket, HTTP) speaks.
+//
+// The JSON Schema in proto/render_params.schema.json is the single source of the rules
+// (types, ranges, enums, defaults); validation is driven by that schema, embedded at build
+// time, so the C++ model, the web client's panel and the documentation cannot disagree.
+// A patch is applied with JSON merge-patch semantics (RFC 7396) and is atomic: on any error
+// the current state is left as it was.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace sss {
+
+enum class SssMode { Separable, SixGaussian };
+enum class Brdf { BlinnPhong, Ggx };
+enum class DebugView { Final, Diffuse, Specular, Depth, Matte, Bloom };
+
+// World units are metres; the origin is the centre of the head, which faces +Z.
+struct CameraParams {
+  double yaw = 0.0;       // degrees, orbit about +Y; 0 looks at the face from +Z
+  double pitch = 0.0;     // degrees, positive looks down from above
+  double distance = 0.55; // metres from target
+  std::array<double, 3> target{0.0, 0.0, 0.0};
+  double fovy = 30.0;     // vertical field of view, degrees
+
+  bool operator==(const CameraParams&) const = default;
+};
+
+struct SssParams {
+  bool enabled = true;
+  SssMode mode = SssMode::Separable;
+  double width = 0.015;   // metres; see README "World scale and SSS width"
+
+  bool operator==(const SssParams&) const = default;
+};
+
+struct BloomParams {
+  bool enabled = true;
+  double threshold = 1.0;  // linear HDR luminance above which pixels glow
+  double intensity = 0.3;
+  double radius = 8.0;     // Gaussian sigma in pixels of a 720-pixel-high frame
+
+  bool operator==(const BloomParams&) const = default;
+};
+
+struct LightParams {
+  std::array<double, 3> position{0.35, 0.35, 0.45};  // metres, world space
+  double temperature = 6500.0;                        // kelvin, 1800..10000
+  double intensity = 3.0;
+  bool animate = false;                               // orbit about +Y, driven by `time`
+
+  bool operator==(const LightParams&) const = default;
+};
+
+struct SkinParams {
+  int fitzpatrick = 2;  // 1..6
+  double roughness = 0.35;
+  Brdf brdf = Brdf::Ggx;
+
+  bool operator==(const SkinParams&) const = default;
+};
+
+struct SceneParams {
+  bool sphere = false;
+  bool teapot = false;
+
+  bool operator==(const SceneParams&) const = default;
+};
+
+struct DebugParams {
+  DebugView view = DebugView::Final;
+
+  bool operator==(const DebugParams&) const = default;
+};
+
+struct RenderParams {
+  CameraParams camera;
+  SssParams sss;
+  BloomParams bloom;
+  LightParams light;
+  SkinParams skin;
+  SceneParams scene;
+  DebugParams debug;
+  double time = 0.0;  // seconds; drives the light animation deterministically
+
+  bool operator==(const RenderParams&) const = default;
+};
+
+// A rejected input. `code` is one of: "bad_json", "unknown_field", "wrong_type",
+// "not_finite", "out_of_range", "bad_enum", "bad_value". `field` is the dotted path of the
+// offending field ("camera.fovy", "light.position[1]"); empty when the whole input is at fault.
+struct ParamError {
+  std::string code;
+  std::string field;
+  std::string message;  // human readable, names the field and the rule
+};
+
+// The full state as JSON (every field present).
+nlohmann::json toJson(const RenderParams& params);
+
+// Applies a merge patch. Returns an error and leaves `params` unchanged when the patch breaks
+// the schema; `null` members reset a field to its default (merge-patch deletion).
+std::optional<ParamError> applyPatch(RenderParams& params, const nlohmann::json& patch);
+
+// Parses text as JSON without throwing; nesting deeper than `maxDepth` is rejected.
+std::optional<ParamError> parseJson(std::string_view text, nlohmann::json& out,
+                                    int maxDepth = 64);
+
+// Adds `path=value` to a patch object, as `--set` does on the command line: `path` is dotted
+// ("sss.mode"), and `value` is read as JSON when it parses ("2.5", "true", "[6,1,2]") and as a
+// string otherwise ("six_gaussian").
+std::optional<ParamError> addDottedAssignment(nlohmann::json& patch, std::string_view assignment);
+
+// The JSON Schema (draft 2020-12) of RenderParams, as shipped in proto/.
+const nlohmann::json& paramsSchema();
+// The same schema as the text served at /api/params/schema.
+std::string_view paramsSchemaText();
+
+std::string_view toString(SssMode);
+std::string_view toString(Brdf);
+std::string_view toString(DebugView);
+
+}  // namespace sss

@@ -1,0 +1,57 @@
+// sRGB-correct mip chains (see mipmaps.h).
+#include "mipmaps.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace sss {
+namespace {
+
+const std::array<float, 256>& srgbToLinearTable() {
+  static const std::array<float, 256> table = [] {
+    std::array<float, 256> t{};
+    for (int i = 0; i < 256; ++i) {
+      float c = i / 255.0f;
+      t[i] = c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+    }
+    return t;
+  }();
+  return table;
+}
+
+uint8_t linearToSrgb(float c) {
+  c = std::clamp(c, 0.0f, 1.0f);
+  float s = c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+  return static_cast<uint8_t>(std::lround(s * 255.0f));
+}
+
+}  // namespace
+
+std::vector<std::vector<uint8_t>> buildSrgbMipChain(const ImageData& image) {
+  const auto& lut = srgbToLinearTable();
+  std::vector<std::vector<uint8_t>> levels{image.rgba};
+  uint32_t w = image.width, h = image.height;
+  while (w > 1 || h > 1) {
+    uint32_t nw = std::max(1u, w / 2), nh = std::max(1u, h / 2);
+    const auto& src = levels.back();
+    std::vector<uint8_t> dst(size_t(nw) * nh * 4);
+    for (uint32_t y = 0; y < nh; ++y)
+      for (uint32_t x = 0; x < nw; ++x) {
+        uint32_t x0 = std::min(2 * x, w - 1), x1 = std::min(2 * x + 1, w - 1);
+        uint32_t y0 = std::min(2 * y, h - 1), y1 = std::min(2 * y + 1, h - 1);
+        const uint8_t* p[4] = {&src[(size_t(y0) * w + x0) * 4], &src[(size_t(y0) * w + x1) * 4],
+                               &src[(size_t(y1) * w + x0) * 4], &src[(size_t(y1) * w + x1) * 4]};
+        uint8_t* out = &dst[(size_t(y) * nw + x) * 4];
+        for (int c = 0; c < 3; ++c)
+          out[c] = linearToSrgb(0.25f * (lut[p[0][c]] + lut[p[1][c]] + lut[p[2][c]] + lut[p[3][c]]));
+        out[3] = static_cast<uint8_t>((p[0][3] + p[1][3] + p[2][3] + p[3][3] + 2) / 4);
+      }
+    levels.push_back(std::move(dst));
+    w = nw;
+    h = nh;
+  }
+  return levels;
+}
+
+}  // namespace sss

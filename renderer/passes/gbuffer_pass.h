@@ -1,0 +1,33 @@
+// G-buffer pass (deferred shading, Sascha Willems' `deferred` sample shape): every object drawn
+// once into four colour targets — diffuse, specular, linear depth, matte — with a depth buffer.
+#pragma once
+
+#include <span>
+
+#include <glm/glm.hpp>
+
+#include "gpu_types.h"
+#include "passes/pass_common.h"
+#include "render_target.h"
+
+namespace sss {
+
+class GBufferPass {
+ public:
+  explicit GBufferPass(const vkx::Context& ctx);
+
+  struct Draw {
+    const GpuMesh* mesh;
+    gpu::ObjectConstants constants;
+    const vkx::Image* albedo;
+  };
+  void record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers,
+              std::span<const Draw> draws, glm::vec3 backgroundLinear) const;
+
+ private:
+  vk::raii::DescriptorSetLayout setLayout_;
+  vk::raii::PipelineLayout layout_;
+  vk::raii::Pipeline pipeline_;
+};
+
+}  // namespace sss

@@ -1,0 +1,65 @@
+// Recording helpers shared by the passes (see pass_common.h).
+#include "passes/pass_common.h"
+
+#include <stdexcept>
+
+namespace sss {
+
+FrameRecorder::FrameRecorder(const vk::raii::CommandBuffer& cmd, vk::QueryPool queries, uint32_t maxTimestamps)
+    : cmd_(cmd), queries_(queries), maxTimestamps_(maxTimestamps) {
+  cmd_.resetQueryPool(queries_, 0, maxTimestamps_);
+  cmd_.writeTimestamp2(vk::PipelineStageFlagBits2::eAllCommands, queries_, 0);
+}
+
+void FrameRecorder::endPass(std::string name) {
+  if (names_.size() + 1 >= maxTimestamps_) throw std::logic_error("too many passes for the timestamp pool");
+  names_.push_back(std::move(name));
+  cmd_.writeTimestamp2(vk::PipelineStageFlagBits2::eAllCommands, queries_, static_cast<uint32_t>(names_.size()));
+}
+
+void beginRendering(const vk::raii::CommandBuffer& cmd, std::initializer_list<ColorAttachment> colors,
+                    vkx::Image* depth) {
+  std::vector<vk::RenderingAttachmentInfo> infos;
+  vk::Extent2D extent = colors.begin()->image->extent;
+  for (const auto& c : colors) {
+    bool keep = c.load == ColorAttachment::Load::Keep;
+    c.image->transition(cmd, vk::ImageLayout::eColorAttachmentOptimal, !keep);
+    vk::AttachmentLoadOp op = c.load == ColorAttachment::Load::Clear ? vk::AttachmentLoadOp::eClear
+                              : keep                                 ? vk::AttachmentLoadOp::eLoad
+                                                                     : vk::AttachmentLoadOp::eDontCare;
+    infos.push_back({.imageView = *c.image->view,
+                     .imageLayout = vk::ImageLayout::eColorAttachmentOptimal,
+                     .loadOp = op,
+                     .storeOp = vk::AttachmentStoreOp::eStore,
+                     .clearValue = vk::ClearValue{.color = c.clear}});
+  }
+  vk::RenderingAttachmentInfo depthInfo;
+  if (depth) {
+    depth->transition(cmd, vk::ImageLayout::eDepthAttachmentOptimal, true);
+    depthInfo = {.imageView = *depth->view,
+                 .imageLayout = vk::ImageLayout::eDepthAttachmentOptimal,
+                 .loadOp = vk::AttachmentLoadOp::eClear,
+                 .storeOp = vk::AttachmentStoreOp::eDontCare,
+                 .clearValue = vk::ClearValue{.depthStencil = {1.0f, 0}}};
+  }
+  cmd.beginRendering(vk::RenderingInfo{.renderArea = {{0, 0}, extent},
+                                       .layerCount = 1,
+                                       .colorAttachmentCount = static_cast<uint32_t>(infos.size()),
+                                       .pColorAttachments = infos.data(),
+                                       .pDepthAttachment = depth ? &depthInfo : nullptr});
+  cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(extent.width), float(extent.height), 0.0f, 1.0f});
+  cmd.setScissor(0, vk::Rect2D{{0, 0}, extent});
+}
+
+void readAsTextures(const vk::raii::CommandBuffer& cmd, std::initializer_list<vkx::Image*> images) {
+  for (auto* img : images)
+    if (img->layout != vk::ImageLayout::eShaderReadOnlyOptimal) img->transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal);
+}
+
+void drawFullscreenTriangle(const vk::raii::CommandBuffer& cmd) { cmd.draw(3, 1, 0, 0); }
+
+vk::DescriptorImageInfo sampled(vk::Sampler sampler, const vkx::Image& image) {
+  return {.sampler = sampler, .imageView = *image.view, .imageLayout = vk::ImageLayout::eShaderReadOnlyOptimal};
+}
+
+}  // namespace sss

@@ -1,0 +1,59 @@
+// What every pass needs to record: the frame's command buffer with per-pass timestamps,
+// attachment set-up for dynamic rendering, and a full-screen draw. Each pass is a function from
+// input images to output images of a RenderTarget; it records its own layout transitions.
+#pragma once
+
+#include <initializer_list>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vk/resources.h"
+
+namespace sss {
+
+struct GpuMesh {
+  vkx::Buffer vertices;
+  vkx::Buffer indices;
+  uint32_t indexCount = 0;
+};
+
+struct Samplers {
+  vk::Sampler linearClamp;   // post-processing taps between pixels
+  vk::Sampler nearestClamp;  // exact texels (depth, matte)
+  vk::Sampler texture;       // trilinear, repeat (albedo)
+};
+
+class FrameRecorder {
+ public:
+  FrameRecorder(const vk::raii::CommandBuffer& cmd, vk::QueryPool queries, uint32_t maxTimestamps);
+  const vk::raii::CommandBuffer& cmd() const { return cmd_; }
+  // Closes the current pass's timing window: GPU time since the previous mark.
+  void endPass(std::string name);
+  const std::vector<std::string>& passNames() const { return names_; }
+  uint32_t timestampCount() const { return static_cast<uint32_t>(names_.size()) + 1; }
+
+ private:
+  const vk::raii::CommandBuffer& cmd_;
+  vk::QueryPool queries_;
+  uint32_t maxTimestamps_;
+  std::vector<std::string> names_;
+};
+
+struct ColorAttachment {
+  vkx::Image* image;
+  enum class Load { DontCare, Clear, Keep } load = Load::DontCare;
+  vk::ClearColorValue clear{};
+};
+
+// Transitions the attachments to attachment layouts, begins dynamic rendering over the whole
+// of the first attachment's extent and sets viewport and scissor to it.
+void beginRendering(const vk::raii::CommandBuffer& cmd, std::initializer_list<ColorAttachment> colors,
+                    vkx::Image* depth = nullptr);
+// Moves each image to SHADER_READ_ONLY for sampling in the next pass.
+void readAsTextures(const vk::raii::CommandBuffer& cmd, std::initializer_list<vkx::Image*> images);
+void drawFullscreenTriangle(const vk::raii::CommandBuffer& cmd);
+
+vk::DescriptorImageInfo sampled(vk::Sampler sampler, const vkx::Image& image);
+
+}  // namespace sss

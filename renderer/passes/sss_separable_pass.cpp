@@ -1,0 +1,55 @@
+// Separable SSS (see sss_separable_pass.h).
+#include "passes/sss_separable_pass.h"
+
+#include "gpu_types.h"
+#include "vk/pipelines.h"
+
+namespace sss {
+namespace {
+
+const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eCombinedImageSampler},
+                                  {1, vk::DescriptorType::eCombinedImageSampler},
+                                  {2, vk::DescriptorType::eCombinedImageSampler},
+                                  {3, vk::DescriptorType::eUniformBuffer}};
+
+}  // namespace
+
+SssSeparablePass::SssSeparablePass(const vkx::Context& ctx, int kernelTaps)
+    : setLayout_(vkx::makePushDescriptorLayout(ctx.device(), kBindings)),
+      layout_(vkx::makePipelineLayout(ctx.device(), setLayout_, sizeof(gpu::SeparablePush))),
+      pipeline_(nullptr) {
+  vkx::SpecConstants spec;
+  spec.add(int32_t(kernelTaps));
+  pipeline_ = vkx::PipelineBuilder(ctx.device(), "fullscreen.vert", "sss_separable.frag")
+                  .fragmentSpec(spec)
+                  .colorFormats({fmt::kHdr})
+                  .build(layout_);
+}
+
+void SssSeparablePass::blur(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& src,
+                            vkx::Image& dst, glm::vec2 uvPerMm, const char* name) const {
+  const auto& cmd = rec.cmd();
+  readAsTextures(cmd, {&src, &t.linearDepth, &t.matte});
+  beginRendering(cmd, {{&dst}});
+  cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline_);
+  vk::DescriptorImageInfo color = sampled(s.linearClamp, src), depth = sampled(s.nearestClamp, t.linearDepth),
+                          matte = sampled(s.nearestClamp, t.matte);
+  vk::DescriptorBufferInfo kernel{.buffer = *t.kernel.buffer, .offset = 0, .range = VK_WHOLE_SIZE};
+  vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, color), vkx::sampledImageWrite(1, depth),
+                                     vkx::sampledImageWrite(2, matte), vkx::uniformBufferWrite(3, kernel)};
+  cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
+  cmd.pushConstants<gpu::SeparablePush>(*layout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
+                                        0, gpu::SeparablePush{uvPerMm});
+  drawFullscreenTriangle(cmd);
+  cmd.endRendering();
+  rec.endPass(name);
+}
+
+vkx::Image& SssSeparablePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s,
+                                     glm::vec2 uvPerMm) const {
+  blur(rec, t, s, t.diffuse, t.sssA, {uvPerMm.x, 0.0f}, "sss_h");
+  blur(rec, t, s, t.sssA, t.sssB, {0.0f, uvPerMm.y}, "sss_v");
+  return t.sssB;
+}
+
+}  // namespace sss

@@ -1,0 +1,90 @@
+// Six-Gaussian SSS (see sss_six_gaussian_pass.h).
+#include "passes/sss_six_gaussian_pass.h"
+
+#include <cmath>
+#include <string>
+
+#include "gpu_types.h"
+#include "sss_kernel.h"
+#include "vk/pipelines.h"
+
+namespace sss {
+namespace {
+
+constexpr int kHalfTaps = 4;  // 9 taps over +-3 sigma: 0.75 sigma apart, smooth with bilinear taps
+
+const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eCombinedImageSampler},
+                                  {1, vk::DescriptorType::eCombinedImageSampler},
+                                  {2, vk::DescriptorType::eCombinedImageSampler}};
+
+vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout,
+                                bool accumulate) {
+  vkx::SpecConstants spec;
+  spec.add(int32_t(kHalfTaps)).add(int32_t(accumulate ? 1 : 0));
+  vkx::PipelineBuilder builder(device, "fullscreen.vert", "sss_gaussian.frag");
+  builder.fragmentSpec(spec);
+  if (accumulate) {
+    builder.colorFormats({fmt::kHdr, fmt::kHdr}).additiveBlend(1);
+  } else {
+    builder.colorFormats({fmt::kHdr});
+  }
+  return builder.build(layout);
+}
+
+}  // namespace
+
+SssSixGaussianPass::SssSixGaussianPass(const vkx::Context& ctx)
+    : setLayout_(vkx::makePushDescriptorLayout(ctx.device(), kBindings)),
+      layout_(vkx::makePipelineLayout(ctx.device(), setLayout_, sizeof(gpu::GaussianPush))),
+      horizontal_(makePipeline(ctx.device(), layout_, false)),
+      verticalAccumulate_(makePipeline(ctx.device(), layout_, true)) {}
+
+vkx::Image& SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s,
+                                       glm::vec2 uvPerMm) const {
+  const auto& cmd = rec.cmd();
+  using L = ColorAttachment::Load;
+  const auto stages = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment;
+  vkx::Image* src = &t.diffuse;
+  float previousVariance = 0.0f;
+  int step = 0;
+  const auto& profile = sixGaussianProfile();
+  for (const GaussianTerm& g : profile) {
+    float sigma = std::sqrt(std::max(g.variance - previousVariance, 0.0f));
+    previousVariance = g.variance;
+    gpu::GaussianPush push{.uvPerMmAtUnitDepth = {uvPerMm.x, 0.0f}, .sigmaMm = sigma,
+                           .lastStep = step + 1 == int(profile.size()) ? 1.0f : 0.0f,
+                           .weight = glm::vec4(g.weight, 0.0f)};
+    auto bind = [&](vkx::Image& input) {
+      vk::DescriptorImageInfo color = sampled(s.linearClamp, input), depth = sampled(s.nearestClamp, t.linearDepth),
+                              matte = sampled(s.nearestClamp, t.matte);
+      vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, color), vkx::sampledImageWrite(1, depth),
+                                         vkx::sampledImageWrite(2, matte)};
+      cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
+      cmd.pushConstants<gpu::GaussianPush>(*layout_, stages, 0, push);
+    };
+
+    // Horizontal: src -> sssA.
+    readAsTextures(cmd, {src, &t.linearDepth, &t.matte});
+    beginRendering(cmd, {{&t.sssA}});
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *horizontal_);
+    bind(*src);
+    drawFullscreenTriangle(cmd);
+    cmd.endRendering();
+    rec.endPass("sss_g" + std::to_string(step) + "_h");
+
+    // Vertical: sssA -> sssB, and accumulate weight * result (the first step clears).
+    push.uvPerMmAtUnitDepth = {0.0f, uvPerMm.y};
+    readAsTextures(cmd, {&t.sssA});
+    beginRendering(cmd, {{&t.sssB}, {&t.sssAccum, step == 0 ? L::Clear : L::Keep, {std::array<float, 4>{0, 0, 0, 0}}}});
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *verticalAccumulate_);
+    bind(t.sssA);
+    drawFullscreenTriangle(cmd);
+    cmd.endRendering();
+    rec.endPass("sss_g" + std::to_string(step) + "_v");
+    src = &t.sssB;
+    ++step;
+  }
+  return t.sssAccum;
+}
+
+}  // namespace sss

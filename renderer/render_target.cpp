@@ -1,0 +1,58 @@
+// One client's render targets (see render_target.h).
+#include "render_target.h"
+
+#include "gpu_types.h"
+
+namespace sss {
+namespace {
+
+using U = vk::ImageUsageFlagBits;
+constexpr vk::ImageUsageFlags kColorTarget = U::eColorAttachment | U::eSampled;
+
+}  // namespace
+
+RenderTarget::Impl::Impl(const vkx::Context& ctx, uint32_t width, uint32_t height)
+    : extent{width, height}, halfExtent{std::max(1u, (width + 1) / 2), std::max(1u, (height + 1) / 2)} {
+  diffuse = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "diffuse"});
+  specular = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "specular"});
+  linearDepth = vkx::createImage(ctx, {extent, fmt::kLinearDepth, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "linear_depth"});
+  matte = vkx::createImage(ctx, {extent, fmt::kMatte, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "matte"});
+  depth = vkx::createImage(ctx, {extent, fmt::kDepth, U::eDepthStencilAttachment, 1, vk::ImageAspectFlagBits::eDepth, "depth"});
+  sssA = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_a"});
+  sssB = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_b"});
+  sssAccum = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_accum"});
+  bloomA = vkx::createImage(ctx, {halfExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_a"});
+  bloomB = vkx::createImage(ctx, {halfExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_b"});
+  output = vkx::createImage(ctx, {extent, fmt::kOutput, U::eColorAttachment | U::eTransferSrc, 1,
+                                  vk::ImageAspectFlagBits::eColor, "output"});
+  readback = vkx::createBuffer(ctx, vk::DeviceSize(width) * height * 4, vk::BufferUsageFlagBits::eTransferDst, true);
+  frameUniforms = vkx::createBuffer(ctx, sizeof(gpu::FrameUniforms), vk::BufferUsageFlagBits::eUniformBuffer, true);
+  kernel = vkx::createBuffer(ctx, sizeof(gpu::SeparableKernel), vk::BufferUsageFlagBits::eUniformBuffer, true);
+
+  pool = vk::raii::CommandPool(ctx.device(), vk::CommandPoolCreateInfo{
+                                                 .flags = vk::CommandPoolCreateFlagBits::eResetCommandBuffer,
+                                                 .queueFamilyIndex = ctx.queueFamily()});
+  cmd = std::move(vk::raii::CommandBuffers(ctx.device(), {.commandPool = *pool,
+                                                          .level = vk::CommandBufferLevel::ePrimary,
+                                                          .commandBufferCount = 1})[0]);
+  fence = vk::raii::Fence(ctx.device(), vk::FenceCreateInfo{});
+  queries = vk::raii::QueryPool(ctx.device(), vk::QueryPoolCreateInfo{.queryType = vk::QueryType::eTimestamp,
+                                                                      .queryCount = kMaxTimestamps});
+}
+
+uint64_t RenderTarget::Impl::memoryBytes() const {
+  uint64_t total = 0;
+  for (const vkx::Image* img : {&diffuse, &specular, &linearDepth, &matte, &depth, &sssA, &sssB, &sssAccum,
+                                &bloomA, &bloomB, &output})
+    total += img->bytes;
+  for (const vkx::Buffer* buf : {&readback, &frameUniforms, &kernel}) total += buf->bytes;
+  return total;
+}
+
+RenderTarget::RenderTarget(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RenderTarget::~RenderTarget() = default;
+uint32_t RenderTarget::width() const { return impl_->extent.width; }
+uint32_t RenderTarget::height() const { return impl_->extent.height; }
+uint64_t RenderTarget::deviceMemoryBytes() const { return impl_->memoryBytes(); }
+
+}  // namespace sss

@@ -1,0 +1,56 @@
+// One client's render targets at one size (the G-buffer of Sascha Willems' `deferred` sample,
+// plus the SSS, bloom and output images), its readback buffer, its command buffer, fence and
+// timestamp queries. Internal to the renderer; clients see the opaque sss::RenderTarget.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "renderer.h"
+#include "vk/resources.h"
+
+namespace sss {
+
+namespace fmt {
+constexpr vk::Format kHdr = vk::Format::eR16G16B16A16Sfloat;
+constexpr vk::Format kLinearDepth = vk::Format::eR32Sfloat;
+constexpr vk::Format kMatte = vk::Format::eR8Unorm;
+constexpr vk::Format kDepth = vk::Format::eD32Sfloat;
+constexpr vk::Format kOutput = vk::Format::eR8G8B8A8Unorm;
+}  // namespace fmt
+
+struct RenderTarget::Impl {
+  Impl(const vkx::Context& ctx, uint32_t width, uint32_t height);
+
+  vk::Extent2D extent;
+  vk::Extent2D halfExtent;
+
+  // G-buffer (MRT of the G-buffer pass) and its depth attachment.
+  vkx::Image diffuse;      // RGBA16F: albedo x diffuse irradiance
+  vkx::Image specular;     // RGBA16F
+  vkx::Image linearDepth;  // R32F: view-space distance along -Z, 0 = background
+  vkx::Image matte;        // R8: 1 = skin
+  vkx::Image depth;        // D32F
+  // SSS ping-pong (full resolution) and the six-Gaussian accumulation.
+  vkx::Image sssA;
+  vkx::Image sssB;
+  vkx::Image sssAccum;
+  // Bloom ping-pong at half resolution.
+  vkx::Image bloomA;
+  vkx::Image bloomB;
+  // Tone-mapped sRGB output and its host-visible copy.
+  vkx::Image output;
+  vkx::Buffer readback;
+  vkx::Buffer frameUniforms;  // gpu::FrameUniforms, host-visible
+  vkx::Buffer kernel;         // gpu::SeparableKernel, host-visible
+
+  vk::raii::CommandPool pool{nullptr};
+  vk::raii::CommandBuffer cmd{nullptr};
+  vk::raii::Fence fence{nullptr};
+  vk::raii::QueryPool queries{nullptr};
+  static constexpr uint32_t kMaxTimestamps = 32;
+
+  uint64_t memoryBytes() const;
+};
+
+}  // namespace sss

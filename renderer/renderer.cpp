@@ -1,0 +1,228 @@
+// Renderer facade (see renderer.h): owns the Vulkan context, the shared scene (meshes,
+// textures, samplers) and every pass; renders one frame into a client's RenderTarget:
+//   gbuffer -> SSS (separable or six-Gaussian) -> bloom -> composite -> readback.
+#include "renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <stdexcept>
+
+#include "gpu_types.h"
+#include "mipmaps.h"
+#include "passes/bloom_pass.h"
+#include "passes/composite_pass.h"
+#include "passes/gbuffer_pass.h"
+#include "passes/readback_pass.h"
+#include "passes/sss_separable_pass.h"
+#include "passes/sss_six_gaussian_pass.h"
+#include "render_target.h"
+#include "scene/assets.h"
+#include "scene/gltf_loader.h"
+#include "scene/procedural.h"
+#include "sss_kernel.h"
+#include "view_setup.h"
+#include "vk/context.h"
+#include "vk/resources.h"
+
+namespace sss {
+namespace {
+
+GpuMesh upload(const vkx::Context& ctx, const vk::raii::CommandPool& pool, const MeshData& mesh) {
+  GpuMesh gpu;
+  gpu.vertices = vkx::uploadBuffer(ctx, pool, std::as_bytes(std::span(mesh.vertices)),
+                                   vk::BufferUsageFlagBits::eVertexBuffer);
+  gpu.indices = vkx::uploadBuffer(ctx, pool, std::as_bytes(std::span(mesh.indices)),
+                                  vk::BufferUsageFlagBits::eIndexBuffer);
+  gpu.indexCount = static_cast<uint32_t>(mesh.indices.size());
+  return gpu;
+}
+
+vkx::Image uploadSrgbTexture(const vkx::Context& ctx, const vk::raii::CommandPool& pool, const ImageData& image,
+                             const char* name) {
+  auto chain = buildSrgbMipChain(image);
+  std::vector<std::span<const uint8_t>> levels(chain.begin(), chain.end());
+  return vkx::uploadTexture(ctx, pool, vk::Format::eR8G8B8A8Srgb, image.width, image.height, levels, name);
+}
+
+ImageData flipRows(ImageData image) {
+  const size_t row = size_t(image.width) * 4;
+  for (uint32_t y = 0; y < image.height / 2; ++y)
+    std::swap_ranges(image.rgba.begin() + y * row, image.rgba.begin() + (y + 1) * row,
+                     image.rgba.begin() + (image.height - 1 - y) * row);
+  return image;
+}
+
+vk::raii::Sampler makeSampler(const vk::raii::Device& device, vk::Filter filter, vk::SamplerAddressMode mode,
+                              bool mipmaps) {
+  return vk::raii::Sampler(device, vk::SamplerCreateInfo{
+                                       .magFilter = filter,
+                                       .minFilter = filter,
+                                       .mipmapMode = vk::SamplerMipmapMode::eLinear,
+                                       .addressModeU = mode,
+                                       .addressModeV = mode,
+                                       .addressModeW = mode,
+                                       .maxLod = mipmaps ? VK_LOD_CLAMP_NONE : 0.0f});
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  // Member order is destruction order reversed: everything below `ctx` is destroyed first.
+  vkx::Context ctx;
+  vk::raii::CommandPool uploadPool;
+  vk::raii::Sampler linearClamp;
+  vk::raii::Sampler nearestClamp;
+  vk::raii::Sampler textureSampler;
+  GpuMesh head, sphere, teapot;
+  glm::mat4 headModel;
+  vkx::Image albedo, white;
+  std::vector<KernelTap> separableKernel;
+  GBufferPass gbuffer;
+  SssSeparablePass sssSeparable;
+  SssSixGaussianPass sssSixGaussian;
+  BloomPass bloom;
+  CompositePass composite;
+
+  Impl(const RendererConfig& config, const std::filesystem::path& assetDir, const MeshData& headMesh,
+       const ImageData& albedoImage)
+      : ctx({.device = config.device, .validation = config.validation,
+             .printValidationMessages = config.printValidationMessages}),
+        uploadPool(ctx.device(), vk::CommandPoolCreateInfo{.flags = vk::CommandPoolCreateFlagBits::eTransient,
+                                                           .queueFamilyIndex = ctx.queueFamily()}),
+        linearClamp(makeSampler(ctx.device(), vk::Filter::eLinear, vk::SamplerAddressMode::eClampToEdge, false)),
+        nearestClamp(makeSampler(ctx.device(), vk::Filter::eNearest, vk::SamplerAddressMode::eClampToEdge, false)),
+        textureSampler(makeSampler(ctx.device(), vk::Filter::eLinear, vk::SamplerAddressMode::eRepeat, true)),
+        head(upload(ctx, uploadPool, headMesh)),
+        sphere(upload(ctx, uploadPool, makeUvSphere())),
+        teapot(upload(ctx, uploadPool, makeTeapot())),
+        headModel(headModelMatrix(headMesh.boundsMin, headMesh.boundsMax)),
+        albedo(uploadSrgbTexture(ctx, uploadPool, albedoImage, "albedo")),
+        white(uploadSrgbTexture(ctx, uploadPool, ImageData{1, 1, {255, 255, 255, 255}}, "white")),
+        separableKernel(separableKernelQuality0()),
+        gbuffer(ctx),
+        sssSeparable(ctx, static_cast<int>(separableKernel.size())),
+        sssSixGaussian(ctx),
+        bloom(ctx),
+        composite(ctx) {
+    (void)assetDir;
+  }
+
+  Samplers samplers() const { return {*linearClamp, *nearestClamp, *textureSampler}; }
+};
+
+std::unique_ptr<Renderer> Renderer::create(const RendererConfig& config) {
+  std::filesystem::path assetDir = resolveAssetDir(config.assetDir);
+  verifyAssets(assetDir);
+  MeshData headMesh = loadGltfMesh(assetDir / "LeePerrySmith" / "LeePerrySmith.glb");
+  // The maps were authored for three.js, which flips images on upload (flipY): v = 0 is the
+  // image's bottom row. Flipping the rows once here keeps the mesh's UVs as they are.
+  ImageData albedo = flipRows(loadImage(assetDir / "LeePerrySmith" / "Map-COL.jpg"));
+  try {
+    return std::unique_ptr<Renderer>(new Renderer(std::make_unique<Impl>(config, assetDir, headMesh, albedo)));
+  } catch (const vk::SystemError& e) {
+    throw RendererError(std::string("Vulkan initialisation failed: ") + e.what());
+  }
+}
+
+Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Renderer::~Renderer() {
+  if (impl_) impl_->ctx.device().waitIdle();
+}
+
+std::unique_ptr<RenderTarget> Renderer::createTarget(uint32_t width, uint32_t height) {
+  if (width < kMinSize || width > kMaxSize)
+    throw std::invalid_argument("width " + std::to_string(width) + " is outside " + std::to_string(kMinSize) +
+                                ".." + std::to_string(kMaxSize));
+  if (height < kMinSize || height > kMaxSize)
+    throw std::invalid_argument("height " + std::to_string(height) + " is outside " + std::to_string(kMinSize) +
+                                ".." + std::to_string(kMaxSize));
+  try {
+    return std::unique_ptr<RenderTarget>(new RenderTarget(std::make_unique<RenderTarget::Impl>(impl_->ctx, width, height)));
+  } catch (const vk::SystemError& e) {
+    throw RendererError(std::string("cannot create a ") + std::to_string(width) + "x" + std::to_string(height) +
+                        " render target: " + e.what());
+  }
+}
+
+Frame Renderer::render(RenderTarget& target, const RenderParams& params) {
+  Impl& r = *impl_;
+  RenderTarget::Impl& t = *target.impl_;
+  const float aspect = float(t.extent.width) / float(t.extent.height);
+  try {
+    auto uniforms = makeFrameUniforms(params, aspect);
+    std::memcpy(t.frameUniforms.mapped, &uniforms, sizeof(uniforms));
+    t.frameUniforms.flush(r.ctx.device());
+    gpu::SeparableKernel kernel{};
+    for (size_t i = 0; i < r.separableKernel.size(); ++i)
+      kernel.taps[i] = glm::vec4(r.separableKernel[i].weight, r.separableKernel[i].offset);
+    std::memcpy(t.kernel.mapped, &kernel, sizeof(kernel));
+    t.kernel.flush(r.ctx.device());
+
+    std::vector<GBufferPass::Draw> draws;
+    draws.push_back({&r.head, {r.headModel, glm::vec4(1.0f), glm::vec4(1.0f, 1.0f, 0.0f, 0.0f)}, &r.albedo});
+    if (params.scene.sphere)
+      draws.push_back({&r.sphere, {sphereModelMatrix(), glm::vec4(kSphereColor, 1.0f), glm::vec4(0.0f)}, &r.white});
+    if (params.scene.teapot)
+      draws.push_back({&r.teapot, {teapotModelMatrix(), glm::vec4(kTeapotColor, 1.0f), glm::vec4(0.0f)}, &r.white});
+
+    const auto& cmd = t.cmd;
+    cmd.reset();
+    cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
+    FrameRecorder rec(cmd, *t.queries, RenderTarget::Impl::kMaxTimestamps);
+    Samplers samplers = r.samplers();
+    r.gbuffer.record(rec, t, samplers, draws, kBackgroundColor);
+
+    vkx::Image* diffuse = &t.diffuse;
+    if (params.sss.enabled && params.sss.width > 0.0) {
+      glm::vec2 uvPerMm = sssUvPerMm(params, aspect);
+      diffuse = params.sss.mode == SssMode::Separable ? &r.sssSeparable.record(rec, t, samplers, uvPerMm)
+                                                      : &r.sssSixGaussian.record(rec, t, samplers, uvPerMm);
+    }
+    float sigmaPixels = float(params.bloom.radius) * float(t.extent.height) / 720.0f;
+    vkx::Image& bloom = params.bloom.enabled
+                            ? r.bloom.record(rec, t, samplers, *diffuse, float(params.bloom.threshold), sigmaPixels)
+                            : r.bloom.recordCleared(rec, t);
+    r.composite.record(rec, t, samplers, *diffuse, bloom, params.debug.view,
+                       params.bloom.enabled ? float(params.bloom.intensity) : 0.0f);
+    recordReadback(rec, t);
+    cmd.end();
+
+    auto submitted = std::chrono::steady_clock::now();
+    vk::CommandBufferSubmitInfo cmdInfo{.commandBuffer = *cmd};
+    r.ctx.queue().submit2(vk::SubmitInfo2{.commandBufferInfoCount = 1, .pCommandBufferInfos = &cmdInfo}, *t.fence);
+    if (r.ctx.device().waitForFences(*t.fence, VK_TRUE, UINT64_MAX) != vk::Result::eSuccess)
+      throw RendererError("waiting for the frame's fence failed");
+    r.ctx.device().resetFences(*t.fence);
+    auto signalled = std::chrono::steady_clock::now();
+
+    uint32_t count = rec.timestampCount();
+    auto [result, stamps] = t.queries.getResults<uint64_t>(0, count, count * sizeof(uint64_t), sizeof(uint64_t),
+                                                           vk::QueryResultFlagBits::e64 | vk::QueryResultFlagBits::eWait);
+    (void)result;
+    t.readback.invalidate(r.ctx.device());
+
+    Frame frame;
+    frame.width = t.extent.width;
+    frame.height = t.extent.height;
+    frame.rgba = static_cast<const uint8_t*>(t.readback.mapped);
+    frame.submitToFenceMs = std::chrono::duration<double, std::milli>(signalled - submitted).count();
+    const double msPerTick = r.ctx.timestampPeriodNs() * 1e-6;
+    for (uint32_t i = 0; i + 1 < count; ++i) {
+      double ms = double(stamps[i + 1] - stamps[i]) * msPerTick;
+      const std::string& name = rec.passNames()[i];
+      frame.passes.push_back({name, ms});
+      if (name == "readback") frame.readbackMs += ms;
+      else frame.gpuMs += ms;
+    }
+    return frame;
+  } catch (const vk::SystemError& e) {
+    throw RendererError(std::string("rendering failed: ") + e.what());
+  }
+}
+
+std::string Renderer::deviceName() const { return impl_->ctx.properties().deviceName.data(); }
+std::string Renderer::deviceType() const { return vkx::Context::typeName(impl_->ctx.properties().deviceType); }
+uint64_t Renderer::validationMessageCount() const { return impl_->ctx.validationMessageCount(); }
+
+}  // namespace sss

@@ -1,0 +1,110 @@
+// Renderer: the small public facade over the Vulkan deferred skin pipeline.
+//
+// One Renderer per process owns the device, the shared meshes, textures and pipelines. Each
+// client (a WebSocket session, an HTTP render, the CLI) owns a RenderTarget: its G-buffer and
+// post-processing images at one size. No Vulkan type appears here.
+//
+// Threading: a Renderer and its targets are used from one thread at a time (the server's render
+// thread). Destruction order: every RenderTarget must be destroyed before its Renderer.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "params.h"
+
+namespace sss {
+
+// Device or driver failure (no suitable device, missing feature, out of memory, device lost).
+class RendererError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct RendererConfig {
+  // Asset folder; empty = $SSS_ASSET_DIR, else the repository's .assets/ (see scene/assets.h).
+  std::optional<std::filesystem::path> assetDir;
+  // Physical device: an index into the enumeration or a case-insensitive name substring;
+  // empty = $SSS_DEVICE, else the best by type (discrete > integrated > virtual > CPU).
+  std::string device;
+  // Enables VK_LAYER_KHRONOS_validation; also forced on by SSS_VALIDATION=1.
+  bool validation = false;
+  // Print validation messages to stderr (they are always counted).
+  bool printValidationMessages = true;
+};
+
+struct PassTiming {
+  std::string name;  // "gbuffer", "sss_h", "sss_v", "bloom_bright", ...
+  double gpuMs = 0.0;
+};
+
+// One rendered frame. `rgba` points into the target's mapped readback memory: valid until the
+// next render on the same target or its destruction. Rows are tightly packed, top row first,
+// sRGB-encoded RGBA8 (alpha 255).
+struct Frame {
+  uint32_t width = 0;
+  uint32_t height = 0;
+  const uint8_t* rgba = nullptr;
+  std::vector<PassTiming> passes;
+  double gpuMs = 0.0;       // sum of the passes' GPU time (timestamps)
+  double readbackMs = 0.0;  // GPU time of the copy to host-visible memory
+  double submitToFenceMs = 0.0;  // CPU wall time from submit to fence signalled
+  size_t sizeBytes() const { return size_t(width) * height * 4; }
+};
+
+class Renderer;
+
+class RenderTarget {
+ public:
+  ~RenderTarget();
+  RenderTarget(const RenderTarget&) = delete;
+  RenderTarget& operator=(const RenderTarget&) = delete;
+  uint32_t width() const;
+  uint32_t height() const;
+  // Bytes of device memory this target allocated (all its images and buffers).
+  uint64_t deviceMemoryBytes() const;
+
+  struct Impl;
+
+ private:
+  friend class Renderer;
+  explicit RenderTarget(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+class Renderer {
+ public:
+  static constexpr uint32_t kMinSize = 16;
+  static constexpr uint32_t kMaxSize = 4096;
+
+  // Loads and verifies the assets, creates the device and every pipeline. Throws AssetError
+  // (scene/assets.h) or RendererError with a message naming what is missing.
+  static std::unique_ptr<Renderer> create(const RendererConfig& config);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Throws std::invalid_argument naming the limit when a size is outside kMinSize..kMaxSize.
+  std::unique_ptr<RenderTarget> createTarget(uint32_t width, uint32_t height);
+
+  // Renders `params` into `target` and reads the result back (blocking until the GPU is done).
+  Frame render(RenderTarget& target, const RenderParams& params);
+
+  std::string deviceName() const;
+  std::string deviceType() const;  // "discrete", "integrated", "virtual", "cpu", "other"
+  // Validation messages seen since creation (warnings and errors); 0 when validation is off.
+  uint64_t validationMessageCount() const;
+
+  struct Impl;
+
+ private:
+  explicit Renderer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sss

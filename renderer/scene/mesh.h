@@ -1,0 +1,47 @@
+// CPU-side geometry and image data, as loaded from assets or generated, before upload.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace sss {
+
+// Interleaved vertex as the G-buffer vertex shader reads it (binding 0).
+struct Vertex {
+  glm::vec3 position;
+  glm::vec3 normal;
+  glm::vec2 uv;
+  glm::vec4 tangent;  // xyz tangent, w = bitangent sign (MikkTSpace convention)
+};
+static_assert(sizeof(Vertex) == 48, "Vertex layout is shared with shaders/gbuffer.vert");
+
+struct MeshData {
+  std::vector<Vertex> vertices;
+  std::vector<uint32_t> indices;  // triangle list, counter-clockwise front faces
+  glm::vec3 boundsMin{0.0f};
+  glm::vec3 boundsMax{0.0f};
+};
+
+// 8-bit RGBA, rows top to bottom, tightly packed.
+struct ImageData {
+  uint32_t width = 0;
+  uint32_t height = 0;
+  std::vector<uint8_t> rgba;
+};
+
+// Recomputes boundsMin/boundsMax from the vertices.
+void computeBounds(MeshData& mesh);
+// Area-weighted smooth normals; vertices sharing a position get the same normal (so UV seams
+// do not show as hard edges).
+void computeSmoothNormals(MeshData& mesh);
+// Per-vertex tangents from UVs (Lengyel's method, Gram-Schmidt against the normal, w = handedness).
+void computeTangents(MeshData& mesh);
+// Mirrors the texture coordinates vertically (v -> 1 - v) and flips the tangents' handedness to
+// match. For meshes whose UVs put v = 0 at the bottom row of their images (OpenGL / three.js
+// convention, as the Lee Perry-Smith head's external textures do) when images are addressed top
+// row first (ImageData, Vulkan).
+void flipTexcoordV(MeshData& mesh);
+
+}  // namespace sss

@@ -1,0 +1,127 @@
+// sss-bench: frame-time benchmark of the renderer, per SSS mode: GPU time per pass (timestamp
+// queries), readback and JPEG encode time, median and p95 over N frames after a warm-up.
+//
+//   sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "image_codec.h"
+#include "params.h"
+#include "renderer.h"
+
+namespace {
+
+struct Stats {
+  double median = 0, p95 = 0;
+};
+
+Stats stats(std::vector<double> v) {
+  if (v.empty()) return {};
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) { return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))]; };
+  return {at(0.5), at(0.95)};
+}
+
+nlohmann::json toJson(const Stats& s) { return {{"median", s.median}, {"p95", s.p95}}; }
+
+int fail(const std::string& message) {
+  std::cerr << "sss-bench: " << message << "\n";
+  return 2;
+}
+
+bool parseInt(const std::string& text, long lo, long hi, long& out) {
+  char* end = nullptr;
+  out = std::strtol(text.c_str(), &end, 10);
+  return !text.empty() && *end == '\0' && out >= lo && out <= hi;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  long width = 1280, height = 720, frames = 20, quality = 80;
+  bool json = false;
+  std::string device;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
+    if (a == "--json") json = true;
+    else if (a == "--width") { if (!parseInt(next(), 16, 4096, width)) return fail("--width: an integer 16..4096"); }
+    else if (a == "--height") { if (!parseInt(next(), 16, 4096, height)) return fail("--height: an integer 16..4096"); }
+    else if (a == "--frames") { if (!parseInt(next(), 1, 100000, frames)) return fail("--frames: an integer 1..100000"); }
+    else if (a == "--quality") { if (!parseInt(next(), 1, 100, quality)) return fail("--quality: an integer 1..100"); }
+    else if (a == "--device") device = next();
+    else if (a == "-h" || a == "--help") {
+      std::cout << "usage: sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]\n";
+      return 0;
+    } else return fail("unknown argument \"" + a + "\"");
+  }
+
+  try {
+    sss::RendererConfig config;
+    config.device = device;
+    auto renderer = sss::Renderer::create(config);
+    auto target = renderer->createTarget(uint32_t(width), uint32_t(height));
+    nlohmann::json out = nlohmann::json::object();
+    const std::pair<const char*, const char*> modes[] = {
+        {"off", R"({"sss":{"enabled":false}})"},
+        {"separable", R"({"sss":{"enabled":true,"mode":"separable"}})"},
+        {"six_gaussian", R"({"sss":{"enabled":true,"mode":"six_gaussian"}})"}};
+    for (const auto& [name, patch] : modes) {
+      sss::RenderParams params;
+      nlohmann::json p;
+      (void)sss::parseJson(patch, p);
+      if (auto err = sss::applyPatch(params, p)) return fail(err->message);
+      std::vector<double> render, readback, encode, wall;
+      std::map<std::string, std::vector<double>> passes;
+      std::vector<std::string> order;
+      for (long f = -2; f < frames; ++f) {  // two warm-up frames
+        auto t0 = std::chrono::steady_clock::now();
+        sss::Frame frame = renderer->render(*target, params);
+        auto t1 = std::chrono::steady_clock::now();
+        auto jpeg = sss::encodeJpeg(frame.rgba, frame.width, frame.height, int(quality));
+        auto t2 = std::chrono::steady_clock::now();
+        if (f < 0) continue;
+        render.push_back(frame.gpuMs);
+        readback.push_back(frame.readbackMs);
+        wall.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        encode.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+        for (const auto& pass : frame.passes) {
+          if (!passes.count(pass.name)) order.push_back(pass.name);
+          passes[pass.name].push_back(pass.gpuMs);
+        }
+      }
+      nlohmann::json passJson = nlohmann::json::object();
+      for (const auto& n : order) passJson[n] = stats(passes[n]).median;
+      out[name] = {{"render_ms", toJson(stats(render))},
+                   {"readback_ms", toJson(stats(readback))},
+                   {"encode_ms", toJson(stats(encode))},
+                   {"frame_wall_ms", toJson(stats(wall))},
+                   {"passes", passJson}};
+      if (!json) {
+        Stats r = stats(render), rb = stats(readback), e = stats(encode), w = stats(wall);
+        std::printf("%-13s render %7.1f ms (p95 %7.1f)  readback %5.1f (p95 %5.1f)  encode %5.1f (p95 %5.1f)  "
+                    "frame wall %7.1f (p95 %7.1f)\n",
+                    name, r.median, r.p95, rb.median, rb.p95, e.median, e.p95, w.median, w.p95);
+        for (const auto& n : order) std::printf("    %-14s %7.2f ms\n", n.c_str(), stats(passes[n]).median);
+      }
+    }
+    out["device"] = renderer->deviceName();
+    out["width"] = width;
+    out["height"] = height;
+    out["frames"] = frames;
+    if (json) std::cout << out.dump(2) << "\n";
+    else std::printf("device: %s, %ldx%ld, %ld frames per mode, JPEG quality %ld\n", renderer->deviceName().c_str(),
+                     width, height, frames, quality);
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+  return 0;
+}

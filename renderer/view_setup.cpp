@@ -1,0 +1,92 @@
+// From render parameters to GPU data (see view_setup.h).
+#include "view_setup.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#define GLM_FORCE_DEPTH_ZERO_TO_ONE
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "color_temperature.h"
+
+namespace sss {
+
+const glm::vec3 kSphereColor{0.60f, 0.62f, 0.65f};
+const glm::vec3 kTeapotColor{0.75f, 0.55f, 0.30f};
+const glm::vec3 kBackgroundColor{0.018f, 0.020f, 0.024f};
+
+namespace {
+
+glm::vec3 toVec3(const std::array<double, 3>& a) { return {float(a[0]), float(a[1]), float(a[2])}; }
+
+glm::vec3 srgbToLinear(glm::vec3 c) {
+  auto f = [](float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f); };
+  return {f(c.r), f(c.g), f(c.b)};
+}
+
+}  // namespace
+
+glm::vec3 cameraPosition(const CameraParams& c) {
+  float yaw = glm::radians(float(c.yaw)), pitch = glm::radians(float(c.pitch));
+  glm::vec3 dir{std::cos(pitch) * std::sin(yaw), std::sin(pitch), std::cos(pitch) * std::cos(yaw)};
+  return toVec3(c.target) + float(c.distance) * dir;
+}
+
+glm::vec3 lightPosition(const LightParams& light, double time) {
+  glm::vec3 p = toVec3(light.position);
+  if (!light.animate) return p;
+  double turns = std::fmod(time / kLightOrbitSeconds, 1.0);
+  float angle = float(turns * 2.0 * M_PI);
+  float c = std::cos(angle), s = std::sin(angle);
+  return {c * p.x + s * p.z, p.y, -s * p.x + c * p.z};
+}
+
+glm::vec3 fitzpatrickTint(int type) {
+  // Representative skin colours of Fitzpatrick types I-VI (sRGB), after common dermatology
+  // charts; the tint is each one's linear ratio to type II, which the scan's albedo resembles.
+  static const glm::vec3 kSkin[6] = {{0.949f, 0.800f, 0.700f}, {0.890f, 0.690f, 0.560f},
+                                     {0.780f, 0.540f, 0.400f}, {0.630f, 0.410f, 0.290f},
+                                     {0.440f, 0.270f, 0.180f}, {0.260f, 0.160f, 0.110f}};
+  int i = std::clamp(type, 1, 6) - 1;
+  return srgbToLinear(kSkin[i]) / srgbToLinear(kSkin[1]);
+}
+
+gpu::FrameUniforms makeFrameUniforms(const RenderParams& p, float aspect) {
+  gpu::FrameUniforms u{};
+  glm::vec3 eye = cameraPosition(p.camera);
+  u.view = glm::lookAt(eye, toVec3(p.camera.target), glm::vec3(0, 1, 0));
+  u.proj = glm::perspective(glm::radians(float(p.camera.fovy)), aspect, kNearPlane, kFarPlane);
+  u.proj[1][1] *= -1.0f;  // Vulkan's framebuffer y points down
+  u.cameraPos = glm::vec4(eye, 1.0f);
+  u.lightPos = glm::vec4(lightPosition(p.light, p.time), 1.0f);
+  u.lightColor = glm::vec4(colorTemperatureToLinearRgb(p.light.temperature) * float(p.light.intensity), 0.0f);
+  u.ambient = glm::vec4(0.05f, 0.05f, 0.055f, 0.0f);
+  u.skin = glm::vec4(float(p.skin.roughness), p.skin.brdf == Brdf::Ggx ? 1.0f : 0.0f, kSkinF0, 1.0f);
+  u.skinTint = glm::vec4(fitzpatrickTint(p.skin.fitzpatrick), 0.0f);
+  return u;
+}
+
+glm::vec2 sssUvPerMm(const RenderParams& p, float aspect) {
+  float worldPerMm = float(p.sss.width) / 3.0f;
+  float uvPerWorldAtUnitDepth = 0.5f / std::tan(glm::radians(float(p.camera.fovy)) * 0.5f);
+  return {worldPerMm * uvPerWorldAtUnitDepth / aspect, worldPerMm * uvPerWorldAtUnitDepth};
+}
+
+glm::mat4 headModelMatrix(glm::vec3 bmin, glm::vec3 bmax) {
+  glm::vec3 centre = 0.5f * (bmin + bmax);
+  centre.y = bmax.y - kHeadCentreBelowCrown;
+  return glm::scale(glm::mat4(1.0f), glm::vec3(kHeadScale)) * glm::translate(glm::mat4(1.0f), -centre);
+}
+
+glm::mat4 sphereModelMatrix() {
+  return glm::scale(glm::translate(glm::mat4(1.0f), {-0.155f, -0.02f, 0.05f}), glm::vec3(0.045f));
+}
+
+glm::mat4 teapotModelMatrix() {
+  glm::mat4 m = glm::translate(glm::mat4(1.0f), {0.165f, -0.03f, 0.04f});
+  m = glm::rotate(m, glm::radians(-30.0f), {0.0f, 1.0f, 0.0f});
+  return glm::scale(m, glm::vec3(0.055f));
+}
+
+}  // namespace sss

@@ -1,0 +1,47 @@
+// From render parameters to what the GPU reads: camera and light placement, Fitzpatrick tints,
+// the SSS step size and the object layout. Pure functions, unit-tested without a device.
+//
+// World scale: 1 unit = 1 metre. The scan is a bust 8.6 x 7.9 mesh units (shoulder to
+// shoulder, chest to crown); scaled by kHeadScale the head is about 24 cm chin to crown and
+// 18 cm ear to ear, and the origin is the centre of the head, which faces +Z. SSS width `w` (metres): one
+// millimetre of d'Eon's diffusion profile spans w / 3 on the skin (the seed's step w * s / 3,
+// with Unreal's NDC-to-UV factor 0.5 and the aspect ratio applied so that horizontal and
+// vertical blurs cover the same distance). The separable kernel reaches +-2 profile mm, i.e.
+// +-2w/3 (1 cm at the default w = 0.015); w = 0.003 is physical scale.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include "gpu_types.h"
+#include "params.h"
+
+namespace sss {
+
+constexpr float kHeadScale = 0.05f;  // metres per mesh unit
+// The head's centre lies this far below the crown (top of the mesh bounds), in mesh units.
+constexpr float kHeadCentreBelowCrown = 2.45f;
+constexpr float kNearPlane = 0.01f;
+constexpr float kFarPlane = 20.0f;
+constexpr float kSkinF0 = 0.028f;
+constexpr float kLightOrbitSeconds = 8.0f;  // one turn of the animated light
+
+glm::vec3 cameraPosition(const CameraParams& camera);
+// Light position at `time` (rotated about +Y through the origin when animating).
+glm::vec3 lightPosition(const LightParams& light, double time);
+// Albedo multiplier of each Fitzpatrick type, relative to the scan (type II = identity).
+glm::vec3 fitzpatrickTint(int type);
+
+gpu::FrameUniforms makeFrameUniforms(const RenderParams& params, float aspect);
+
+// UV offset of one profile millimetre at linear depth 1, along x and y.
+glm::vec2 sssUvPerMm(const RenderParams& params, float aspect);
+
+// Model matrices of the scene objects (the head's centre at the origin, facing +Z).
+glm::mat4 headModelMatrix(glm::vec3 meshBoundsMin, glm::vec3 meshBoundsMax);
+glm::mat4 sphereModelMatrix();
+glm::mat4 teapotModelMatrix();
+extern const glm::vec3 kSphereColor;
+extern const glm::vec3 kTeapotColor;
+extern const glm::vec3 kBackgroundColor;  // linear
+
+}  // namespace sss

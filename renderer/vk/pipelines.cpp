@@ -1,0 +1,142 @@
+// Pipeline and layout factories (see pipelines.h).
+#include "vk/pipelines.h"
+
+namespace sss::vkx {
+
+std::span<const uint32_t> embeddedShader(const std::string& name);
+
+SpecConstants& SpecConstants::push(const void* v) {
+  uint32_t word;
+  std::memcpy(&word, v, 4);
+  entries_.push_back({.constantID = static_cast<uint32_t>(entries_.size()),
+                      .offset = static_cast<uint32_t>(data_.size() * 4), .size = 4});
+  data_.push_back(word);
+  return *this;
+}
+
+const vk::SpecializationInfo* SpecConstants::info() const {
+  info_ = vk::SpecializationInfo{.mapEntryCount = static_cast<uint32_t>(entries_.size()),
+                                 .pMapEntries = entries_.data(),
+                                 .dataSize = data_.size() * 4,
+                                 .pData = data_.data()};
+  return &info_;
+}
+
+vk::raii::DescriptorSetLayout makePushDescriptorLayout(const vk::raii::Device& device,
+                                                       std::span<const Binding> bindings) {
+  std::vector<vk::DescriptorSetLayoutBinding> out;
+  for (const auto& b : bindings)
+    out.push_back({.binding = b.binding, .descriptorType = b.type, .descriptorCount = 1,
+                   .stageFlags = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment});
+  return vk::raii::DescriptorSetLayout(
+      device, vk::DescriptorSetLayoutCreateInfo{.flags = vk::DescriptorSetLayoutCreateFlagBits::ePushDescriptorKHR,
+                                                .bindingCount = static_cast<uint32_t>(out.size()),
+                                                .pBindings = out.data()});
+}
+
+vk::raii::PipelineLayout makePipelineLayout(const vk::raii::Device& device, const vk::raii::DescriptorSetLayout& set,
+                                            uint32_t pushConstantBytes) {
+  vk::PushConstantRange range{.stageFlags = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
+                              .offset = 0, .size = pushConstantBytes};
+  vk::DescriptorSetLayout layouts[] = {*set};
+  return vk::raii::PipelineLayout(device, vk::PipelineLayoutCreateInfo{
+                                              .setLayoutCount = 1, .pSetLayouts = layouts,
+                                              .pushConstantRangeCount = pushConstantBytes ? 1u : 0u,
+                                              .pPushConstantRanges = pushConstantBytes ? &range : nullptr});
+}
+
+PipelineBuilder::PipelineBuilder(const vk::raii::Device& device, const std::string& vertexShader,
+                                 const std::string& fragmentShader)
+    : device_(device), vertex_(loadShader(device, vertexShader)), fragment_(loadShader(device, fragmentShader)) {}
+
+PipelineBuilder& PipelineBuilder::vertexSpec(const SpecConstants& spec) { vertexSpec_ = &spec; return *this; }
+PipelineBuilder& PipelineBuilder::fragmentSpec(const SpecConstants& spec) { fragmentSpec_ = &spec; return *this; }
+PipelineBuilder& PipelineBuilder::colorFormats(std::vector<vk::Format> formats) {
+  colorFormats_ = std::move(formats);
+  additive_.assign(colorFormats_.size(), false);
+  return *this;
+}
+PipelineBuilder& PipelineBuilder::depthFormat(vk::Format format) { depthFormat_ = format; return *this; }
+PipelineBuilder& PipelineBuilder::vertexInput(std::vector<vk::VertexInputBindingDescription> bindings,
+                                              std::vector<vk::VertexInputAttributeDescription> attributes) {
+  bindings_ = std::move(bindings);
+  attributes_ = std::move(attributes);
+  return *this;
+}
+PipelineBuilder& PipelineBuilder::cullBackFaces() { cull_ = vk::CullModeFlagBits::eBack; return *this; }
+PipelineBuilder& PipelineBuilder::additiveBlend(uint32_t index) { additive_.at(index) = true; return *this; }
+
+vk::raii::Pipeline PipelineBuilder::build(const vk::raii::PipelineLayout& layout) {
+  vk::PipelineShaderStageCreateInfo stages[] = {
+      {.stage = vk::ShaderStageFlagBits::eVertex, .module = *vertex_, .pName = "main",
+       .pSpecializationInfo = vertexSpec_ ? vertexSpec_->info() : nullptr},
+      {.stage = vk::ShaderStageFlagBits::eFragment, .module = *fragment_, .pName = "main",
+       .pSpecializationInfo = fragmentSpec_ ? fragmentSpec_->info() : nullptr}};
+  vk::PipelineVertexInputStateCreateInfo vertexInput{
+      .vertexBindingDescriptionCount = static_cast<uint32_t>(bindings_.size()),
+      .pVertexBindingDescriptions = bindings_.data(),
+      .vertexAttributeDescriptionCount = static_cast<uint32_t>(attributes_.size()),
+      .pVertexAttributeDescriptions = attributes_.data()};
+  vk::PipelineInputAssemblyStateCreateInfo assembly{.topology = vk::PrimitiveTopology::eTriangleList};
+  vk::PipelineViewportStateCreateInfo viewport{.viewportCount = 1, .scissorCount = 1};
+  vk::PipelineRasterizationStateCreateInfo raster{.polygonMode = vk::PolygonMode::eFill,
+                                                  .cullMode = cull_,
+                                                  .frontFace = vk::FrontFace::eCounterClockwise,
+                                                  .lineWidth = 1.0f};
+  vk::PipelineMultisampleStateCreateInfo multisample{.rasterizationSamples = vk::SampleCountFlagBits::e1};
+  bool depth = depthFormat_ != vk::Format::eUndefined;
+  vk::PipelineDepthStencilStateCreateInfo depthState{.depthTestEnable = depth, .depthWriteEnable = depth,
+                                                     .depthCompareOp = vk::CompareOp::eLess};
+  std::vector<vk::PipelineColorBlendAttachmentState> blends;
+  using CC = vk::ColorComponentFlagBits;
+  for (bool add : additive_) {
+    vk::PipelineColorBlendAttachmentState b{.colorWriteMask = CC::eR | CC::eG | CC::eB | CC::eA};
+    if (add) {
+      b.blendEnable = VK_TRUE;
+      b.srcColorBlendFactor = vk::BlendFactor::eOne;
+      b.dstColorBlendFactor = vk::BlendFactor::eOne;
+      b.colorBlendOp = vk::BlendOp::eAdd;
+      b.srcAlphaBlendFactor = vk::BlendFactor::eOne;
+      b.dstAlphaBlendFactor = vk::BlendFactor::eOne;
+      b.alphaBlendOp = vk::BlendOp::eAdd;
+    }
+    blends.push_back(b);
+  }
+  vk::PipelineColorBlendStateCreateInfo blend{.attachmentCount = static_cast<uint32_t>(blends.size()),
+                                              .pAttachments = blends.data()};
+  vk::DynamicState dynamicStates[] = {vk::DynamicState::eViewport, vk::DynamicState::eScissor};
+  vk::PipelineDynamicStateCreateInfo dynamic{.dynamicStateCount = 2, .pDynamicStates = dynamicStates};
+  vk::PipelineRenderingCreateInfo rendering{.colorAttachmentCount = static_cast<uint32_t>(colorFormats_.size()),
+                                            .pColorAttachmentFormats = colorFormats_.data(),
+                                            .depthAttachmentFormat = depthFormat_};
+  vk::GraphicsPipelineCreateInfo info{.pNext = &rendering,
+                                      .stageCount = 2,
+                                      .pStages = stages,
+                                      .pVertexInputState = &vertexInput,
+                                      .pInputAssemblyState = &assembly,
+                                      .pViewportState = &viewport,
+                                      .pRasterizationState = &raster,
+                                      .pMultisampleState = &multisample,
+                                      .pDepthStencilState = &depthState,
+                                      .pColorBlendState = &blend,
+                                      .pDynamicState = &dynamic,
+                                      .layout = *layout};
+  return vk::raii::Pipeline(device_, nullptr, info);
+}
+
+vk::raii::ShaderModule loadShader(const vk::raii::Device& device, const std::string& name) {
+  auto code = embeddedShader(name);
+  return vk::raii::ShaderModule(device, vk::ShaderModuleCreateInfo{.codeSize = code.size_bytes(), .pCode = code.data()});
+}
+
+vk::WriteDescriptorSet sampledImageWrite(uint32_t binding, const vk::DescriptorImageInfo& info) {
+  return {.dstBinding = binding, .descriptorCount = 1,
+          .descriptorType = vk::DescriptorType::eCombinedImageSampler, .pImageInfo = &info};
+}
+
+vk::WriteDescriptorSet uniformBufferWrite(uint32_t binding, const vk::DescriptorBufferInfo& info) {
+  return {.dstBinding = binding, .descriptorCount = 1,
+          .descriptorType = vk::DescriptorType::eUniformBuffer, .pBufferInfo = &info};
+}
+
+}  // namespace sss::vkx

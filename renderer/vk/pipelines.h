@@ -1,0 +1,77 @@
+// Pipeline and layout factories for dynamic rendering (no render-pass objects), in the manner of
+// vkguide's PipelineBuilder: defaults for a full-screen pass, calls for what differs.
+// Descriptors are pushed per draw (VK_KHR_push_descriptor), so no pools or sets are kept.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "vk/context.h"
+
+namespace sss::vkx {
+
+// Specialisation constants (all 4 bytes wide), by constant_id in the order added.
+class SpecConstants {
+ public:
+  SpecConstants& add(int32_t v) { return push(&v); }
+  SpecConstants& add(float v) { return push(&v); }
+  const vk::SpecializationInfo* info() const;
+
+ private:
+  SpecConstants& push(const void* v);
+  std::vector<uint32_t> data_;
+  std::vector<vk::SpecializationMapEntry> entries_;
+  mutable vk::SpecializationInfo info_;
+};
+
+vk::raii::ShaderModule loadShader(const vk::raii::Device& device, const std::string& name);
+
+struct Binding {
+  uint32_t binding;
+  vk::DescriptorType type;
+};
+
+// A push-descriptor set layout visible to vertex and fragment stages.
+vk::raii::DescriptorSetLayout makePushDescriptorLayout(const vk::raii::Device& device,
+                                                       std::span<const Binding> bindings);
+vk::raii::PipelineLayout makePipelineLayout(const vk::raii::Device& device,
+                                            const vk::raii::DescriptorSetLayout& set,
+                                            uint32_t pushConstantBytes);
+
+class PipelineBuilder {
+ public:
+  PipelineBuilder(const vk::raii::Device& device, const std::string& vertexShader,
+                  const std::string& fragmentShader);
+  PipelineBuilder& vertexSpec(const SpecConstants& spec);
+  PipelineBuilder& fragmentSpec(const SpecConstants& spec);
+  PipelineBuilder& colorFormats(std::vector<vk::Format> formats);
+  PipelineBuilder& depthFormat(vk::Format format);  // enables depth test and write (LESS)
+  PipelineBuilder& vertexInput(std::vector<vk::VertexInputBindingDescription> bindings,
+                               std::vector<vk::VertexInputAttributeDescription> attributes);
+  PipelineBuilder& cullBackFaces();
+  // Attachment `index` adds the shader's output to what is there (ONE, ONE).
+  PipelineBuilder& additiveBlend(uint32_t index);
+  vk::raii::Pipeline build(const vk::raii::PipelineLayout& layout);
+
+ private:
+  const vk::raii::Device& device_;
+  vk::raii::ShaderModule vertex_;
+  vk::raii::ShaderModule fragment_;
+  const SpecConstants* vertexSpec_ = nullptr;
+  const SpecConstants* fragmentSpec_ = nullptr;
+  std::vector<vk::Format> colorFormats_;
+  std::vector<bool> additive_;
+  vk::Format depthFormat_ = vk::Format::eUndefined;
+  std::vector<vk::VertexInputBindingDescription> bindings_;
+  std::vector<vk::VertexInputAttributeDescription> attributes_;
+  vk::CullModeFlags cull_ = vk::CullModeFlagBits::eNone;
+};
+
+// Descriptor writes for push descriptors; the infos must outlive the push call.
+vk::WriteDescriptorSet sampledImageWrite(uint32_t binding, const vk::DescriptorImageInfo& info);
+vk::WriteDescriptorSet uniformBufferWrite(uint32_t binding, const vk::DescriptorBufferInfo& info);
+
+}  // namespace sss::vkx

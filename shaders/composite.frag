@@ -1,0 +1,43 @@
+#version 450
+// Composite: (scattered) diffuse + specular + bloom in linear HDR, Reinhard tone mapping and the
+// sRGB transfer function, into the RGBA8 image that is read back. The debug views show one
+// channel each (seed Figure 6); the view is a specialisation constant, so each is its own
+// pipeline with no per-pixel branching.
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
+layout(constant_id = 0) const int VIEW = 0;  // 0 final, 1 diffuse, 2 specular, 3 depth, 4 matte, 5 bloom
+
+layout(set = 0, binding = 0) uniform sampler2D diffuse;
+layout(set = 0, binding = 1) uniform sampler2D specular;
+layout(set = 0, binding = 2) uniform sampler2D bloom;  // half resolution, bilinear
+layout(set = 0, binding = 3) uniform sampler2D linearDepth;
+layout(set = 0, binding = 4) uniform sampler2D matte;
+
+layout(push_constant, std140) uniform Push {
+  float bloomIntensity;  // 0 when bloom is off
+  float depthScale;      // depth view shows d / (d + depthScale)
+} pc;
+
+layout(location = 0) in vec2 inUv;
+layout(location = 0) out vec4 outColor;
+
+void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  vec3 c;
+  if (VIEW == 3) {
+    float d = texelFetch(linearDepth, px, 0).r;
+    outColor = vec4(vec3(d / (d + pc.depthScale)), 1.0);  // grows with distance, 0 = background
+    return;
+  }
+  if (VIEW == 4) {
+    outColor = vec4(vec3(texelFetch(matte, px, 0).r), 1.0);
+    return;
+  }
+  if (VIEW == 1) c = texelFetch(diffuse, px, 0).rgb;
+  else if (VIEW == 2) c = texelFetch(specular, px, 0).rgb;
+  else if (VIEW == 5) c = textureLod(bloom, inUv, 0.0).rgb * pc.bloomIntensity;
+  else c = texelFetch(diffuse, px, 0).rgb + texelFetch(specular, px, 0).rgb +
+           textureLod(bloom, inUv, 0.0).rgb * pc.bloomIntensity;
+  outColor = vec4(srgbEncode(tonemapReinhard(c)), 1.0);
+}

@@ -1,0 +1,26 @@
+#version 450
+// G-buffer pass, vertex stage: world position, normal and linear view depth per vertex.
+#extension GL_GOOGLE_include_directive : require
+#include "frame_uniforms.glsl"
+
+layout(location = 0) in vec3 inPosition;
+layout(location = 1) in vec3 inNormal;
+layout(location = 2) in vec2 inUv;
+layout(location = 3) in vec4 inTangent;
+
+layout(location = 0) out vec3 outWorld;
+layout(location = 1) out vec3 outNormal;
+layout(location = 2) out vec2 outUv;
+layout(location = 3) out float outViewDepth;
+
+void main() {
+  vec4 world = object.model * vec4(inPosition, 1.0);
+  vec4 viewPos = frame.view * world;
+  gl_Position = frame.proj * viewPos;
+  outWorld = world.xyz;
+  // Model matrices are rotation + uniform scale + translation, so mat3(model) keeps normals
+  // perpendicular; the fragment stage renormalises.
+  outNormal = mat3(object.model) * inNormal;
+  outUv = inUv;
+  outViewDepth = -viewPos.z;
+}

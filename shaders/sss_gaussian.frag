@@ -1,0 +1,46 @@
+#version 450
+// Six-Gaussian subsurface scattering (d'Eon et al. 2007): one direction of one Gaussian blur of
+// the cascade. Gaussians compose by adding variances, so blurring the previous step's result by
+// sqrt(v_i - v_(i-1)) yields the blur of variance v_i; the vertical pass of each step adds
+// weight_i (RGB) times its result into the accumulation target (additive blending). Only where
+// matte = 1; elsewhere the input passes through (and accumulates to itself, the weights of
+// each channel summing to 1).
+layout(constant_id = 0) const int HALF_TAPS = 4;    // taps = 2 * HALF_TAPS + 1 over +-3 sigma
+layout(constant_id = 1) const int ACCUMULATE = 0;   // 1 for the vertical pass
+
+layout(set = 0, binding = 0) uniform sampler2D srcColor;
+layout(set = 0, binding = 1) uniform sampler2D linearDepth;
+layout(set = 0, binding = 2) uniform sampler2D matte;
+
+layout(push_constant, std140) uniform Push {
+  vec2 uvPerMmAtUnitDepth;
+  float sigmaMm;     // this step's incremental standard deviation, profile millimetres
+  float lastStep;    // 1 for the last Gaussian of the cascade
+  vec4 weight;       // rgb weight of this Gaussian in the profile
+} pc;
+
+layout(location = 0) in vec2 inUv;
+layout(location = 0) out vec4 outBlurred;
+layout(location = 1) out vec4 outAccum;
+
+void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  vec4 centre = texelFetch(srcColor, px, 0);
+  float depth = texelFetch(linearDepth, px, 0).r;
+  vec3 result = centre.rgb;
+  bool skin = texelFetch(matte, px, 0).r >= 0.5 && depth > 0.0;
+  if (skin) {
+    vec2 step = pc.uvPerMmAtUnitDepth * (pc.sigmaMm * 3.0 / float(HALF_TAPS)) / depth;
+    vec3 sum = vec3(0.0);
+    float total = 0.0;
+    for (int k = -HALF_TAPS; k <= HALF_TAPS; ++k) {
+      float x = 3.0 * float(k) / float(HALF_TAPS);  // in sigmas
+      float w = exp(-0.5 * x * x);
+      sum += w * textureLod(srcColor, inUv + float(k) * step, 0.0).rgb;
+      total += w;
+    }
+    result = sum / total;
+  }
+  outBlurred = vec4(result, centre.a);
+  if (ACCUMULATE == 1) outAccum = vec4(skin ? result * pc.weight.rgb : centre.rgb * pc.lastStep, 0.0);
+}

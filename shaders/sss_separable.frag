@@ -1,0 +1,40 @@
+#version 450
+// Separable screen-space subsurface scattering (Jimenez et al. 2015, SeparableSSS.h): one
+// direction of the two-pass blur of the diffuse light with a sum-of-Gaussians kernel, only where
+// matte = 1. The step is scaled by 1 / linear depth so that the kernel covers a fixed distance
+// on the skin, not on the screen.
+#extension GL_GOOGLE_include_directive : require
+
+layout(constant_id = 0) const int KERNEL_TAPS = 11;  // unrolled at pipeline creation
+const int MAX_TAPS = 25;
+
+layout(set = 0, binding = 0) uniform sampler2D srcColor;  // bilinear, clamp to edge
+layout(set = 0, binding = 1) uniform sampler2D linearDepth;
+layout(set = 0, binding = 2) uniform sampler2D matte;
+layout(set = 0, binding = 3, std140) uniform Kernel {
+  vec4 taps[MAX_TAPS];  // rgb weight, a offset (profile millimetres); taps[0] is the centre
+} kernel;
+
+layout(push_constant, std140) uniform Push {
+  vec2 uvPerMmAtUnitDepth;  // UV offset of one profile millimetre at depth 1, along the pass direction
+} pc;
+
+layout(location = 0) in vec2 inUv;
+layout(location = 0) out vec4 outColor;
+
+void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  vec4 centre = texelFetch(srcColor, px, 0);
+  float depth = texelFetch(linearDepth, px, 0).r;
+  if (texelFetch(matte, px, 0).r < 0.5 || depth <= 0.0) {
+    outColor = centre;  // background and non-skin objects are left untouched
+    return;
+  }
+  vec2 step = pc.uvPerMmAtUnitDepth / depth;
+  vec3 sum = centre.rgb * kernel.taps[0].rgb;
+  for (int i = 1; i < KERNEL_TAPS; ++i) {
+    vec3 s = textureLod(srcColor, inUv + kernel.taps[i].a * step, 0.0).rgb;
+    sum += kernel.taps[i].rgb * s;
+  }
+  outColor = vec4(sum, centre.a);
+}

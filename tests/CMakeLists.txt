@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Every test runs with the Vulkan validation layer on; a validation message fails the test.
+set(SSS_TEST_ENV "SSS_VALIDATION=1")
+
+# unit/: pure CPU code (parameters, kernels, colour, loaders, codecs). No device needed.
+file(GLOB SSS_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
+add_executable(unit_tests ${SSS_UNIT_TESTS})
+target_link_libraries(unit_tests PRIVATE sss_proto sss_scene sss_codec GTest::gtest_main
+                      nlohmann_json::nlohmann_json PkgConfig::TURBOJPEG PkgConfig::STB)
+gtest_discover_tests(unit_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+
+# render/: images rendered on the Vulkan device (lavapipe in CI) with validation on.
+file(GLOB SSS_RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
+if(SSS_RENDER_TESTS)
+  add_executable(render_tests ${SSS_RENDER_TESTS})
+  target_link_libraries(render_tests PRIVATE sss_renderer GTest::gtest_main)
+  gtest_discover_tests(render_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}"
+                       DISCOVERY_TIMEOUT 60 TIMEOUT 600)
+endif()
+
+if(SSS_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)
+  add_subdirectory(server)
+endif()
+if(SSS_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
+  add_subdirectory(integration)
+endif()

@@ -1,0 +1,219 @@
+// Rendering tests of the deferred skin pipeline on the Vulkan device (lavapipe in CI), with the
+// validation layer on: each asserts a property of the image that breaks if the feature does.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "render_fixture.h"
+
+namespace sss::test {
+namespace {
+
+// Separate matte and depth renders tell which pixels are skin, non-skin geometry or background.
+struct Classes {
+  std::vector<uint8_t> matte;  // 255 skin
+  std::vector<uint8_t> depth;  // > 0 geometry
+};
+
+int lum(const uint8_t* p) { return (p[0] * 54 + p[1] * 183 + p[2] * 19) >> 8; }
+
+// `open` is a patch without its closing brace; the debug view is appended last so that it wins.
+Classes classify(const std::string& open, uint32_t w, uint32_t h) {
+  Image matte = RenderTest::render(open + R"(,"debug":{"view":"matte"}})", w, h);
+  Image depth = RenderTest::render(open + R"(,"debug":{"view":"depth"}})", w, h);
+  Classes c;
+  for (size_t i = 0; i < size_t(w) * h; ++i) {
+    c.matte.push_back(matte.rgba[i * 4]);
+    c.depth.push_back(depth.rgba[i * 4]);
+  }
+  return c;
+}
+
+using Pipeline = RenderTest;
+
+TEST_F(Pipeline, EveryModeAndDebugViewRendersWithoutValidationMessages) {
+  const char* modes[] = {R"("sss":{"enabled":false})", R"("sss":{"mode":"separable"})",
+                         R"("sss":{"mode":"six_gaussian"})"};
+  const char* views[] = {"final", "diffuse", "specular", "depth", "matte", "bloom"};
+  for (const char* mode : modes)
+    for (const char* view : views) {
+      Image img = render(std::string("{") + mode + R"(,"debug":{"view":")" + view + R"("},"scene":{"sphere":true,"teapot":true}})",
+                         64, 36);
+      EXPECT_EQ(img.rgba.size(), 64u * 36u * 4u);
+    }
+}
+
+TEST_F(Pipeline, DefaultFrameShowsALitHeadOnADarkBackground) {
+  Image img = render("{}", 256, 144);
+  const uint8_t* corner = img.px(2, 2);
+  const uint8_t* centre = img.px(128, 60);  // forehead
+  EXPECT_LT(lum(corner), 50);
+  EXPECT_GT(lum(centre), 100);
+  EXPECT_GT(centre[0], centre[2]) << "skin is warmer (redder) than it is blue";
+  for (size_t i = 3; i < img.rgba.size(); i += 4) ASSERT_EQ(img.rgba[i], 255);
+}
+
+TEST_F(Pipeline, IdenticalParametersGiveIdenticalBytes) {
+  const std::string patch = R"({"sss":{"mode":"six_gaussian"},"scene":{"sphere":true},"light":{"animate":true},"time":2.5})";
+  Image a = render(patch);
+  Image b = render(patch);
+  EXPECT_TRUE(a == b);
+  auto target = renderer().createTarget(192, 108);
+  RenderParams params = paramsFrom(patch);
+  Frame f1 = renderer().render(*target, params);
+  std::vector<uint8_t> first(f1.rgba, f1.rgba + f1.sizeBytes());
+  Frame f2 = renderer().render(*target, params);
+  EXPECT_TRUE(std::equal(first.begin(), first.end(), f2.rgba));
+  EXPECT_TRUE(first == a.rgba) << "a reused target renders the same bytes as a fresh one";
+}
+
+// SSS touches matte = 1 pixels only (bloom off: bloom spreads any change across the frame).
+void expectSssOnlyOnSkin(const std::string& mode, bool objects) {
+  const uint32_t w = 192, h = 108;
+  std::string scene = objects ? R"(,"scene":{"sphere":true,"teapot":true})" : "";
+  std::string base = R"({"bloom":{"enabled":false})" + scene;
+  Image off = RenderTest::render(base + R"(,"sss":{"enabled":false}})", w, h);
+  Image on = RenderTest::render(base + R"(,"sss":{"enabled":true,"mode":")" + mode + "\"}}", w, h);
+  Classes cls = classify(base, w, h);
+  size_t skinChanged = 0, nonSkinGeometry = 0;
+  for (size_t i = 0; i < size_t(w) * h; ++i) {
+    bool same = std::equal(&off.rgba[i * 4], &off.rgba[i * 4 + 4], &on.rgba[i * 4]);
+    if (cls.matte[i] < 128) {
+      ASSERT_TRUE(same) << "SSS changed non-skin pixel " << i % w << "," << i / w;
+      if (cls.depth[i] > 0) ++nonSkinGeometry;
+    } else if (!same) {
+      ++skinChanged;
+    }
+  }
+  EXPECT_GT(skinChanged, 500u) << "SSS must visibly change the skin";
+  if (objects) EXPECT_GT(nonSkinGeometry, 300u) << "the sphere and teapot must be in view";
+}
+
+TEST_F(Pipeline, SeparableSssChangesOnlySkinPixels) { expectSssOnlyOnSkin("separable", false); }
+TEST_F(Pipeline, SixGaussianSssChangesOnlySkinPixels) { expectSssOnlyOnSkin("six_gaussian", false); }
+TEST_F(Pipeline, SphereAndTeapotShowNoSss) {
+  expectSssOnlyOnSkin("separable", true);
+  expectSssOnlyOnSkin("six_gaussian", true);
+}
+
+// d'Eon's profile puts red's weight in wide Gaussians and blue's in narrow ones: across the
+// terminator of a side light, red bleeds into the shadow much more than blue.
+TEST_F(Pipeline, SixGaussianSpreadsRedFurtherThanBlue) {
+  const uint32_t w = 256, h = 144;
+  std::string base = R"({"bloom":{"enabled":false},"debug":{"view":"diffuse"},"light":{"position":[0.6,0.0,0.05]})";
+  Image off = render(base + R"(,"sss":{"enabled":false}})", w, h);
+  Image on = render(base + R"(,"sss":{"mode":"six_gaussian"}})", w, h);
+  Classes cls = classify(base, w, h);
+  // Shadow side pixels (dark without SSS): how much light each channel gains relative to the
+  // lit side's level.
+  std::array<double, 3> gain{0, 0, 0};
+  size_t n = 0;
+  for (size_t i = 0; i < size_t(w) * h; ++i) {
+    if (cls.matte[i] < 128 || lum(&off.rgba[i * 4]) > 40) continue;
+    for (int c = 0; c < 3; ++c) gain[c] += std::max(0, int(on.rgba[i * 4 + c]) - int(off.rgba[i * 4 + c]));
+    ++n;
+  }
+  ASSERT_GT(n, 200u) << "expected a shadowed half of the face";
+  EXPECT_GT(gain[0], 2.0 * gain[2]) << "red gain " << gain[0] / n << " vs blue " << gain[2] / n;
+  EXPECT_GT(gain[0], gain[1]);
+}
+
+// The blur step is divided by linear depth: from closer, the blur covers more pixels. The
+// band of skin darkened by the background next to the silhouette is a direct measure of the
+// blur's reach in pixels.
+double silhouetteBandWidth(double distance) {
+  const uint32_t w = 256, h = 144;
+  std::string base = R"({"bloom":{"enabled":false},"debug":{"view":"diffuse"},"camera":{"distance":)" +
+                     std::to_string(distance) + "}";
+  Image off = RenderTest::render(base + R"(,"sss":{"enabled":false}})", w, h);
+  Image on = RenderTest::render(base + R"(,"sss":{"mode":"separable"}})", w, h);
+  Classes cls = classify(base, w, h);
+  size_t boundary = 0, darkened = 0;
+  for (uint32_t y = 1; y + 1 < h; ++y)
+    for (uint32_t x = 1; x + 1 < w; ++x) {
+      size_t i = size_t(y) * w + x;
+      if (cls.matte[i] < 128) continue;
+      bool edge = cls.depth[i - 1] == 0 || cls.depth[i + 1] == 0 || cls.depth[i - w] == 0 || cls.depth[i + w] == 0;
+      boundary += edge;
+      int before = lum(&off.rgba[i * 4]), after = lum(&on.rgba[i * 4]);
+      if (after < before * 0.9 && before > 30) ++darkened;
+    }
+  EXPECT_GT(boundary, 50u);
+  return double(darkened) / double(std::max<size_t>(boundary, 1));
+}
+
+TEST_F(Pipeline, CloserCameraWidensTheBlur) {
+  double far = silhouetteBandWidth(0.8);
+  double near = silhouetteBandWidth(0.4);
+  EXPECT_GT(near, far * 1.4) << "band width near " << near << " px, far " << far << " px";
+}
+
+TEST_F(Pipeline, DepthViewGrowsWithDistance) {
+  Image near = render(R"({"debug":{"view":"depth"},"camera":{"distance":0.45}})");
+  Image far = render(R"({"debug":{"view":"depth"},"camera":{"distance":0.9}})");
+  const uint8_t* a = near.px(96, 54);
+  const uint8_t* b = far.px(96, 54);
+  EXPECT_GT(a[0], 0) << "the head is at the centre";
+  EXPECT_GT(b[0], a[0] + 20);
+  EXPECT_EQ(near.px(1, 1)[0], 0) << "background has no depth";
+}
+
+TEST_F(Pipeline, EachDebugViewShowsItsOwnChannel) {
+  const char* views[] = {"final", "diffuse", "specular", "depth", "matte", "bloom"};
+  std::vector<Image> images;
+  for (const char* view : views)
+    images.push_back(render(std::string(R"({"bloom":{"threshold":0.3},"debug":{"view":")") + view + "\"}}"));
+  for (size_t i = 0; i < images.size(); ++i)
+    for (size_t j = i + 1; j < images.size(); ++j)
+      EXPECT_FALSE(images[i] == images[j]) << views[i] << " and " << views[j] << " look the same";
+  // Matte is binary: skin white, everything else black.
+  for (size_t i = 0; i < images[4].rgba.size(); i += 4) {
+    uint8_t v = images[4].rgba[i];
+    ASSERT_TRUE(v == 0 || v == 255) << "matte value " << int(v);
+  }
+  // Specular is dark except highlights; diffuse carries most of the light.
+  auto mean = [](const Image& img) {
+    double s = 0;
+    for (size_t i = 0; i < img.rgba.size(); i += 4) s += lum(&img.rgba[i]);
+    return s / (img.rgba.size() / 4);
+  };
+  EXPECT_LT(mean(images[2]), mean(images[1]));
+}
+
+TEST_F(Pipeline, SssWidthZeroEqualsSssOff) {
+  Image off = render(R"({"sss":{"enabled":false}})");
+  Image zero = render(R"({"sss":{"width":0}})");
+  EXPECT_TRUE(off == zero);
+}
+
+TEST_F(Pipeline, LightAnimationIsDrivenByTime) {
+  Image t0 = render(R"({"light":{"animate":true},"time":0})");
+  Image t1 = render(R"({"light":{"animate":true},"time":2})");
+  Image still = render(R"({"light":{"animate":false},"time":2})");
+  EXPECT_FALSE(t0 == t1);
+  EXPECT_TRUE(t0 == still) << "at time 0 the animated light is at its base position";
+}
+
+TEST_F(Pipeline, TargetSizeLimitsAreEnforced) {
+  EXPECT_THROW(renderer().createTarget(8, 100), std::invalid_argument);
+  EXPECT_THROW(renderer().createTarget(100, 5000), std::invalid_argument);
+  auto t = renderer().createTarget(16, 16);
+  EXPECT_EQ(t->width(), 16u);
+}
+
+TEST_F(Pipeline, FrameReportsPassTimings) {
+  auto target = renderer().createTarget(64, 36);
+  Frame f = renderer().render(*target, paramsFrom(R"({"sss":{"mode":"six_gaussian"}})"));
+  std::vector<std::string> names;
+  for (const auto& p : f.passes) names.push_back(p.name);
+  EXPECT_EQ(names.front(), "gbuffer");
+  EXPECT_EQ(names.back(), "readback");
+  EXPECT_EQ(std::count_if(names.begin(), names.end(), [](const std::string& n) { return n.rfind("sss_g", 0) == 0; }), 12);
+  EXPECT_GT(f.gpuMs, 0.0);
+  EXPECT_GT(target->deviceMemoryBytes(), 64u * 36u * 4u * 8u);
+}
+
+}  // namespace
+}  // namespace sss::test
