@@ -9,6 +9,7 @@ file(GLOB SSS_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_te
 add_executable(unit_tests ${SSS_UNIT_TESTS})
 target_link_libraries(unit_tests PRIVATE sss_proto sss_scene sss_codec GTest::gtest_main
                       nlohmann_json::nlohmann_json PkgConfig::TURBOJPEG PkgConfig::STB)
+target_compile_definitions(unit_tests PRIVATE SSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" DISCOVERY_TIMEOUT 60)
 
 # render/: images rendered on the Vulkan device (lavapipe in CI) with validation on.
@@ -26,3 +27,11 @@ endif()
 if(SSS_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)
 endif()
+
+# cli/: the command-line tools as a user runs them.
+add_executable(cli_tests cli/sss_render_cli_test.cpp)
+target_link_libraries(cli_tests PRIVATE sss_proto GTest::gtest_main nlohmann_json::nlohmann_json
+                      PkgConfig::TURBOJPEG)
+target_compile_definitions(cli_tests PRIVATE SSS_RENDER_BIN="$<TARGET_FILE:sss-render>")
+add_dependencies(cli_tests sss-render)
+gtest_discover_tests(cli_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" DISCOVERY_TIMEOUT 60)

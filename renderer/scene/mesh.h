@@ -38,10 +38,5 @@ void computeBounds(MeshData& mesh);
 void computeSmoothNormals(MeshData& mesh);
 // Per-vertex tangents from UVs (Lengyel's method, Gram-Schmidt against the normal, w = handedness).
 void computeTangents(MeshData& mesh);
-// Mirrors the texture coordinates vertically (v -> 1 - v) and flips the tangents' handedness to
-// match. For meshes whose UVs put v = 0 at the bottom row of their images (OpenGL / three.js
-// convention, as the Lee Perry-Smith head's external textures do) when images are addressed top
-// row first (ImageData, Vulkan).
-void flipTexcoordV(MeshData& mesh);
 
 }  // namespace sss

@@ -1,0 +1,118 @@
+// The sss-render command as a user runs it: exit codes, the messages for bad input, and the
+// files it writes (decoded back and measured).
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <turbojpeg.h>
+
+#include "params.h"
+
+namespace {
+
+struct CommandResult {
+  int exitCode;
+  std::string output;  // stdout and stderr together
+};
+
+CommandResult run(const std::string& args) {
+  std::string cmd = std::string(SSS_RENDER_BIN) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return {-1, "popen failed"};
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+  int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string readFile(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+std::filesystem::path tempFile(const std::string& name) {
+  return std::filesystem::temp_directory_path() / ("sss_cli_" + std::to_string(::getpid()) + "_" + name);
+}
+
+TEST(SssRenderCli, PrintParamsAppliesSetsInOrder) {
+  CommandResult r = run("--set sss.mode=six_gaussian --set camera.fovy=40 --set light.position=[0.1,0.2,0.3] --print-params");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["sss"]["mode"], "six_gaussian");
+  EXPECT_EQ(j["camera"]["fovy"], 40);
+  EXPECT_EQ(j["light"]["position"], nlohmann::json::parse("[0.1,0.2,0.3]"));
+  EXPECT_EQ(j["bloom"], sss::toJson(sss::RenderParams{})["bloom"]) << "untouched fields keep their defaults";
+}
+
+TEST(SssRenderCli, ParamsFileIsAPatch) {
+  auto file = tempFile("params.json");
+  std::ofstream(file) << R"({"skin":{"fitzpatrick":5,"brdf":"blinn_phong"}})";
+  CommandResult r = run("--params " + file.string() + " --print-params");
+  std::filesystem::remove(file);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["skin"]["fitzpatrick"], 5);
+  EXPECT_EQ(j["skin"]["brdf"], "blinn_phong");
+}
+
+TEST(SssRenderCli, BadInputNamesTheFieldAndFails) {
+  struct Case {
+    std::string args, expect;
+  } cases[] = {
+      {"--set camera.fovy=500 --print-params", "camera.fovy"},
+      {"--set sss.mode=fast --print-params", "sss.mode"},
+      {"--set camera.zoom=2 --print-params", "camera.zoom"},
+      {"--set skin.fitzpatrick=2.5 --print-params", "skin.fitzpatrick"},
+      {"--set light.position=[1,2] --print-params", "light.position"},
+      {"--set nosuchvalue --print-params", "nosuchvalue"},
+      {"--width 8 -o x.png", "--width"},
+      {"--height 5000 -o x.png", "--height"},
+      {"--quality 0 -o x.jpg", "--quality"},
+      {"-o out.bmp", ".png"},
+      {"--params /nonexistent/params.json --print-params", "/nonexistent/params.json"},
+      {"--frobnicate", "--frobnicate"},
+  };
+  for (const auto& c : cases) {
+    CommandResult r = run(c.args);
+    EXPECT_NE(r.exitCode, 0) << c.args;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << " printed: " << r.output;
+  }
+}
+
+TEST(SssRenderCli, WritesAPngAndAJpegOfTheRequestedSize) {
+  auto png = tempFile("head.png"), jpg = tempFile("head.jpg");
+  CommandResult a = run("--width 96 --height 64 -o " + png.string());
+  ASSERT_EQ(a.exitCode, 0) << a.output;
+  std::string pngBytes = readFile(png);
+  ASSERT_GT(pngBytes.size(), 33u);
+  EXPECT_EQ(pngBytes.substr(1, 3), "PNG");
+  auto be32 = [&](size_t at) {
+    return (uint32_t(uint8_t(pngBytes[at])) << 24) | (uint32_t(uint8_t(pngBytes[at + 1])) << 16) |
+           (uint32_t(uint8_t(pngBytes[at + 2])) << 8) | uint32_t(uint8_t(pngBytes[at + 3]));
+  };
+  EXPECT_EQ(be32(16), 96u);  // IHDR width
+  EXPECT_EQ(be32(20), 64u);  // IHDR height
+
+  CommandResult b = run("--width 80 --height 48 --quality 70 --set debug.view=diffuse -o " + jpg.string());
+  ASSERT_EQ(b.exitCode, 0) << b.output;
+  std::string jpgBytes = readFile(jpg);
+  tjhandle tj = tjInitDecompress();
+  int w = 0, h = 0, sub = 0, cs = 0;
+  ASSERT_EQ(tjDecompressHeader3(tj, reinterpret_cast<const unsigned char*>(jpgBytes.data()),
+                                static_cast<unsigned long>(jpgBytes.size()), &w, &h, &sub, &cs), 0);
+  tjDestroy(tj);
+  EXPECT_EQ(w, 80);
+  EXPECT_EQ(h, 48);
+  std::filesystem::remove(png);
+  std::filesystem::remove(jpg);
+}
+
+}  // namespace
