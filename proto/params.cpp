@@ -3,7 +3,8 @@
 //
 // Supported schema subset (everything else in the schema is an annotation and is ignored):
 //   type (object, array, number, integer, boolean, string), minimum, maximum, enum,
-//   properties, additionalProperties: false, items (a single schema), minItems, maxItems.
+//   properties, additionalProperties: false, required, items (a single schema), minItems,
+//   maxItems.
 #include "params.h"
 
 #include <array>
@@ -29,7 +30,8 @@ using nlohmann::json;
 using OrderedJson = nlohmann::ordered_json;
 
 constexpr std::array kSssModes{SssMode::Separable, SssMode::SixGaussian};
-constexpr std::array kBrdfs{Brdf::BlinnPhong, Brdf::Ggx};
+constexpr std::array kBrdfs{Brdf::BlinnPhong, Brdf::Ggx, Brdf::Kelemen};
+constexpr std::array kTonemaps{Tonemap::Reinhard, Tonemap::Filmic};
 constexpr std::array kDebugViews{DebugView::Final, DebugView::Diffuse, DebugView::Specular,
                                  DebugView::Depth, DebugView::Matte,   DebugView::Bloom};
 
@@ -130,6 +132,15 @@ std::optional<ParamError> validateObject(const json& value, const OrderedJson& r
       return error("unknown_field", field, field + ": unknown field (known: " + known + ")");
     }
   }
+  // Merged top-level state always has every member; array elements (lights) must spell theirs.
+  if (const auto required = rule.find("required"); required != rule.end()) {
+    for (const auto& name : *required) {
+      const std::string key = name.get<std::string>();
+      if (value.contains(key)) continue;
+      const std::string field = childPath(path, key);
+      return error("bad_value", field, field + ": required field is missing");
+    }
+  }
   for (const auto& [key, memberRule] : properties.items()) {
     const auto member = value.find(key);
     if (member == value.end()) continue;
@@ -216,6 +227,18 @@ std::array<double, 3> vec3(const json& j) {
   return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
 }
 
+void readPointLight(const json& j, PointLight& light) {
+  light.position = vec3(j.at("position"));
+  light.temperature = j.at("temperature").get<double>();
+  light.intensity = j.at("intensity").get<double>();
+  light.shadow = j.at("shadow").get<bool>();
+}
+
+json pointLightJson(const PointLight& l) {
+  return {{"position", l.position}, {"temperature", l.temperature}, {"intensity", l.intensity},
+          {"shadow", l.shadow}};
+}
+
 RenderParams fromValidatedJson(const json& j) {
   RenderParams p;
   const json& camera = j.at("camera");
@@ -229,6 +252,12 @@ RenderParams fromValidatedJson(const json& j) {
   p.sss.enabled = sssJson.at("enabled").get<bool>();
   p.sss.mode = enumFromString(sssJson.at("mode"), kSssModes);
   p.sss.width = sssJson.at("width").get<double>();
+  p.sss.samples = sssJson.at("samples").get<int>();
+  p.sss.strength = vec3(sssJson.at("strength"));
+  p.sss.falloff = vec3(sssJson.at("falloff"));
+  p.sss.followSurface = sssJson.at("follow_surface").get<bool>();
+  p.sss.transmittance = sssJson.at("transmittance").get<bool>();
+  p.sss.translucency = sssJson.at("translucency").get<double>();
 
   const json& bloom = j.at("bloom");
   p.bloom.enabled = bloom.at("enabled").get<bool>();
@@ -237,21 +266,27 @@ RenderParams fromValidatedJson(const json& j) {
   p.bloom.radius = bloom.at("radius").get<double>();
 
   const json& light = j.at("light");
-  p.light.position = vec3(light.at("position"));
-  p.light.temperature = light.at("temperature").get<double>();
-  p.light.intensity = light.at("intensity").get<double>();
+  readPointLight(light, p.light);
   p.light.animate = light.at("animate").get<bool>();
+  p.lights.clear();
+  for (const json& extra : j.at("lights")) readPointLight(extra, p.lights.emplace_back());
+  p.shadows.mapSize = j.at("shadows").at("map_size").get<int>();
 
   const json& skin = j.at("skin");
   p.skin.fitzpatrick = skin.at("fitzpatrick").get<int>();  // 4.0 is an integer to the schema too
   p.skin.roughness = skin.at("roughness").get<double>();
   p.skin.brdf = enumFromString(skin.at("brdf"), kBrdfs);
+  p.skin.normalStrength = skin.at("normal_strength").get<double>();
+  p.skin.specularMap = skin.at("specular_map").get<bool>();
+  p.skin.specular = skin.at("specular").get<double>();
 
   const json& scene = j.at("scene");
   p.scene.sphere = scene.at("sphere").get<bool>();
   p.scene.teapot = scene.at("teapot").get<bool>();
 
   p.debug.view = enumFromString(j.at("debug").at("view"), kDebugViews);
+  p.post.tonemap = enumFromString(j.at("post").at("tonemap"), kTonemaps);
+  p.post.exposure = j.at("post").at("exposure").get<double>();
   p.time = j.at("time").get<double>();
   return p;
 }
@@ -367,8 +402,27 @@ std::string_view toString(Brdf brdf) {
       return "blinn_phong";
     case Brdf::Ggx:
       return "ggx";
+    case Brdf::Kelemen:
+      return "kelemen";
   }
   return "";
+}
+
+std::string_view toString(Tonemap tonemap) {
+  switch (tonemap) {
+    case Tonemap::Reinhard:
+      return "reinhard";
+    case Tonemap::Filmic:
+      return "filmic";
+  }
+  return "";
+}
+
+std::vector<PointLight> defaultExtraLights() {
+  // Fill: front left, warm-neutral, soft, no shadow. Rim: behind and above, back-lights the
+  // ears (transmittance) and outlines the head.
+  return {PointLight{{-0.45, 0.05, 0.35}, 5600.0, 1.0, false},
+          PointLight{{0.15, 0.35, -0.55}, 6500.0, 2.5, true}};
 }
 
 std::string_view toString(DebugView view) {
@@ -397,6 +451,10 @@ const nlohmann::json& paramsSchema() {
 }
 
 nlohmann::json toJson(const RenderParams& p) {
+  json lightJson = pointLightJson(p.light);
+  lightJson["animate"] = p.light.animate;
+  json extras = json::array();
+  for (const PointLight& l : p.lights) extras.push_back(pointLightJson(l));
   return {
       {"camera",
        {{"yaw", p.camera.yaw},
@@ -404,23 +462,34 @@ nlohmann::json toJson(const RenderParams& p) {
         {"distance", p.camera.distance},
         {"target", p.camera.target},
         {"fovy", p.camera.fovy}}},
-      {"sss", {{"enabled", p.sss.enabled}, {"mode", toString(p.sss.mode)}, {"width", p.sss.width}}},
+      {"sss",
+       {{"enabled", p.sss.enabled},
+        {"mode", toString(p.sss.mode)},
+        {"width", p.sss.width},
+        {"samples", p.sss.samples},
+        {"strength", p.sss.strength},
+        {"falloff", p.sss.falloff},
+        {"follow_surface", p.sss.followSurface},
+        {"transmittance", p.sss.transmittance},
+        {"translucency", p.sss.translucency}}},
       {"bloom",
        {{"enabled", p.bloom.enabled},
         {"threshold", p.bloom.threshold},
         {"intensity", p.bloom.intensity},
         {"radius", p.bloom.radius}}},
-      {"light",
-       {{"position", p.light.position},
-        {"temperature", p.light.temperature},
-        {"intensity", p.light.intensity},
-        {"animate", p.light.animate}}},
+      {"light", lightJson},
+      {"lights", extras},
+      {"shadows", {{"map_size", p.shadows.mapSize}}},
       {"skin",
        {{"fitzpatrick", p.skin.fitzpatrick},
         {"roughness", p.skin.roughness},
-        {"brdf", toString(p.skin.brdf)}}},
+        {"brdf", toString(p.skin.brdf)},
+        {"normal_strength", p.skin.normalStrength},
+        {"specular_map", p.skin.specularMap},
+        {"specular", p.skin.specular}}},
       {"scene", {{"sphere", p.scene.sphere}, {"teapot", p.scene.teapot}}},
       {"debug", {{"view", toString(p.debug.view)}}},
+      {"post", {{"tonemap", toString(p.post.tonemap)}, {"exposure", p.post.exposure}}},
       {"time", p.time},
   };
 }

@@ -12,14 +12,16 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
 namespace sss {
 
 enum class SssMode { Separable, SixGaussian };
-enum class Brdf { BlinnPhong, Ggx };
+enum class Brdf { BlinnPhong, Ggx, Kelemen };
 enum class DebugView { Final, Diffuse, Specular, Depth, Matte, Bloom };
+enum class Tonemap { Reinhard, Filmic };
 
 // World units are metres; the origin is the centre of the head, which faces +Z.
 struct CameraParams {
@@ -36,6 +38,12 @@ struct SssParams {
   bool enabled = true;
   SssMode mode = SssMode::Separable;
   double width = 0.015;   // metres; see README "World scale and SSS width"
+  int samples = 11;       // separable kernel taps: 11, 17 or 25 (computed at run time)
+  std::array<double, 3> strength{0.48, 0.41, 0.28};  // per channel, Jimenez's defaults
+  std::array<double, 3> falloff{1.0, 0.37, 0.3};
+  bool followSurface = true;   // reject samples across depth steps and off the skin
+  bool transmittance = true;   // light through thin parts (ears), Jimenez et al. 2010
+  double translucency = 0.83;
 
   bool operator==(const SssParams&) const = default;
 };
@@ -49,11 +57,17 @@ struct BloomParams {
   bool operator==(const BloomParams&) const = default;
 };
 
-struct LightParams {
+// A point light of the rig; the first (`light`) may also animate.
+struct PointLight {
   std::array<double, 3> position{0.35, 0.35, 0.45};  // metres, world space
   double temperature = 6500.0;                        // kelvin, 1800..10000
   double intensity = 3.0;
-  bool animate = false;                               // orbit about +Y, driven by `time`
+  bool shadow = true;                                 // casts a shadow map
+  bool operator==(const PointLight&) const = default;
+};
+
+struct LightParams : PointLight {
+  bool animate = false;  // orbit about +Y, driven by `time`
 
   bool operator==(const LightParams&) const = default;
 };
@@ -62,6 +76,9 @@ struct SkinParams {
   int fitzpatrick = 2;  // 1..6
   double roughness = 0.35;
   Brdf brdf = Brdf::Ggx;
+  double normalStrength = 1.0;  // tangent-space normal map, 0 = off
+  bool specularMap = true;      // Map-SPEC.jpg scales specular and occludes ambient light
+  double specular = 1.0;        // specular intensity multiplier
 
   bool operator==(const SkinParams&) const = default;
 };
@@ -73,6 +90,20 @@ struct SceneParams {
   bool operator==(const SceneParams&) const = default;
 };
 
+struct ShadowParams {
+  int mapSize = 1024;  // texels per side of each light's shadow map, 256..4096
+  bool operator==(const ShadowParams&) const = default;
+};
+
+struct PostParams {
+  Tonemap tonemap = Tonemap::Reinhard;
+  double exposure = 1.0;  // multiplies linear HDR before tone mapping
+  bool operator==(const PostParams&) const = default;
+};
+
+// The default fill and rim lights that complete the key light (`light`) to a three-point rig.
+std::vector<PointLight> defaultExtraLights();
+
 struct DebugParams {
   DebugView view = DebugView::Final;
 
@@ -83,10 +114,13 @@ struct RenderParams {
   CameraParams camera;
   SssParams sss;
   BloomParams bloom;
-  LightParams light;
+  LightParams light;                                    // the key light
+  std::vector<PointLight> lights = defaultExtraLights();  // up to 2 more: fill and rim
+  ShadowParams shadows;
   SkinParams skin;
   SceneParams scene;
   DebugParams debug;
+  PostParams post;
   double time = 0.0;  // seconds; drives the light animation deterministically
 
   bool operator==(const RenderParams&) const = default;
@@ -125,5 +159,8 @@ std::string_view paramsSchemaText();
 std::string_view toString(SssMode);
 std::string_view toString(Brdf);
 std::string_view toString(DebugView);
+std::string_view toString(Tonemap);
+
+constexpr size_t kMaxExtraLights = 2;
 
 }  // namespace sss

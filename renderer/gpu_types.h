@@ -2,22 +2,42 @@
 // side without the other fails to compile.
 #pragma once
 
+#include <cstdint>
+
 #include <glm/glm.hpp>
 
 namespace sss::gpu {
+
+constexpr int kMaxLights = 3;
+
+// shaders/frame_uniforms.glsl: Light.
+struct LightUniforms {
+  glm::vec4 position;  // xyz world, w = 1 when on
+  glm::vec4 color;     // rgb colour * intensity, w = 1 when it has a shadow map
+  glm::mat4 shadowViewProj;
+  glm::vec4 shadow;    // x near, y far, z texel size in UV, w normal offset (metres)
+};
+static_assert(sizeof(LightUniforms) == 112);
 
 // shaders/frame_uniforms.glsl: FrameUniforms (set 0, binding 0 of the G-buffer pass).
 struct FrameUniforms {
   glm::mat4 view;
   glm::mat4 proj;
   glm::vec4 cameraPos;
-  glm::vec4 lightPos;
-  glm::vec4 lightColor;
+  LightUniforms lights[kMaxLights];
   glm::vec4 ambient;
-  glm::vec4 skin;  // x roughness, y brdf (0 Blinn-Phong, 1 GGX), z F0, w specular scale
+  glm::vec4 skin;      // x roughness, y brdf (0 Blinn-Phong, 1 GGX, 2 Kelemen), z F0, w specular scale
   glm::vec4 skinTint;
+  glm::vec4 maps;      // x normal strength, y specular map on, z specular map scale
+  glm::vec4 transmit;  // x transmittance on, y profile mm per metre of thickness
 };
-static_assert(sizeof(FrameUniforms) == 224);
+static_assert(sizeof(FrameUniforms) == 128 + 16 + 3 * 112 + 5 * 16);
+
+// shaders/shadow.vert: Push.
+struct ShadowPush {
+  glm::mat4 modelViewProj;
+};
+static_assert(sizeof(ShadowPush) == 64);
 
 // shaders/frame_uniforms.glsl: ObjectConstants (push constants of the G-buffer pass).
 struct ObjectConstants {
@@ -35,8 +55,9 @@ struct SeparableKernel {
 static_assert(sizeof(SeparableKernel) == 400);
 struct SeparablePush {
   glm::vec2 uvPerMmAtUnitDepth;
+  float rejectPerMetre;
 };
-static_assert(sizeof(SeparablePush) == 8);
+static_assert(sizeof(SeparablePush) == 12);
 
 // shaders/sss_gaussian.frag: Push.
 struct GaussianPush {
@@ -44,8 +65,9 @@ struct GaussianPush {
   float sigmaMm;
   float lastStep;  // 1 for the last Gaussian
   glm::vec4 weight;
+  float rejectPerMetre;
 };
-static_assert(sizeof(GaussianPush) == 32);
+static_assert(sizeof(GaussianPush) == 36);
 
 // shaders/bloom_bright.frag and bloom_blur.frag: Push.
 struct BloomBrightPush {
@@ -61,7 +83,9 @@ static_assert(sizeof(BloomBlurPush) == 8);
 struct CompositePush {
   float bloomIntensity;
   float depthScale;
+  float exposure;
+  int32_t tonemap;  // 0 Reinhard, 1 filmic
 };
-static_assert(sizeof(CompositePush) == 8);
+static_assert(sizeof(CompositePush) == 16);
 
 }  // namespace sss::gpu

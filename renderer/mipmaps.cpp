@@ -26,10 +26,8 @@ uint8_t linearToSrgb(float c) {
   return static_cast<uint8_t>(std::lround(s * 255.0f));
 }
 
-}  // namespace
-
-std::vector<std::vector<uint8_t>> buildSrgbMipChain(const ImageData& image) {
-  const auto& lut = srgbToLinearTable();
+template <typename Average>
+std::vector<std::vector<uint8_t>> buildMipChain(const ImageData& image, Average average) {
   std::vector<std::vector<uint8_t>> levels{image.rgba};
   uint32_t w = image.width, h = image.height;
   while (w > 1 || h > 1) {
@@ -43,8 +41,7 @@ std::vector<std::vector<uint8_t>> buildSrgbMipChain(const ImageData& image) {
         const uint8_t* p[4] = {&src[(size_t(y0) * w + x0) * 4], &src[(size_t(y0) * w + x1) * 4],
                                &src[(size_t(y1) * w + x0) * 4], &src[(size_t(y1) * w + x1) * 4]};
         uint8_t* out = &dst[(size_t(y) * nw + x) * 4];
-        for (int c = 0; c < 3; ++c)
-          out[c] = linearToSrgb(0.25f * (lut[p[0][c]] + lut[p[1][c]] + lut[p[2][c]] + lut[p[3][c]]));
+        for (int c = 0; c < 3; ++c) out[c] = average(p[0][c], p[1][c], p[2][c], p[3][c]);
         out[3] = static_cast<uint8_t>((p[0][3] + p[1][3] + p[2][3] + p[3][3] + 2) / 4);
       }
     levels.push_back(std::move(dst));
@@ -52,6 +49,21 @@ std::vector<std::vector<uint8_t>> buildSrgbMipChain(const ImageData& image) {
     h = nh;
   }
   return levels;
+}
+
+}  // namespace
+
+std::vector<std::vector<uint8_t>> buildSrgbMipChain(const ImageData& image) {
+  const auto& lut = srgbToLinearTable();
+  return buildMipChain(image, [&](uint8_t a, uint8_t b, uint8_t c, uint8_t d) {
+    return linearToSrgb(0.25f * (lut[a] + lut[b] + lut[c] + lut[d]));
+  });
+}
+
+std::vector<std::vector<uint8_t>> buildLinearMipChain(const ImageData& image) {
+  return buildMipChain(image, [](uint8_t a, uint8_t b, uint8_t c, uint8_t d) {
+    return static_cast<uint8_t>((a + b + c + d + 2) / 4);
+  });
 }
 
 }  // namespace sss

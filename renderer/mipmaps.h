@@ -11,5 +11,7 @@ namespace sss {
 
 // Level 0 is the image itself; the last level is 1x1.
 std::vector<std::vector<uint8_t>> buildSrgbMipChain(const ImageData& image);
+// The same for data textures (normal and specular maps): plain averages of the stored values.
+std::vector<std::vector<uint8_t>> buildLinearMipChain(const ImageData& image);
 
 }  // namespace sss

@@ -40,11 +40,20 @@ RenderTarget::Impl::Impl(const vkx::Context& ctx, uint32_t width, uint32_t heigh
                                                                       .queryCount = kMaxTimestamps});
 }
 
+vkx::Image& RenderTarget::Impl::shadowMap(const vkx::Context& ctx, size_t light, uint32_t size) {
+  vkx::Image& map = shadowMaps.at(light);
+  if (!*map.image || map.extent.width != size)
+    map = vkx::createImage(ctx, {{size, size}, fmt::kDepth, U::eDepthStencilAttachment | U::eSampled, 1,
+                                 vk::ImageAspectFlagBits::eDepth, "shadow_map"});
+  return map;
+}
+
 uint64_t RenderTarget::Impl::memoryBytes() const {
   uint64_t total = 0;
   for (const vkx::Image* img : {&diffuse, &specular, &linearDepth, &matte, &depth, &sssA, &sssB, &sssAccum,
                                 &bloomA, &bloomB, &output})
     total += img->bytes;
+  for (const vkx::Image& map : shadowMaps) total += map.bytes;
   for (const vkx::Buffer* buf : {&readback, &frameUniforms, &kernel}) total += buf->bytes;
   return total;
 }

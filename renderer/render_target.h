@@ -3,6 +3,7 @@
 // timestamp queries. Internal to the renderer; clients see the opaque sss::RenderTarget.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,10 @@ struct RenderTarget::Impl {
   vkx::Buffer readback;
   vkx::Buffer frameUniforms;  // gpu::FrameUniforms, host-visible
   vkx::Buffer kernel;         // gpu::SeparableKernel, host-visible
+  // One shadow map per light slot, created when a light first casts a shadow and re-created
+  // when the requested size changes.
+  std::array<vkx::Image, 3> shadowMaps;
+  vkx::Image& shadowMap(const vkx::Context& ctx, size_t light, uint32_t size);
 
   vk::raii::CommandPool pool{nullptr};
   vk::raii::CommandBuffer cmd{nullptr};

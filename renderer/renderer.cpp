@@ -1,9 +1,10 @@
 // Renderer facade (see renderer.h): owns the Vulkan context, the shared scene (meshes,
 // textures, samplers) and every pass; renders one frame into a client's RenderTarget:
-//   gbuffer -> SSS (separable or six-Gaussian) -> bloom -> composite -> readback.
+//   shadow maps -> gbuffer -> SSS (separable or six-Gaussian) -> bloom -> composite -> readback.
 #include "renderer.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstring>
 #include <stdexcept>
@@ -15,6 +16,7 @@
 #include "passes/gbuffer_pass.h"
 #include "passes/readback_pass.h"
 #include "passes/sss_separable_pass.h"
+#include "passes/shadow_pass.h"
 #include "passes/sss_six_gaussian_pass.h"
 #include "render_target.h"
 #include "scene/assets.h"
@@ -38,11 +40,48 @@ GpuMesh upload(const vkx::Context& ctx, const vk::raii::CommandPool& pool, const
   return gpu;
 }
 
-vkx::Image uploadSrgbTexture(const vkx::Context& ctx, const vk::raii::CommandPool& pool, const ImageData& image,
-                             const char* name) {
-  auto chain = buildSrgbMipChain(image);
+// Colour textures are sRGB (sampling returns linear values); data textures are UNORM.
+vkx::Image uploadTexture(const vkx::Context& ctx, const vk::raii::CommandPool& pool, const ImageData& image,
+                         bool srgb, const char* name) {
+  auto chain = srgb ? buildSrgbMipChain(image) : buildLinearMipChain(image);
   std::vector<std::span<const uint8_t>> levels(chain.begin(), chain.end());
-  return vkx::uploadTexture(ctx, pool, vk::Format::eR8G8B8A8Srgb, image.width, image.height, levels, name);
+  return vkx::uploadTexture(ctx, pool, srgb ? vk::Format::eR8G8B8A8Srgb : vk::Format::eR8G8B8A8Unorm, image.width,
+                            image.height, levels, name);
+}
+
+// 1 / the mean of the specular map's red channel, so that the map redistributes specular
+// intensity over the face without changing its overall level.
+float meanNormalisation(const ImageData& image) {
+  double sum = 0.0;
+  for (size_t i = 0; i < image.rgba.size(); i += 4) sum += image.rgba[i];
+  double mean = sum / (255.0 * double(image.rgba.size() / 4));
+  return mean > 1e-3 ? float(1.0 / mean) : 1.0f;
+}
+
+// A 1x1 depth image cleared to the far plane, bound for lights that cast no shadow.
+vkx::Image makeNoShadowMap(const vkx::Context& ctx, const vk::raii::CommandPool& pool) {
+  using U = vk::ImageUsageFlagBits;
+  vkx::Image img = vkx::createImage(ctx, {{1, 1}, fmt::kDepth, U::eDepthStencilAttachment | U::eSampled, 1,
+                                          vk::ImageAspectFlagBits::eDepth, "no_shadow"});
+  vkx::submitOnce(ctx, pool, [&](const vk::raii::CommandBuffer& cmd) {
+    beginDepthRendering(cmd, img);
+    cmd.endRendering();
+    img.transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal);
+  });
+  return img;
+}
+
+vk::raii::Sampler makeCompareSampler(const vk::raii::Device& device) {
+  // Nearest: lavapipe cannot filter D32 linearly; the shader filters gathered comparisons itself.
+  return vk::raii::Sampler(device, vk::SamplerCreateInfo{.magFilter = vk::Filter::eNearest,
+                                                         .minFilter = vk::Filter::eNearest,
+                                                         .mipmapMode = vk::SamplerMipmapMode::eNearest,
+                                                         .addressModeU = vk::SamplerAddressMode::eClampToEdge,
+                                                         .addressModeV = vk::SamplerAddressMode::eClampToEdge,
+                                                         .addressModeW = vk::SamplerAddressMode::eClampToEdge,
+                                                         .compareEnable = VK_TRUE,
+                                                         .compareOp = vk::CompareOp::eLessOrEqual,
+                                                         .maxLod = 0.0f});
 }
 
 ImageData flipRows(ImageData image) {
@@ -58,7 +97,7 @@ vk::raii::Sampler makeSampler(const vk::raii::Device& device, vk::Filter filter,
   return vk::raii::Sampler(device, vk::SamplerCreateInfo{
                                        .magFilter = filter,
                                        .minFilter = filter,
-                                       .mipmapMode = vk::SamplerMipmapMode::eLinear,
+                                       .mipmapMode = mipmaps ? vk::SamplerMipmapMode::eLinear : vk::SamplerMipmapMode::eNearest,
                                        .addressModeU = mode,
                                        .addressModeV = mode,
                                        .addressModeW = mode,
@@ -74,18 +113,20 @@ struct Renderer::Impl {
   vk::raii::Sampler linearClamp;
   vk::raii::Sampler nearestClamp;
   vk::raii::Sampler textureSampler;
+  vk::raii::Sampler shadowSampler;
   GpuMesh head, sphere, teapot;
   glm::mat4 headModel;
-  vkx::Image albedo, white;
-  std::vector<KernelTap> separableKernel;
+  vkx::Image albedo, normalMap, specularMap, white, flatNormal, noShadow;
+  float specularMapScale;
+  ShadowPass shadows;
   GBufferPass gbuffer;
   SssSeparablePass sssSeparable;
   SssSixGaussianPass sssSixGaussian;
   BloomPass bloom;
   CompositePass composite;
 
-  Impl(const RendererConfig& config, const std::filesystem::path& assetDir, const MeshData& headMesh,
-       const ImageData& albedoImage)
+  Impl(const RendererConfig& config, const MeshData& headMesh, const ImageData& albedoImage,
+       const ImageData& normalImage, const ImageData& specularImage)
       : ctx({.device = config.device, .validation = config.validation,
              .printValidationMessages = config.printValidationMessages}),
         uploadPool(ctx.device(), vk::CommandPoolCreateInfo{.flags = vk::CommandPoolCreateFlagBits::eTransient,
@@ -93,33 +134,41 @@ struct Renderer::Impl {
         linearClamp(makeSampler(ctx.device(), vk::Filter::eLinear, vk::SamplerAddressMode::eClampToEdge, false)),
         nearestClamp(makeSampler(ctx.device(), vk::Filter::eNearest, vk::SamplerAddressMode::eClampToEdge, false)),
         textureSampler(makeSampler(ctx.device(), vk::Filter::eLinear, vk::SamplerAddressMode::eRepeat, true)),
+        shadowSampler(makeCompareSampler(ctx.device())),
         head(upload(ctx, uploadPool, headMesh)),
         sphere(upload(ctx, uploadPool, makeUvSphere())),
         teapot(upload(ctx, uploadPool, makeTeapot())),
         headModel(headModelMatrix(headMesh.boundsMin, headMesh.boundsMax)),
-        albedo(uploadSrgbTexture(ctx, uploadPool, albedoImage, "albedo")),
-        white(uploadSrgbTexture(ctx, uploadPool, ImageData{1, 1, {255, 255, 255, 255}}, "white")),
-        separableKernel(separableKernelQuality0()),
+        albedo(uploadTexture(ctx, uploadPool, albedoImage, true, "albedo")),
+        normalMap(uploadTexture(ctx, uploadPool, normalImage, false, "normal_map")),
+        specularMap(uploadTexture(ctx, uploadPool, specularImage, false, "specular_map")),
+        white(uploadTexture(ctx, uploadPool, ImageData{1, 1, {255, 255, 255, 255}}, true, "white")),
+        flatNormal(uploadTexture(ctx, uploadPool, ImageData{1, 1, {128, 128, 255, 255}}, false, "flat_normal")),
+        noShadow(makeNoShadowMap(ctx, uploadPool)),
+        specularMapScale(meanNormalisation(specularImage)),
+        shadows(ctx),
         gbuffer(ctx),
-        sssSeparable(ctx, static_cast<int>(separableKernel.size())),
+        sssSeparable(ctx),
         sssSixGaussian(ctx),
         bloom(ctx),
-        composite(ctx) {
-    (void)assetDir;
-  }
+        composite(ctx) {}
 
-  Samplers samplers() const { return {*linearClamp, *nearestClamp, *textureSampler}; }
+  Samplers samplers() const { return {*linearClamp, *nearestClamp, *textureSampler, *shadowSampler}; }
 };
 
 std::unique_ptr<Renderer> Renderer::create(const RendererConfig& config) {
   std::filesystem::path assetDir = resolveAssetDir(config.assetDir);
   verifyAssets(assetDir);
-  MeshData headMesh = loadGltfMesh(assetDir / "LeePerrySmith" / "LeePerrySmith.glb");
+  const auto dir = assetDir / "LeePerrySmith";
+  MeshData headMesh = loadGltfMesh(dir / "LeePerrySmith.glb");
   // The maps were authored for three.js, which flips images on upload (flipY): v = 0 is the
-  // image's bottom row. Flipping the rows once here keeps the mesh's UVs as they are.
-  ImageData albedo = flipRows(loadImage(assetDir / "LeePerrySmith" / "Map-COL.jpg"));
+  // image's bottom row. Flipping the rows once here keeps the mesh's UVs (and the tangent
+  // frames computed from them, which the normal map's green-up convention expects) as they are.
+  ImageData albedo = flipRows(loadImage(dir / "Map-COL.jpg"));
+  ImageData normal = flipRows(loadImage(dir / "Infinite-Level_02_Tangent_SmoothUV.jpg"));
+  ImageData specular = flipRows(loadImage(dir / "Map-SPEC.jpg"));
   try {
-    return std::unique_ptr<Renderer>(new Renderer(std::make_unique<Impl>(config, assetDir, headMesh, albedo)));
+    return std::unique_ptr<Renderer>(new Renderer(std::make_unique<Impl>(config, headMesh, albedo, normal, specular)));
   } catch (const vk::SystemError& e) {
     throw RendererError(std::string("Vulkan initialisation failed: ") + e.what());
   }
@@ -151,40 +200,62 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params) {
   const float aspect = float(t.extent.width) / float(t.extent.height);
   try {
     auto uniforms = makeFrameUniforms(params, aspect);
+    uniforms.maps.z = r.specularMapScale;
     std::memcpy(t.frameUniforms.mapped, &uniforms, sizeof(uniforms));
     t.frameUniforms.flush(r.ctx.device());
+    const auto& s = params.sss;
+    auto taps = computeSeparableKernel(s.samples, glm::vec3(s.strength[0], s.strength[1], s.strength[2]),
+                                       glm::vec3(s.falloff[0], s.falloff[1], s.falloff[2]));
     gpu::SeparableKernel kernel{};
-    for (size_t i = 0; i < r.separableKernel.size(); ++i)
-      kernel.taps[i] = glm::vec4(r.separableKernel[i].weight, r.separableKernel[i].offset);
+    for (size_t i = 0; i < taps.size() && i < size_t(gpu::kMaxKernelTaps); ++i)
+      kernel.taps[i] = glm::vec4(taps[i].weight, taps[i].offset);
     std::memcpy(t.kernel.mapped, &kernel, sizeof(kernel));
     t.kernel.flush(r.ctx.device());
 
     std::vector<GBufferPass::Draw> draws;
-    draws.push_back({&r.head, {r.headModel, glm::vec4(1.0f), glm::vec4(1.0f, 1.0f, 0.0f, 0.0f)}, &r.albedo});
-    if (params.scene.sphere)
-      draws.push_back({&r.sphere, {sphereModelMatrix(), glm::vec4(kSphereColor, 1.0f), glm::vec4(0.0f)}, &r.white});
-    if (params.scene.teapot)
-      draws.push_back({&r.teapot, {teapotModelMatrix(), glm::vec4(kTeapotColor, 1.0f), glm::vec4(0.0f)}, &r.white});
+    std::vector<ShadowPass::Caster> casters;
+    draws.push_back({&r.head, {r.headModel, glm::vec4(1.0f), glm::vec4(1.0f, 1.0f, 0.0f, 0.0f)}, &r.albedo,
+                     &r.normalMap, &r.specularMap});
+    casters.push_back({&r.head, r.headModel});
+    if (params.scene.sphere) {
+      draws.push_back({&r.sphere, {sphereModelMatrix(), glm::vec4(kSphereColor, 1.0f), glm::vec4(0.0f)}, &r.white,
+                       &r.flatNormal, &r.white});
+      casters.push_back({&r.sphere, sphereModelMatrix()});
+    }
+    if (params.scene.teapot) {
+      draws.push_back({&r.teapot, {teapotModelMatrix(), glm::vec4(kTeapotColor, 1.0f), glm::vec4(0.0f)}, &r.white,
+                       &r.flatNormal, &r.white});
+      casters.push_back({&r.teapot, teapotModelMatrix()});
+    }
 
     const auto& cmd = t.cmd;
     cmd.reset();
     cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
     FrameRecorder rec(cmd, *t.queries, RenderTarget::Impl::kMaxTimestamps);
     Samplers samplers = r.samplers();
-    r.gbuffer.record(rec, t, samplers, draws, kBackgroundColor);
+    std::array<vkx::Image*, gpu::kMaxLights> shadowMaps{&r.noShadow, &r.noShadow, &r.noShadow};
+    auto lights = rigLights(params);
+    for (size_t i = 0; i < lights.size(); ++i) {
+      if (!lights[i].shadow) continue;
+      shadowMaps[i] = &t.shadowMap(r.ctx, i, uint32_t(params.shadows.mapSize));
+      r.shadows.record(rec, *shadowMaps[i], uniforms.lights[i].shadowViewProj, casters, "shadow_" + std::to_string(i));
+    }
+    r.gbuffer.record(rec, t, samplers, draws, kBackgroundColor, shadowMaps);
 
     vkx::Image* diffuse = &t.diffuse;
     if (params.sss.enabled && params.sss.width > 0.0) {
       glm::vec2 uvPerMm = sssUvPerMm(params, aspect);
-      diffuse = params.sss.mode == SssMode::Separable ? &r.sssSeparable.record(rec, t, samplers, uvPerMm)
-                                                      : &r.sssSixGaussian.record(rec, t, samplers, uvPerMm);
+      float reject = params.sss.followSurface ? followSurfaceRejectPerMetre(params.sss) : 0.0f;
+      diffuse = params.sss.mode == SssMode::Separable
+                    ? &r.sssSeparable.record(rec, t, samplers, uvPerMm, params.sss.samples, reject)
+                    : &r.sssSixGaussian.record(rec, t, samplers, uvPerMm, reject);
     }
     float sigmaPixels = float(params.bloom.radius) * float(t.extent.height) / 720.0f;
     vkx::Image& bloom = params.bloom.enabled
                             ? r.bloom.record(rec, t, samplers, *diffuse, float(params.bloom.threshold), sigmaPixels)
                             : r.bloom.recordCleared(rec, t);
     r.composite.record(rec, t, samplers, *diffuse, bloom, params.debug.view,
-                       params.bloom.enabled ? float(params.bloom.intensity) : 0.0f);
+                       params.bloom.enabled ? float(params.bloom.intensity) : 0.0f, params.post);
     recordReadback(rec, t);
     cmd.end();
 

@@ -52,6 +52,38 @@ glm::vec3 fitzpatrickTint(int type) {
   return srgbToLinear(kSkin[i]) / srgbToLinear(kSkin[1]);
 }
 
+ShadowProjection shadowProjection(glm::vec3 lightPos) {
+  float distance = std::max(glm::length(lightPos), kShadowCasterRadius * 1.05f);
+  float halfAngle = std::asin(std::min(kShadowCasterRadius / distance, 0.99f));
+  float nearPlane = std::max(distance - kShadowCasterRadius, 0.01f);
+  float farPlane = distance + kShadowCasterRadius;
+  glm::vec3 up = std::abs(lightPos.y) > 0.95f * distance ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+  glm::mat4 view = glm::lookAt(lightPos, glm::vec3(0.0f), up);
+  glm::mat4 proj = glm::perspective(2.0f * halfAngle, 1.0f, nearPlane, farPlane);
+  return {proj * view, nearPlane, farPlane};
+}
+
+std::vector<PointLight> rigLights(const RenderParams& p) {
+  std::vector<PointLight> lights;
+  PointLight key = p.light;
+  glm::vec3 keyPos = lightPosition(p.light, p.time);
+  key.position = {keyPos.x, keyPos.y, keyPos.z};
+  lights.push_back(key);
+  for (const PointLight& extra : p.lights) lights.push_back(extra);
+  if (lights.size() > size_t(gpu::kMaxLights)) lights.resize(gpu::kMaxLights);
+  return lights;
+}
+
+float transmittanceMmPerMetre(const SssParams& sss) {
+  double width = std::max(sss.width, 1e-4);
+  return float((3.0 / width) * (1.0 - sss.translucency) / (1.0 - kReferenceTranslucency));
+}
+
+float followSurfaceRejectPerMetre(const SssParams& sss) {
+  double reach = 2.0 * std::max(sss.width, 1e-4) / 3.0;
+  return float(1.0 / (4.0 * reach));
+}
+
 gpu::FrameUniforms makeFrameUniforms(const RenderParams& p, float aspect) {
   gpu::FrameUniforms u{};
   glm::vec3 eye = cameraPosition(p.camera);
@@ -59,11 +91,24 @@ gpu::FrameUniforms makeFrameUniforms(const RenderParams& p, float aspect) {
   u.proj = glm::perspective(glm::radians(float(p.camera.fovy)), aspect, kNearPlane, kFarPlane);
   u.proj[1][1] *= -1.0f;  // Vulkan's framebuffer y points down
   u.cameraPos = glm::vec4(eye, 1.0f);
-  u.lightPos = glm::vec4(lightPosition(p.light, p.time), 1.0f);
-  u.lightColor = glm::vec4(colorTemperatureToLinearRgb(p.light.temperature) * float(p.light.intensity), 0.0f);
+  auto lights = rigLights(p);
+  for (size_t i = 0; i < lights.size(); ++i) {
+    glm::vec3 pos = toVec3(lights[i].position);
+    ShadowProjection shadow = shadowProjection(pos);
+    u.lights[i].position = glm::vec4(pos, 1.0f);
+    u.lights[i].color = glm::vec4(colorTemperatureToLinearRgb(lights[i].temperature) * float(lights[i].intensity),
+                                  lights[i].shadow ? 1.0f : 0.0f);
+    u.lights[i].shadowViewProj = shadow.viewProj;
+    u.lights[i].shadow = glm::vec4(shadow.nearPlane, shadow.farPlane, 1.0f / float(p.shadows.mapSize), kShadowNormalOffset);
+  }
   u.ambient = glm::vec4(0.05f, 0.05f, 0.055f, 0.0f);
-  u.skin = glm::vec4(float(p.skin.roughness), p.skin.brdf == Brdf::Ggx ? 1.0f : 0.0f, kSkinF0, 1.0f);
+  float brdf = p.skin.brdf == Brdf::Kelemen ? 2.0f : p.skin.brdf == Brdf::Ggx ? 1.0f : 0.0f;
+  u.skin = glm::vec4(float(p.skin.roughness), brdf, kSkinF0, float(p.skin.specular));
   u.skinTint = glm::vec4(fitzpatrickTint(p.skin.fitzpatrick), 0.0f);
+  u.maps = glm::vec4(float(p.skin.normalStrength), p.skin.specularMap ? 1.0f : 0.0f, 1.0f, 0.0f);
+  // Transmittance is subsurface light too: SSS off (or width 0) means opaque skin.
+  bool transmit = p.sss.enabled && p.sss.transmittance && p.sss.width > 0.0;
+  u.transmit = glm::vec4(transmit ? 1.0f : 0.0f, transmittanceMmPerMetre(p.sss), 0.0f, 0.0f);
   return u;
 }
 

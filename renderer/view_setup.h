@@ -10,6 +10,8 @@
 // +-2w/3 (1 cm at the default w = 0.015); w = 0.003 is physical scale.
 #pragma once
 
+#include <vector>
+
 #include <glm/glm.hpp>
 
 #include "gpu_types.h"
@@ -24,6 +26,11 @@ constexpr float kNearPlane = 0.01f;
 constexpr float kFarPlane = 20.0f;
 constexpr float kSkinF0 = 0.028f;
 constexpr float kLightOrbitSeconds = 8.0f;  // one turn of the animated light
+// Bounding sphere (about the origin) of everything that casts shadows: the bust, sphere, teapot.
+constexpr float kShadowCasterRadius = 0.34f;
+constexpr float kShadowNormalOffset = 0.0015f;  // metres along the normal against acne
+// Jimenez's reference translucency, at which thickness maps 1:1 onto profile millimetres.
+constexpr double kReferenceTranslucency = 0.83;
 
 glm::vec3 cameraPosition(const CameraParams& camera);
 // Light position at `time` (rotated about +Y through the origin when animating).
@@ -31,7 +38,25 @@ glm::vec3 lightPosition(const LightParams& light, double time);
 // Albedo multiplier of each Fitzpatrick type, relative to the scan (type II = identity).
 glm::vec3 fitzpatrickTint(int type);
 
+// A light's shadow-map projection: perspective from the light towards the origin, just wide and
+// deep enough for the shadow casters' bounding sphere.
+struct ShadowProjection {
+  glm::mat4 viewProj;
+  float nearPlane;
+  float farPlane;
+};
+ShadowProjection shadowProjection(glm::vec3 lightPosition);
+
+// The lights of the rig in order (key, then `lights`), with their world positions at `time`.
+std::vector<PointLight> rigLights(const RenderParams& params);
+
+// Everything but the asset-dependent specular-map scale (maps.z), which the renderer sets.
 gpu::FrameUniforms makeFrameUniforms(const RenderParams& params, float aspect);
+
+// Profile millimetres per metre of thickness for transmittance (see README).
+float transmittanceMmPerMetre(const SssParams& sss);
+// Follow surface: a sample's weight falls to 0 over a depth difference of 4 kernel reaches.
+float followSurfaceRejectPerMetre(const SssParams& sss);
 
 // UV offset of one profile millimetre at linear depth 1, along x and y.
 glm::vec2 sssUvPerMm(const RenderParams& params, float aspect);

@@ -1,5 +1,7 @@
-// Specular BRDFs of the seed: normalised Blinn-Phong and GGX (Trowbridge-Reitz D, Schlick F,
-// Smith-Schlick G). Both return reflected radiance per unit incoming radiance, N.L included.
+// Specular BRDFs: normalised Blinn-Phong and GGX (Trowbridge-Reitz D, Schlick F, Smith-Schlick
+// G) from the seed, and Kelemen / Szirmay-Kalos with a Beckmann distribution (the skin model of
+// d'Eon & Luebke and of Jimenez's demo). Each returns reflected radiance per unit incoming
+// radiance, N.L included.
 #ifndef SSS_BRDF_GLSL
 #define SSS_BRDF_GLSL
 
@@ -33,6 +35,24 @@ float specularGgx(vec3 N, vec3 V, vec3 L, float roughness, float f0) {
   float k = (roughness + 1.0) * (roughness + 1.0) / 8.0;  // Schlick-GGX for direct light
   float G = (nDotL / (nDotL * (1.0 - k) + k)) * (nDotV / (nDotV * (1.0 - k) + k));
   return D * F * G / (4.0 * nDotV);  // = D F G / (4 N.L N.V) * N.L
+}
+
+// Kelemen / Szirmay-Kalos: Beckmann P_H (evaluated directly rather than from the reference's
+// lookup texture) times Fresnel over |L + V|^2 with the unnormalised half vector. Fresnel is
+// the reference demo's lerp(0.25, Schlick, 0.82), which keeps a floor of reflectance at normal
+// incidence; the roughness is Beckmann's m.
+float specularKelemen(vec3 N, vec3 V, vec3 L, float m, float f0) {
+  float nDotL = dot(N, L);
+  if (nDotL <= 0.0) return 0.0;
+  vec3 h = L + V;
+  vec3 H = normalize(h);
+  float nDotH = max(dot(N, H), 1e-4);
+  float c2 = nDotH * nDotH;
+  float tan2 = (1.0 - c2) / c2;
+  float m2 = m * m;
+  float ph = exp(-tan2 / m2) / (m2 * c2 * c2);
+  float F = mix(0.25, fresnelSchlick(f0, max(dot(H, V), 0.0)), 0.82);
+  return nDotL * max(ph * F / dot(h, h), 0.0);
 }
 
 #endif

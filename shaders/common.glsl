@@ -17,4 +17,11 @@ vec3 srgbEncode(vec3 c) {
 // Reinhard (per channel): maps [0, inf) to [0, 1).
 vec3 tonemapReinhard(vec3 c) { return c / (1.0 + c); }
 
+// Hable's filmic curve (Uncharted 2) with the reference demo's constants, white point 11.2.
+vec3 hableCurve(vec3 x) {
+  const float A = 0.15, B = 0.50, C = 0.10, D = 0.20, E = 0.02, F = 0.30;
+  return ((x * (A * x + C * B) + D * E) / (x * (A * x + B) + D * F)) - E / F;
+}
+vec3 tonemapFilmic(vec3 c) { return hableCurve(c) / hableCurve(vec3(11.2)); }
+
 #endif

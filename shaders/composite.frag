@@ -1,6 +1,6 @@
 #version 450
-// Composite: (scattered) diffuse + specular + bloom in linear HDR, Reinhard tone mapping and the
-// sRGB transfer function, into the RGBA8 image that is read back. The debug views show one
+// Composite: (scattered) diffuse + specular + bloom in linear HDR, exposure, tone mapping
+// (Reinhard or Hable's filmic curve) and the sRGB transfer function, into the RGBA8 image that is read back. The debug views show one
 // channel each (seed Figure 6); the view is a specialisation constant, so each is its own
 // pipeline with no per-pixel branching.
 #extension GL_GOOGLE_include_directive : require
@@ -17,7 +17,14 @@ layout(set = 0, binding = 4) uniform sampler2D matte;
 layout(push_constant, std140) uniform Push {
   float bloomIntensity;  // 0 when bloom is off
   float depthScale;      // depth view shows d / (d + depthScale)
+  float exposure;
+  int tonemap;           // 0 Reinhard, 1 filmic
 } pc;
+
+vec3 tonemap(vec3 c) {
+  c *= pc.exposure;
+  return pc.tonemap == 1 ? tonemapFilmic(c) : tonemapReinhard(c);
+}
 
 layout(location = 0) in vec2 inUv;
 layout(location = 0) out vec4 outColor;
@@ -39,5 +46,5 @@ void main() {
   else if (VIEW == 5) c = textureLod(bloom, inUv, 0.0).rgb * pc.bloomIntensity;
   else c = texelFetch(diffuse, px, 0).rgb + texelFetch(specular, px, 0).rgb +
            textureLod(bloom, inUv, 0.0).rgb * pc.bloomIntensity;
-  outColor = vec4(srgbEncode(tonemapReinhard(c)), 1.0);
+  outColor = vec4(srgbEncode(tonemap(c)), 1.0);
 }

@@ -1,23 +1,33 @@
 // Per-frame and per-object data of the G-buffer pass. Mirrors gpu_types.h (FrameUniforms,
-// ObjectConstants); sizes are pinned there with static_assert.
+// LightUniforms, ObjectConstants); sizes are pinned there with static_assert.
 #ifndef SSS_FRAME_UNIFORMS_GLSL
 #define SSS_FRAME_UNIFORMS_GLSL
+
+const int MAX_LIGHTS = 3;
+
+struct Light {
+  vec4 position;        // xyz world, w = 1 when the light is on
+  vec4 color;           // rgb = colour(temperature) * intensity, w = 1 when it has a shadow map
+  mat4 shadowViewProj;  // world -> the light's clip space (depth 0..1)
+  vec4 shadow;          // x near, y far (metres), z one texel in UV, w normal offset (metres)
+};
 
 layout(set = 0, binding = 0, std140) uniform FrameUniforms {
   mat4 view;
   mat4 proj;
   vec4 cameraPos;   // xyz world
-  vec4 lightPos;    // xyz world
-  vec4 lightColor;  // rgb = colour(temperature) * intensity
+  Light lights[MAX_LIGHTS];
   vec4 ambient;     // rgb
-  vec4 skin;        // x roughness, y brdf (0 Blinn-Phong, 1 GGX), z F0, w specular scale
+  vec4 skin;        // x roughness, y brdf (0 Blinn-Phong, 1 GGX, 2 Kelemen), z F0, w specular scale
   vec4 skinTint;    // rgb Fitzpatrick tint applied to the head's albedo
+  vec4 maps;        // x normal-map strength, y 1 = specular map on, z specular map scale (1 / mean)
+  vec4 transmit;    // x 1 = transmittance on, y profile millimetres per metre of thickness
 } frame;
 
 layout(push_constant, std140) uniform ObjectConstants {
   mat4 model;
   vec4 color;     // rgb albedo multiplier
-  vec4 material;  // x matte (1 = skin), y = 1 when the skin tint applies
+  vec4 material;  // x matte (1 = skin), y = 1 for the head (tint, maps, transmittance)
 } object;
 
 #endif

@@ -1,41 +1,159 @@
 #version 450
 // G-buffer pass (deferred MRT): diffuse irradiance times albedo, specular, linear view depth
-// and the skin matte, for one point light plus a small ambient term. Diffuse and specular are
-// kept apart so that only diffuse light is scattered under the skin.
+// and the skin matte, for up to three point lights with PCF shadow maps plus a small ambient
+// term. Diffuse and specular are kept apart so that only diffuse light is scattered under the
+// skin. On the head: tangent-space normal map, specular map, and light transmitted through thin
+// parts (Jimenez et al. 2010), added to diffuse so that the SSS pass blurs it too.
 #extension GL_GOOGLE_include_directive : require
 #include "frame_uniforms.glsl"
 #include "brdf.glsl"
 
-layout(set = 0, binding = 1) uniform sampler2D albedoTex;  // sRGB format: reads are linear
+layout(set = 0, binding = 1) uniform sampler2D albedoTex;    // sRGB format: reads are linear
+layout(set = 0, binding = 2) uniform sampler2D normalTex;    // tangent space, OpenGL (green up)
+layout(set = 0, binding = 3) uniform sampler2D specularTex;  // specular intensity (one channel)
+// One binding per light (no sampler arrays: lavapipe cannot index them dynamically).
+layout(set = 0, binding = 4) uniform sampler2DShadow shadowCompare0;  // comparison, for PCF
+layout(set = 0, binding = 5) uniform sampler2DShadow shadowCompare1;
+layout(set = 0, binding = 6) uniform sampler2DShadow shadowCompare2;
+layout(set = 0, binding = 7) uniform sampler2D shadowDepth0;  // raw depth, for thickness
+layout(set = 0, binding = 8) uniform sampler2D shadowDepth1;
+layout(set = 0, binding = 9) uniform sampler2D shadowDepth2;
 
 layout(location = 0) in vec3 inWorld;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec2 inUv;
 layout(location = 3) in float inViewDepth;
+layout(location = 4) in vec4 inTangent;
 
 layout(location = 0) out vec4 outDiffuse;
 layout(location = 1) out vec4 outSpecular;
 layout(location = 2) out float outDepth;
 layout(location = 3) out float outMatte;
 
+// The light's clip-space position of a world point, as shadow-map UV and depth.
+vec3 shadowCoord(int i, vec3 world) {
+  vec4 clip = frame.lights[i].shadowViewProj * vec4(world, 1.0);
+  vec3 ndc = clip.xyz / clip.w;
+  return vec3(ndc.xy * 0.5 + 0.5, ndc.z);
+}
+
+float linearShadowDepth(int i, float depth01) {
+  float n = frame.lights[i].shadow.x, f = frame.lights[i].shadow.y;
+  return n * f / (f - depth01 * (f - n));
+}
+
+// A bilinearly filtered comparison from one gather of four comparisons (the depth format has
+// no linear filtering on every device, so the shader weighs them itself).
+float bilinearCompare(sampler2DShadow map, vec2 uv, float z, float texel) {
+  vec4 c = textureGather(map, uv, z);  // (-,+) (+,+) (+,-) (-,-) around uv
+  vec2 f = fract(uv / texel - 0.5);
+  return mix(mix(c.w, c.z, f.x), mix(c.x, c.y, f.x), f.y);
+}
+
+// Four filtered comparisons half a texel apart: a 3x3-texel PCF footprint.
+float shadowVisibility(int i, sampler2DShadow map, vec3 world, vec3 geomN) {
+  vec3 c = shadowCoord(i, world + geomN * frame.lights[i].shadow.w);
+  if (any(lessThan(c.xy, vec2(0.0))) || any(greaterThan(c.xy, vec2(1.0))) || c.z >= 1.0) return 1.0;
+  float texel = frame.lights[i].shadow.z;
+  float t = texel * 0.5;
+  float sum = bilinearCompare(map, c.xy + vec2(-t, -t), c.z, texel) + bilinearCompare(map, c.xy + vec2(t, -t), c.z, texel) +
+              bilinearCompare(map, c.xy + vec2(-t, t), c.z, texel) + bilinearCompare(map, c.xy + vec2(t, t), c.z, texel);
+  return sum * 0.25;
+}
+
+// d'Eon's six Gaussians evaluated at distance d (profile millimetres) as Jimenez's
+// transmittance does: exp(-d^2 / v) per term.
+vec3 transmittanceProfile(float d) {
+  float dd = -d * d;
+  return vec3(0.233, 0.455, 0.649) * exp(dd / 0.0064) + vec3(0.100, 0.336, 0.344) * exp(dd / 0.0484) +
+         vec3(0.118, 0.198, 0.000) * exp(dd / 0.187) + vec3(0.113, 0.007, 0.007) * exp(dd / 0.567) +
+         vec3(0.358, 0.004, 0.000) * exp(dd / 1.99) + vec3(0.078, 0.000, 0.000) * exp(dd / 7.41);
+}
+
+// Light that enters where the light hits the far side and leaves here: thickness is the
+// distance, along the light's view, from the first surface the shadow map saw to this point
+// (shrunk 1 mm inwards so that the surface itself reads as thin).
+vec3 transmitted(int i, sampler2D depthMap, vec3 world, vec3 geomN, vec3 L) {
+  vec3 c = shadowCoord(i, world - geomN * 0.001);
+  if (any(lessThan(c.xy, vec2(0.0))) || any(greaterThan(c.xy, vec2(1.0)))) return vec3(0.0);
+  // The mean of four texels: a single one aliased into stripes where the light grazes the head.
+  vec4 d = textureGather(depthMap, c.xy, 0);
+  float first = 0.25 * (linearShadowDepth(i, d.x) + linearShadowDepth(i, d.y) + linearShadowDepth(i, d.z) +
+                        linearShadowDepth(i, d.w));
+  float here = linearShadowDepth(i, c.z);
+  float thicknessMm = max(here - first, 0.0) * frame.transmit.y;
+  // Jimenez weighs by saturate(0.3 + N.-L); on this scan the 0.3 wrap lit a hard band along the
+  // rim light's terminator, where the shadow map's thickness drops to zero, so the weight here
+  // falls to zero at the terminator instead (squared: the chord there is short but the shadow
+  // map cannot resolve it).
+  float facing = clamp(dot(geomN, -L), 0.0, 1.0);
+  return transmittanceProfile(thicknessMm) * (facing * facing);
+}
+
+// Per-pixel tangent frame from screen-space derivatives (Schüler's cotangent frame, as three.js
+// does for meshes without tangents). The scan's UV islands split vertices, and per-vertex
+// tangents interpolated across those seams showed as bands; the derivative frame has no seams.
+// The sign of the screen basis' orientation makes it independent of Vulkan's y-down origin.
+mat3 cotangentFrame(vec3 N, vec3 p, vec2 uv) {
+  vec3 dp1 = dFdx(p), dp2 = dFdy(p);
+  vec2 duv1 = dFdx(uv), duv2 = dFdy(uv);
+  vec3 dp2perp = cross(dp2, N), dp1perp = cross(N, dp1);
+  vec3 T = dp2perp * duv1.x + dp1perp * duv2.x;
+  vec3 B = dp2perp * duv1.y + dp1perp * duv2.y;
+  float orientation = dot(cross(dp1, dp2), N) < 0.0 ? -1.0 : 1.0;
+  float invMax = inversesqrt(max(max(dot(T, T), dot(B, B)), 1e-20));
+  return mat3(T * (invMax * orientation), B * (invMax * orientation), N);
+}
+
+void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool head, vec3 N, vec3 geomN, vec3 V,
+                vec3 albedo, inout vec3 diffuse, inout vec3 specular) {
+  if (frame.lights[i].position.w < 0.5) return;
+  vec3 L = normalize(frame.lights[i].position.xyz - inWorld);
+  vec3 light = frame.lights[i].color.rgb;
+  bool shadowed = frame.lights[i].color.w > 0.5;
+  float visibility = shadowed ? shadowVisibility(i, compareMap, inWorld, geomN) : 1.0;
+  diffuse += albedo * light * (max(dot(N, L), 0.0) * visibility);
+  if (head && shadowed && frame.transmit.x > 0.5) diffuse += albedo * light * transmitted(i, depthMap, inWorld, geomN, L);
+  float roughness = frame.skin.x, f0 = frame.skin.z;
+  float spec = frame.skin.y > 1.5   ? specularKelemen(N, V, L, roughness, f0)
+               : frame.skin.y > 0.5 ? specularGgx(N, V, L, roughness, f0)
+                                    : specularBlinnPhong(N, V, L, roughness, f0);
+  specular += light * (spec * visibility);
+}
+
 void main() {
-  vec3 N = normalize(inNormal);
-  if (!gl_FrontFacing) N = -N;  // the head scan is open at the neck
+  vec3 geomN = normalize(inNormal);
+  if (!gl_FrontFacing) geomN = -geomN;  // the head scan is open at the neck
+  bool head = object.material.y > 0.5;
+  vec3 N = geomN;
+  if (head && frame.maps.x > 0.0) {
+    mat3 tbn = cotangentFrame(geomN, inWorld, inUv);
+    vec3 n = texture(normalTex, inUv).xyz * 2.0 - 1.0;
+    n.xy *= frame.maps.x;
+    N = normalize(tbn * vec3(n.xy, max(n.z, 1e-3)));
+  }
   vec3 V = normalize(frame.cameraPos.xyz - inWorld);
-  vec3 L = normalize(frame.lightPos.xyz - inWorld);
 
-  vec3 tint = mix(vec3(1.0), frame.skinTint.rgb, object.material.y);
+  vec3 tint = head ? frame.skinTint.rgb : vec3(1.0);
   vec3 albedo = texture(albedoTex, inUv).rgb * object.color.rgb * tint;
-  float nDotL = max(dot(N, L), 0.0);
-  vec3 light = frame.lightColor.rgb;
+  float specularScale = frame.skin.w;
+  float ambientOcclusion = 1.0;
+  if (head && frame.maps.y > 0.5) {
+    // One grey channel: normalised to mean 1 it redistributes specular over the face; where it
+    // is dark (creases, eyelids) it also occludes some of the ambient light.
+    float s = texture(specularTex, inUv).r * frame.maps.z;
+    specularScale *= s;
+    ambientOcclusion = clamp(s, 0.35, 1.0);
+  }
 
-  outDiffuse = vec4(albedo * (light * nDotL + frame.ambient.rgb), 1.0);
+  vec3 diffuse = albedo * frame.ambient.rgb * ambientOcclusion;
+  vec3 specular = vec3(0.0);
+  shadeLight(0, shadowCompare0, shadowDepth0, head, N, geomN, V, albedo, diffuse, specular);
+  shadeLight(1, shadowCompare1, shadowDepth1, head, N, geomN, V, albedo, diffuse, specular);
+  shadeLight(2, shadowCompare2, shadowDepth2, head, N, geomN, V, albedo, diffuse, specular);
 
-  float roughness = frame.skin.x;
-  float f0 = frame.skin.z;
-  float spec = frame.skin.y > 0.5 ? specularGgx(N, V, L, roughness, f0)
-                                  : specularBlinnPhong(N, V, L, roughness, f0);
-  outSpecular = vec4(light * spec * frame.skin.w, 1.0);
+  outDiffuse = vec4(diffuse, 1.0);
+  outSpecular = vec4(specular * specularScale, 1.0);
   outDepth = inViewDepth;
   outMatte = object.material.x;
 }

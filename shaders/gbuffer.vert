@@ -1,5 +1,5 @@
 #version 450
-// G-buffer pass, vertex stage: world position, normal and linear view depth per vertex.
+// G-buffer pass, vertex stage: world position, normal, tangent frame and linear view depth.
 #extension GL_GOOGLE_include_directive : require
 #include "frame_uniforms.glsl"
 
@@ -12,6 +12,7 @@ layout(location = 0) out vec3 outWorld;
 layout(location = 1) out vec3 outNormal;
 layout(location = 2) out vec2 outUv;
 layout(location = 3) out float outViewDepth;
+layout(location = 4) out vec4 outTangent;
 
 void main() {
   vec4 world = object.model * vec4(inPosition, 1.0);
@@ -21,6 +22,7 @@ void main() {
   // Model matrices are rotation + uniform scale + translation, so mat3(model) keeps normals
   // perpendicular; the fragment stage renormalises.
   outNormal = mat3(object.model) * inNormal;
+  outTangent = vec4(mat3(object.model) * inTangent.xyz, inTangent.w);
   outUv = inUv;
   outViewDepth = -viewPos.z;
 }

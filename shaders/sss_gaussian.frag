@@ -7,6 +7,7 @@
 // each channel summing to 1).
 layout(constant_id = 0) const int HALF_TAPS = 4;    // taps = 2 * HALF_TAPS + 1 over +-3 sigma
 layout(constant_id = 1) const int ACCUMULATE = 0;   // 1 for the vertical pass
+layout(constant_id = 2) const int FOLLOW_SURFACE = 1;  // as in sss_separable.frag
 
 layout(set = 0, binding = 0) uniform sampler2D srcColor;
 layout(set = 0, binding = 1) uniform sampler2D linearDepth;
@@ -17,6 +18,7 @@ layout(push_constant, std140) uniform Push {
   float sigmaMm;     // this step's incremental standard deviation, profile millimetres
   float lastStep;    // 1 for the last Gaussian of the cascade
   vec4 weight;       // rgb weight of this Gaussian in the profile
+  float rejectPerMetre;
 } pc;
 
 layout(location = 0) in vec2 inUv;
@@ -35,8 +37,14 @@ void main() {
     float total = 0.0;
     for (int k = -HALF_TAPS; k <= HALF_TAPS; ++k) {
       float x = 3.0 * float(k) / float(HALF_TAPS);  // in sigmas
+      vec2 uv = inUv + float(k) * step;
       float w = exp(-0.5 * x * x);
-      sum += w * textureLod(srcColor, inUv + float(k) * step, 0.0).rgb;
+      if (FOLLOW_SURFACE == 1 && k != 0) {
+        w *= textureLod(matte, uv, 0.0).r >= 0.5
+                 ? 1.0 - clamp(pc.rejectPerMetre * abs(textureLod(linearDepth, uv, 0.0).r - depth), 0.0, 1.0)
+                 : 0.0;
+      }
+      sum += w * textureLod(srcColor, uv, 0.0).rgb;
       total += w;
     }
     result = sum / total;

@@ -35,7 +35,7 @@ CompositePass::CompositePass(const vkx::Context& ctx)
                  makePipeline(ctx.device(), layout_, 4), makePipeline(ctx.device(), layout_, 5)} {}
 
 void CompositePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& diffuse,
-                           vkx::Image& bloom, DebugView view, float bloomIntensity) const {
+                           vkx::Image& bloom, DebugView view, float bloomIntensity, const PostParams& post) const {
   const auto& cmd = rec.cmd();
   readAsTextures(cmd, {&diffuse, &t.specular, &bloom, &t.linearDepth, &t.matte});
   beginRendering(cmd, {{&t.output}});
@@ -48,7 +48,8 @@ void CompositePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samp
                                      vkx::sampledImageWrite(4, m)};
   cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
   cmd.pushConstants<gpu::CompositePush>(*layout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
-                                        0, gpu::CompositePush{bloomIntensity, kDepthViewScale});
+                                        0, gpu::CompositePush{bloomIntensity, kDepthViewScale, float(post.exposure),
+                                                           post.tonemap == Tonemap::Filmic ? 1 : 0});
   drawFullscreenTriangle(cmd);
   cmd.endRendering();
   rec.endPass("composite");

@@ -15,7 +15,7 @@ class CompositePass {
   explicit CompositePass(const vkx::Context& ctx);
 
   void record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers, vkx::Image& diffuse,
-              vkx::Image& bloom, DebugView view, float bloomIntensity) const;
+              vkx::Image& bloom, DebugView view, float bloomIntensity, const PostParams& post) const;
 
  private:
   vk::raii::DescriptorSetLayout setLayout_;

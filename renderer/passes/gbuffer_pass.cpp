@@ -1,6 +1,8 @@
 // G-buffer pass (see gbuffer_pass.h).
 #include "passes/gbuffer_pass.h"
 
+#include <array>
+
 #include "scene/mesh.h"
 #include "vk/pipelines.h"
 
@@ -8,7 +10,15 @@ namespace sss {
 namespace {
 
 const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eUniformBuffer},
-                                  {1, vk::DescriptorType::eCombinedImageSampler}};
+                                  {1, vk::DescriptorType::eCombinedImageSampler},
+                                  {2, vk::DescriptorType::eCombinedImageSampler},
+                                  {3, vk::DescriptorType::eCombinedImageSampler},
+                                  {4, vk::DescriptorType::eCombinedImageSampler},
+                                  {5, vk::DescriptorType::eCombinedImageSampler},
+                                  {6, vk::DescriptorType::eCombinedImageSampler},
+                                  {7, vk::DescriptorType::eCombinedImageSampler},
+                                  {8, vk::DescriptorType::eCombinedImageSampler},
+                                  {9, vk::DescriptorType::eCombinedImageSampler}};
 
 vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout) {
   using A = vk::VertexInputAttributeDescription;
@@ -31,8 +41,15 @@ GBufferPass::GBufferPass(const vkx::Context& ctx)
       pipeline_(makePipeline(ctx.device(), layout_)) {}
 
 void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& samplers,
-                         std::span<const Draw> draws, glm::vec3 bg) const {
+                         std::span<const Draw> draws, glm::vec3 bg,
+                         std::span<vkx::Image* const, gpu::kMaxLights> shadowMaps) const {
   const auto& cmd = rec.cmd();
+  std::array<vk::DescriptorImageInfo, gpu::kMaxLights> compare, raw;
+  for (int i = 0; i < gpu::kMaxLights; ++i) {
+    readAsTextures(cmd, {shadowMaps[i]});
+    compare[i] = sampled(samplers.shadowCompare, *shadowMaps[i]);
+    raw[i] = sampled(samplers.nearestClamp, *shadowMaps[i]);
+  }
   using L = ColorAttachment::Load;
   beginRendering(cmd,
                  {{&t.diffuse, L::Clear, {std::array<float, 4>{bg.r, bg.g, bg.b, 1.0f}}},
@@ -43,8 +60,16 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline_);
   vk::DescriptorBufferInfo ubo{.buffer = *t.frameUniforms.buffer, .offset = 0, .range = VK_WHOLE_SIZE};
   for (const auto& draw : draws) {
-    vk::DescriptorImageInfo albedo = sampled(samplers.texture, *draw.albedo);
-    vk::WriteDescriptorSet writes[] = {vkx::uniformBufferWrite(0, ubo), vkx::sampledImageWrite(1, albedo)};
+    vk::DescriptorImageInfo albedo = sampled(samplers.texture, *draw.albedo),
+                            normal = sampled(samplers.texture, *draw.normalMap),
+                            specular = sampled(samplers.texture, *draw.specularMap);
+    vk::WriteDescriptorSet writes[] = {vkx::uniformBufferWrite(0, ubo), vkx::sampledImageWrite(1, albedo),
+                                       vkx::sampledImageWrite(2, normal), vkx::sampledImageWrite(3, specular),
+                                       // Separate bindings, not arrays: lavapipe has no dynamic
+                                       // indexing of sampler arrays.
+                                       vkx::sampledImageWrite(4, compare[0]), vkx::sampledImageWrite(5, compare[1]),
+                                       vkx::sampledImageWrite(6, compare[2]), vkx::sampledImageWrite(7, raw[0]),
+                                       vkx::sampledImageWrite(8, raw[1]), vkx::sampledImageWrite(9, raw[2])};
     cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
     cmd.pushConstants<gpu::ObjectConstants>(*layout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
                                             0, draw.constants);

@@ -20,9 +20,14 @@ class GBufferPass {
     const GpuMesh* mesh;
     gpu::ObjectConstants constants;
     const vkx::Image* albedo;
+    const vkx::Image* normalMap;
+    const vkx::Image* specularMap;
   };
+  // `shadowMaps` holds one image per light slot, in SHADER_READ_ONLY layout (a 1x1 stand-in
+  // for lights without a shadow).
   void record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers,
-              std::span<const Draw> draws, glm::vec3 backgroundLinear) const;
+              std::span<const Draw> draws, glm::vec3 backgroundLinear,
+              std::span<vkx::Image* const, gpu::kMaxLights> shadowMaps) const;
 
  private:
   vk::raii::DescriptorSetLayout setLayout_;

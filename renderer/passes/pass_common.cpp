@@ -51,6 +51,18 @@ void beginRendering(const vk::raii::CommandBuffer& cmd, std::initializer_list<Co
   cmd.setScissor(0, vk::Rect2D{{0, 0}, extent});
 }
 
+void beginDepthRendering(const vk::raii::CommandBuffer& cmd, vkx::Image& depth) {
+  depth.transition(cmd, vk::ImageLayout::eDepthAttachmentOptimal, true);
+  vk::RenderingAttachmentInfo info{.imageView = *depth.view,
+                                   .imageLayout = vk::ImageLayout::eDepthAttachmentOptimal,
+                                   .loadOp = vk::AttachmentLoadOp::eClear,
+                                   .storeOp = vk::AttachmentStoreOp::eStore,
+                                   .clearValue = vk::ClearValue{.depthStencil = {1.0f, 0}}};
+  cmd.beginRendering(vk::RenderingInfo{.renderArea = {{0, 0}, depth.extent}, .layerCount = 1, .pDepthAttachment = &info});
+  cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(depth.extent.width), float(depth.extent.height), 0.0f, 1.0f});
+  cmd.setScissor(0, vk::Rect2D{{0, 0}, depth.extent});
+}
+
 void readAsTextures(const vk::raii::CommandBuffer& cmd, std::initializer_list<vkx::Image*> images) {
   for (auto* img : images)
     if (img->layout != vk::ImageLayout::eShaderReadOnlyOptimal) img->transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal);

@@ -19,9 +19,10 @@ struct GpuMesh {
 };
 
 struct Samplers {
-  vk::Sampler linearClamp;   // post-processing taps between pixels
-  vk::Sampler nearestClamp;  // exact texels (depth, matte)
-  vk::Sampler texture;       // trilinear, repeat (albedo)
+  vk::Sampler linearClamp;    // post-processing taps between pixels
+  vk::Sampler nearestClamp;   // exact texels (depth, matte)
+  vk::Sampler texture;        // trilinear, repeat (albedo, normal and specular maps)
+  vk::Sampler shadowCompare;  // depth comparison, nearest (the shader gathers and filters)
 };
 
 class FrameRecorder {
@@ -50,6 +51,8 @@ struct ColorAttachment {
 // of the first attachment's extent and sets viewport and scissor to it.
 void beginRendering(const vk::raii::CommandBuffer& cmd, std::initializer_list<ColorAttachment> colors,
                     vkx::Image* depth = nullptr);
+// Depth-only rendering into `depth` (cleared to 1), viewport and scissor over all of it.
+void beginDepthRendering(const vk::raii::CommandBuffer& cmd, vkx::Image& depth);
 // Moves each image to SHADER_READ_ONLY for sampling in the next pass.
 void readAsTextures(const vk::raii::CommandBuffer& cmd, std::initializer_list<vkx::Image*> images);
 void drawFullscreenTriangle(const vk::raii::CommandBuffer& cmd);

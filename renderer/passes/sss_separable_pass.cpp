@@ -1,6 +1,10 @@
 // Separable SSS (see sss_separable_pass.h).
 #include "passes/sss_separable_pass.h"
 
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
 #include "gpu_types.h"
 #include "vk/pipelines.h"
 
@@ -14,24 +18,27 @@ const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eCombinedImageSampler}
 
 }  // namespace
 
-SssSeparablePass::SssSeparablePass(const vkx::Context& ctx, int kernelTaps)
+SssSeparablePass::SssSeparablePass(const vkx::Context& ctx)
     : setLayout_(vkx::makePushDescriptorLayout(ctx.device(), kBindings)),
-      layout_(vkx::makePipelineLayout(ctx.device(), setLayout_, sizeof(gpu::SeparablePush))),
-      pipeline_(nullptr) {
-  vkx::SpecConstants spec;
-  spec.add(int32_t(kernelTaps));
-  pipeline_ = vkx::PipelineBuilder(ctx.device(), "fullscreen.vert", "sss_separable.frag")
-                  .fragmentSpec(spec)
-                  .colorFormats({fmt::kHdr})
-                  .build(layout_);
+      layout_(vkx::makePipelineLayout(ctx.device(), setLayout_, sizeof(gpu::SeparablePush))) {
+  for (size_t i = 0; i < std::size(kTapCounts); ++i)
+    for (int follow = 0; follow < 2; ++follow) {
+      vkx::SpecConstants spec;
+      spec.add(int32_t(kTapCounts[i])).add(int32_t(follow));
+      pipelines_[i][follow] = vkx::PipelineBuilder(ctx.device(), "fullscreen.vert", "sss_separable.frag")
+                                  .fragmentSpec(spec)
+                                  .colorFormats({fmt::kHdr})
+                                  .build(layout_);
+    }
 }
 
 void SssSeparablePass::blur(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& src,
-                            vkx::Image& dst, glm::vec2 uvPerMm, const char* name) const {
+                            vkx::Image& dst, const gpu::SeparablePush& push, const vk::raii::Pipeline& pipeline,
+                            const char* name) const {
   const auto& cmd = rec.cmd();
   readAsTextures(cmd, {&src, &t.linearDepth, &t.matte});
   beginRendering(cmd, {{&dst}});
-  cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline_);
+  cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline);
   vk::DescriptorImageInfo color = sampled(s.linearClamp, src), depth = sampled(s.nearestClamp, t.linearDepth),
                           matte = sampled(s.nearestClamp, t.matte);
   vk::DescriptorBufferInfo kernel{.buffer = *t.kernel.buffer, .offset = 0, .range = VK_WHOLE_SIZE};
@@ -39,16 +46,19 @@ void SssSeparablePass::blur(FrameRecorder& rec, RenderTarget::Impl& t, const Sam
                                      vkx::sampledImageWrite(2, matte), vkx::uniformBufferWrite(3, kernel)};
   cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
   cmd.pushConstants<gpu::SeparablePush>(*layout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
-                                        0, gpu::SeparablePush{uvPerMm});
+                                        0, push);
   drawFullscreenTriangle(cmd);
   cmd.endRendering();
   rec.endPass(name);
 }
 
-vkx::Image& SssSeparablePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s,
-                                     glm::vec2 uvPerMm) const {
-  blur(rec, t, s, t.diffuse, t.sssA, {uvPerMm.x, 0.0f}, "sss_h");
-  blur(rec, t, s, t.sssA, t.sssB, {0.0f, uvPerMm.y}, "sss_v");
+vkx::Image& SssSeparablePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, glm::vec2 uvPerMm,
+                                     int taps, float rejectPerMetre) const {
+  size_t variant = std::find(std::begin(kTapCounts), std::end(kTapCounts), taps) - std::begin(kTapCounts);
+  if (variant == std::size(kTapCounts)) throw std::invalid_argument("unsupported SSS kernel size " + std::to_string(taps));
+  const auto& pipeline = pipelines_[variant][rejectPerMetre > 0.0f ? 1 : 0];
+  blur(rec, t, s, t.diffuse, t.sssA, {{uvPerMm.x, 0.0f}, rejectPerMetre}, pipeline, "sss_h");
+  blur(rec, t, s, t.sssA, t.sssB, {{0.0f, uvPerMm.y}, rejectPerMetre}, pipeline, "sss_v");
   return t.sssB;
 }
 

@@ -1,8 +1,13 @@
 // Separable SSS (Jimenez et al. 2015): horizontal then vertical blur of the diffuse target with
-// the SeparableSSS kernel, scaled by linear depth, only on skin.
+// a kernel computed from the diffusion profile (11, 17 or 25 taps), scaled by linear depth, only
+// on skin; optionally following the surface (depth-aware rejection, per-channel renormalisation).
 #pragma once
 
+#include <array>
+
 #include <glm/glm.hpp>
+
+#include "gpu_types.h"
 
 #include "passes/pass_common.h"
 #include "render_target.h"
@@ -11,19 +16,23 @@ namespace sss {
 
 class SssSeparablePass {
  public:
-  SssSeparablePass(const vkx::Context& ctx, int kernelTaps);
+  static constexpr int kTapCounts[] = {11, 17, 25};
 
-  // Reads target.diffuse, writes target.sssB (via sssA). `uvPerMm` is the UV offset of one
-  // profile millimetre at depth 1 along x (horizontal pass) and y (vertical pass).
-  vkx::Image& record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers,
-                     glm::vec2 uvPerMm) const;
+  explicit SssSeparablePass(const vkx::Context& ctx);
+
+  // Reads target.diffuse, writes target.sssB (via sssA) using the kernel in target.kernel with
+  // `taps` taps. `uvPerMm` is the UV offset of one profile millimetre at depth 1 along x
+  // (horizontal pass) and y (vertical pass); rejectPerMetre > 0 follows the surface.
+  vkx::Image& record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers, glm::vec2 uvPerMm,
+                     int taps, float rejectPerMetre) const;
 
  private:
   void blur(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& src, vkx::Image& dst,
-            glm::vec2 uvPerMm, const char* name) const;
+            const gpu::SeparablePush& push, const vk::raii::Pipeline& pipeline, const char* name) const;
   vk::raii::DescriptorSetLayout setLayout_;
   vk::raii::PipelineLayout layout_;
-  vk::raii::Pipeline pipeline_;
+  // [tap-count index][follow surface]
+  std::array<std::array<vk::raii::Pipeline, 2>, 3> pipelines_{{{nullptr, nullptr}, {nullptr, nullptr}, {nullptr, nullptr}}};
 };
 
 }  // namespace sss

@@ -18,9 +18,9 @@ const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eCombinedImageSampler}
                                   {2, vk::DescriptorType::eCombinedImageSampler}};
 
 vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout,
-                                bool accumulate) {
+                                bool accumulate, bool follow) {
   vkx::SpecConstants spec;
-  spec.add(int32_t(kHalfTaps)).add(int32_t(accumulate ? 1 : 0));
+  spec.add(int32_t(kHalfTaps)).add(int32_t(accumulate ? 1 : 0)).add(int32_t(follow ? 1 : 0));
   vkx::PipelineBuilder builder(device, "fullscreen.vert", "sss_gaussian.frag");
   builder.fragmentSpec(spec);
   if (accumulate) {
@@ -36,11 +36,13 @@ vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::
 SssSixGaussianPass::SssSixGaussianPass(const vkx::Context& ctx)
     : setLayout_(vkx::makePushDescriptorLayout(ctx.device(), kBindings)),
       layout_(vkx::makePipelineLayout(ctx.device(), setLayout_, sizeof(gpu::GaussianPush))),
-      horizontal_(makePipeline(ctx.device(), layout_, false)),
-      verticalAccumulate_(makePipeline(ctx.device(), layout_, true)) {}
+      horizontal_{makePipeline(ctx.device(), layout_, false, false), makePipeline(ctx.device(), layout_, false, true)},
+      verticalAccumulate_{makePipeline(ctx.device(), layout_, true, false),
+                          makePipeline(ctx.device(), layout_, true, true)} {}
 
 vkx::Image& SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s,
-                                       glm::vec2 uvPerMm) const {
+                                       glm::vec2 uvPerMm, float rejectPerMetre) const {
+  const int follow = rejectPerMetre > 0.0f ? 1 : 0;
   const auto& cmd = rec.cmd();
   using L = ColorAttachment::Load;
   const auto stages = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment;
@@ -53,7 +55,8 @@ vkx::Image& SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t
     previousVariance = g.variance;
     gpu::GaussianPush push{.uvPerMmAtUnitDepth = {uvPerMm.x, 0.0f}, .sigmaMm = sigma,
                            .lastStep = step + 1 == int(profile.size()) ? 1.0f : 0.0f,
-                           .weight = glm::vec4(g.weight, 0.0f)};
+                           .weight = glm::vec4(g.weight, 0.0f),
+                           .rejectPerMetre = rejectPerMetre};
     auto bind = [&](vkx::Image& input) {
       vk::DescriptorImageInfo color = sampled(s.linearClamp, input), depth = sampled(s.nearestClamp, t.linearDepth),
                               matte = sampled(s.nearestClamp, t.matte);
@@ -66,7 +69,7 @@ vkx::Image& SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t
     // Horizontal: src -> sssA.
     readAsTextures(cmd, {src, &t.linearDepth, &t.matte});
     beginRendering(cmd, {{&t.sssA}});
-    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *horizontal_);
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *horizontal_[follow]);
     bind(*src);
     drawFullscreenTriangle(cmd);
     cmd.endRendering();
@@ -76,7 +79,7 @@ vkx::Image& SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t
     push.uvPerMmAtUnitDepth = {0.0f, uvPerMm.y};
     readAsTextures(cmd, {&t.sssA});
     beginRendering(cmd, {{&t.sssB}, {&t.sssAccum, step == 0 ? L::Clear : L::Keep, {std::array<float, 4>{0, 0, 0, 0}}}});
-    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *verticalAccumulate_);
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *verticalAccumulate_[follow]);
     bind(t.sssA);
     drawFullscreenTriangle(cmd);
     cmd.endRendering();

@@ -4,6 +4,8 @@
 // accumulation target, so no clear, accumulation or copy passes are needed.
 #pragma once
 
+#include <array>
+
 #include <glm/glm.hpp>
 
 #include "passes/pass_common.h"
@@ -15,15 +17,16 @@ class SssSixGaussianPass {
  public:
   explicit SssSixGaussianPass(const vkx::Context& ctx);
 
-  // Reads target.diffuse; returns target.sssAccum.
+  // Reads target.diffuse; returns target.sssAccum. rejectPerMetre > 0 follows the surface.
   vkx::Image& record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers,
-                     glm::vec2 uvPerMm) const;
+                     glm::vec2 uvPerMm, float rejectPerMetre) const;
 
  private:
   vk::raii::DescriptorSetLayout setLayout_;
   vk::raii::PipelineLayout layout_;
-  vk::raii::Pipeline horizontal_;
-  vk::raii::Pipeline verticalAccumulate_;
+  // [follow surface]
+  std::array<vk::raii::Pipeline, 2> horizontal_{nullptr, nullptr};
+  std::array<vk::raii::Pipeline, 2> verticalAccumulate_{nullptr, nullptr};
 };
 
 }  // namespace sss

@@ -108,7 +108,8 @@ void checkDeviceSupport(const vk::raii::PhysicalDevice& gpu, const std::string& 
       {vk::Format::eR8Unorm, F::eColorAttachment | F::eSampledImage, "R8_UNORM colour attachment"},
       {vk::Format::eR8G8B8A8Unorm, F::eColorAttachment | F::eTransferSrc, "R8G8B8A8_UNORM colour attachment with transfer source"},
       {vk::Format::eR8G8B8A8Srgb, F::eSampledImage | F::eSampledImageFilterLinear | F::eTransferDst, "R8G8B8A8_SRGB sampled texture with linear filtering"},
-      {vk::Format::eD32Sfloat, F::eDepthStencilAttachment, "D32_SFLOAT depth attachment"},
+      {vk::Format::eR8G8B8A8Unorm, F::eSampledImage | F::eSampledImageFilterLinear | F::eTransferDst, "R8G8B8A8_UNORM sampled texture with linear filtering"},
+      {vk::Format::eD32Sfloat, F::eDepthStencilAttachment | F::eSampledImage, "D32_SFLOAT sampled depth attachment (shadow maps)"},
   };
   for (const auto& need : needs) {
     auto fp = gpu.getFormatProperties(need.format);

@@ -26,7 +26,7 @@ vk::raii::DescriptorSetLayout makePushDescriptorLayout(const vk::raii::Device& d
                                                        std::span<const Binding> bindings) {
   std::vector<vk::DescriptorSetLayoutBinding> out;
   for (const auto& b : bindings)
-    out.push_back({.binding = b.binding, .descriptorType = b.type, .descriptorCount = 1,
+    out.push_back({.binding = b.binding, .descriptorType = b.type, .descriptorCount = b.count,
                    .stageFlags = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment});
   return vk::raii::DescriptorSetLayout(
       device, vk::DescriptorSetLayoutCreateInfo{.flags = vk::DescriptorSetLayoutCreateFlagBits::ePushDescriptorKHR,
@@ -45,9 +45,18 @@ vk::raii::PipelineLayout makePipelineLayout(const vk::raii::Device& device, cons
                                               .pPushConstantRanges = pushConstantBytes ? &range : nullptr});
 }
 
+vk::raii::PipelineLayout makePipelineLayout(const vk::raii::Device& device, uint32_t pushConstantBytes) {
+  vk::PushConstantRange range{.stageFlags = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
+                              .offset = 0, .size = pushConstantBytes};
+  return vk::raii::PipelineLayout(device, vk::PipelineLayoutCreateInfo{.pushConstantRangeCount = 1,
+                                                                      .pPushConstantRanges = &range});
+}
+
 PipelineBuilder::PipelineBuilder(const vk::raii::Device& device, const std::string& vertexShader,
                                  const std::string& fragmentShader)
-    : device_(device), vertex_(loadShader(device, vertexShader)), fragment_(loadShader(device, fragmentShader)) {}
+    : device_(device),
+      vertex_(loadShader(device, vertexShader)),
+      fragment_(fragmentShader.empty() ? vk::raii::ShaderModule(nullptr) : loadShader(device, fragmentShader)) {}
 
 PipelineBuilder& PipelineBuilder::vertexSpec(const SpecConstants& spec) { vertexSpec_ = &spec; return *this; }
 PipelineBuilder& PipelineBuilder::fragmentSpec(const SpecConstants& spec) { fragmentSpec_ = &spec; return *this; }
@@ -64,6 +73,12 @@ PipelineBuilder& PipelineBuilder::vertexInput(std::vector<vk::VertexInputBinding
   return *this;
 }
 PipelineBuilder& PipelineBuilder::cullBackFaces() { cull_ = vk::CullModeFlagBits::eBack; return *this; }
+PipelineBuilder& PipelineBuilder::depthBias(float constantFactor, float slopeFactor) {
+  depthBias_ = true;
+  biasConstant_ = constantFactor;
+  biasSlope_ = slopeFactor;
+  return *this;
+}
 PipelineBuilder& PipelineBuilder::additiveBlend(uint32_t index) { additive_.at(index) = true; return *this; }
 
 vk::raii::Pipeline PipelineBuilder::build(const vk::raii::PipelineLayout& layout) {
@@ -82,6 +97,9 @@ vk::raii::Pipeline PipelineBuilder::build(const vk::raii::PipelineLayout& layout
   vk::PipelineRasterizationStateCreateInfo raster{.polygonMode = vk::PolygonMode::eFill,
                                                   .cullMode = cull_,
                                                   .frontFace = vk::FrontFace::eCounterClockwise,
+                                                  .depthBiasEnable = depthBias_,
+                                                  .depthBiasConstantFactor = biasConstant_,
+                                                  .depthBiasSlopeFactor = biasSlope_,
                                                   .lineWidth = 1.0f};
   vk::PipelineMultisampleStateCreateInfo multisample{.rasterizationSamples = vk::SampleCountFlagBits::e1};
   bool depth = depthFormat_ != vk::Format::eUndefined;
@@ -110,7 +128,7 @@ vk::raii::Pipeline PipelineBuilder::build(const vk::raii::PipelineLayout& layout
                                             .pColorAttachmentFormats = colorFormats_.data(),
                                             .depthAttachmentFormat = depthFormat_};
   vk::GraphicsPipelineCreateInfo info{.pNext = &rendering,
-                                      .stageCount = 2,
+                                      .stageCount = *fragment_ ? 2u : 1u,
                                       .pStages = stages,
                                       .pVertexInputState = &vertexInput,
                                       .pInputAssemblyState = &assembly,
@@ -132,6 +150,11 @@ vk::raii::ShaderModule loadShader(const vk::raii::Device& device, const std::str
 vk::WriteDescriptorSet sampledImageWrite(uint32_t binding, const vk::DescriptorImageInfo& info) {
   return {.dstBinding = binding, .descriptorCount = 1,
           .descriptorType = vk::DescriptorType::eCombinedImageSampler, .pImageInfo = &info};
+}
+
+vk::WriteDescriptorSet sampledImageArrayWrite(uint32_t binding, std::span<const vk::DescriptorImageInfo> infos) {
+  return {.dstBinding = binding, .descriptorCount = static_cast<uint32_t>(infos.size()),
+          .descriptorType = vk::DescriptorType::eCombinedImageSampler, .pImageInfo = infos.data()};
 }
 
 vk::WriteDescriptorSet uniformBufferWrite(uint32_t binding, const vk::DescriptorBufferInfo& info) {

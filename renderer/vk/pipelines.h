@@ -32,6 +32,7 @@ vk::raii::ShaderModule loadShader(const vk::raii::Device& device, const std::str
 struct Binding {
   uint32_t binding;
   vk::DescriptorType type;
+  uint32_t count = 1;  // array size in the shader
 };
 
 // A push-descriptor set layout visible to vertex and fragment stages.
@@ -40,9 +41,12 @@ vk::raii::DescriptorSetLayout makePushDescriptorLayout(const vk::raii::Device& d
 vk::raii::PipelineLayout makePipelineLayout(const vk::raii::Device& device,
                                             const vk::raii::DescriptorSetLayout& set,
                                             uint32_t pushConstantBytes);
+// A layout with push constants only.
+vk::raii::PipelineLayout makePipelineLayout(const vk::raii::Device& device, uint32_t pushConstantBytes);
 
 class PipelineBuilder {
  public:
+  // An empty `fragmentShader` builds a depth-only pipeline (shadow maps).
   PipelineBuilder(const vk::raii::Device& device, const std::string& vertexShader,
                   const std::string& fragmentShader);
   PipelineBuilder& vertexSpec(const SpecConstants& spec);
@@ -52,6 +56,7 @@ class PipelineBuilder {
   PipelineBuilder& vertexInput(std::vector<vk::VertexInputBindingDescription> bindings,
                                std::vector<vk::VertexInputAttributeDescription> attributes);
   PipelineBuilder& cullBackFaces();
+  PipelineBuilder& depthBias(float constantFactor, float slopeFactor);
   // Attachment `index` adds the shader's output to what is there (ONE, ONE).
   PipelineBuilder& additiveBlend(uint32_t index);
   vk::raii::Pipeline build(const vk::raii::PipelineLayout& layout);
@@ -68,10 +73,13 @@ class PipelineBuilder {
   std::vector<vk::VertexInputBindingDescription> bindings_;
   std::vector<vk::VertexInputAttributeDescription> attributes_;
   vk::CullModeFlags cull_ = vk::CullModeFlagBits::eNone;
+  bool depthBias_ = false;
+  float biasConstant_ = 0.0f, biasSlope_ = 0.0f;
 };
 
 // Descriptor writes for push descriptors; the infos must outlive the push call.
 vk::WriteDescriptorSet sampledImageWrite(uint32_t binding, const vk::DescriptorImageInfo& info);
+vk::WriteDescriptorSet sampledImageArrayWrite(uint32_t binding, std::span<const vk::DescriptorImageInfo> infos);
 vk::WriteDescriptorSet uniformBufferWrite(uint32_t binding, const vk::DescriptorBufferInfo& info);
 
 }  // namespace sss::vkx

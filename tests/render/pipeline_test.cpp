@@ -11,26 +11,6 @@
 namespace sss::test {
 namespace {
 
-// Separate matte and depth renders tell which pixels are skin, non-skin geometry or background.
-struct Classes {
-  std::vector<uint8_t> matte;  // 255 skin
-  std::vector<uint8_t> depth;  // > 0 geometry
-};
-
-int lum(const uint8_t* p) { return (p[0] * 54 + p[1] * 183 + p[2] * 19) >> 8; }
-
-// `open` is a patch without its closing brace; the debug view is appended last so that it wins.
-Classes classify(const std::string& open, uint32_t w, uint32_t h) {
-  Image matte = RenderTest::render(open + R"(,"debug":{"view":"matte"}})", w, h);
-  Image depth = RenderTest::render(open + R"(,"debug":{"view":"depth"}})", w, h);
-  Classes c;
-  for (size_t i = 0; i < size_t(w) * h; ++i) {
-    c.matte.push_back(matte.rgba[i * 4]);
-    c.depth.push_back(depth.rgba[i * 4]);
-  }
-  return c;
-}
-
 using Pipeline = RenderTest;
 
 TEST_F(Pipeline, EveryModeAndDebugViewRendersWithoutValidationMessages) {
@@ -102,9 +82,11 @@ TEST_F(Pipeline, SphereAndTeapotShowNoSss) {
 // terminator of a side light, red bleeds into the shadow much more than blue.
 TEST_F(Pipeline, SixGaussianSpreadsRedFurtherThanBlue) {
   const uint32_t w = 256, h = 144;
-  std::string base = R"({"bloom":{"enabled":false},"debug":{"view":"diffuse"},"light":{"position":[0.6,0.0,0.05]})";
-  Image off = render(base + R"(,"sss":{"enabled":false}})", w, h);
-  Image on = render(base + R"(,"sss":{"mode":"six_gaussian"}})", w, h);
+  // One light, no transmittance: the shadowed half is lit only by what scatters into it.
+  std::string base = R"({"bloom":{"enabled":false},"debug":{"view":"diffuse"},"light":{"position":[0.6,0.0,0.05]},)"
+                     R"("lights":[],"sss":{"transmittance":false})";
+  Image off = render(base + R"(,"sss":{"enabled":false,"transmittance":false}})", w, h);
+  Image on = render(base + R"(,"sss":{"mode":"six_gaussian","transmittance":false}})", w, h);
   Classes cls = classify(base, w, h);
   // Shadow side pixels (dark without SSS): how much light each channel gains relative to the
   // lit side's level.
@@ -120,15 +102,19 @@ TEST_F(Pipeline, SixGaussianSpreadsRedFurtherThanBlue) {
   EXPECT_GT(gain[0], gain[1]);
 }
 
-// The blur step is divided by linear depth: from closer, the blur covers more pixels. The
-// band of skin darkened by the background next to the silhouette is a direct measure of the
-// blur's reach in pixels.
-double silhouetteBandWidth(double distance) {
+}  // namespace
+
+// The blur step is divided by linear depth: from closer, the blur covers more pixels. With the
+// seed's blur (follow surface off) the band of skin darkened by the background next to the
+// silhouette is a direct measure of the blur's reach in pixels.
+double silhouetteBandWidth(double distance, bool followSurface) {
   const uint32_t w = 256, h = 144;
-  std::string base = R"({"bloom":{"enabled":false},"debug":{"view":"diffuse"},"camera":{"distance":)" +
+  // The key light alone, unshadowed: the rim light or a shadow would hide the band.
+  std::string base = R"({"lights":[],"light":{"shadow":false},"bloom":{"enabled":false},"debug":{"view":"diffuse"},"camera":{"distance":)" +
                      std::to_string(distance) + "}";
+  std::string follow = followSurface ? "true" : "false";
   Image off = RenderTest::render(base + R"(,"sss":{"enabled":false}})", w, h);
-  Image on = RenderTest::render(base + R"(,"sss":{"mode":"separable"}})", w, h);
+  Image on = RenderTest::render(base + R"(,"sss":{"mode":"separable","transmittance":false,"follow_surface":)" + follow + "}}", w, h);
   Classes cls = classify(base, w, h);
   size_t boundary = 0, darkened = 0;
   for (uint32_t y = 1; y + 1 < h; ++y)
@@ -138,15 +124,18 @@ double silhouetteBandWidth(double distance) {
       bool edge = cls.depth[i - 1] == 0 || cls.depth[i + 1] == 0 || cls.depth[i - w] == 0 || cls.depth[i + w] == 0;
       boundary += edge;
       int before = lum(&off.rgba[i * 4]), after = lum(&on.rgba[i * 4]);
-      if (after < before * 0.9 && before > 30) ++darkened;
+      if (after + 4 < before && before > 30) ++darkened;
     }
   EXPECT_GT(boundary, 50u);
   return double(darkened) / double(std::max<size_t>(boundary, 1));
 }
 
+namespace {
+
 TEST_F(Pipeline, CloserCameraWidensTheBlur) {
-  double far = silhouetteBandWidth(0.8);
-  double near = silhouetteBandWidth(0.4);
+  double far = silhouetteBandWidth(0.8, false);
+  double near = silhouetteBandWidth(0.4, false);
+  EXPECT_GT(near, 0.5) << "the seed's blur darkens skin next to the background";
   EXPECT_GT(near, far * 1.4) << "band width near " << near << " px, far " << far << " px";
 }
 
@@ -208,7 +197,8 @@ TEST_F(Pipeline, FrameReportsPassTimings) {
   Frame f = renderer().render(*target, paramsFrom(R"({"sss":{"mode":"six_gaussian"}})"));
   std::vector<std::string> names;
   for (const auto& p : f.passes) names.push_back(p.name);
-  EXPECT_EQ(names.front(), "gbuffer");
+  EXPECT_EQ(names.front(), "shadow_0") << "the key light's shadow map comes first";
+  EXPECT_NE(std::find(names.begin(), names.end(), "gbuffer"), names.end());
   EXPECT_EQ(names.back(), "readback");
   EXPECT_EQ(std::count_if(names.begin(), names.end(), [](const std::string& n) { return n.rfind("sss_g", 0) == 0; }), 12);
   EXPECT_GT(f.gpuMs, 0.0);

@@ -41,4 +41,29 @@ class RenderTest : public ::testing::Test {
   uint64_t messagesBefore_ = 0;
 };
 
+// Luminance of an 8-bit sRGB pixel (integer Rec. 709 weights), for comparisons between images.
+// Separate matte and depth renders tell which pixels are skin, non-skin geometry or background.
+struct Classes {
+  std::vector<uint8_t> matte;  // 255 skin
+  std::vector<uint8_t> depth;  // > 0 geometry
+};
+
+inline int lum(const uint8_t* p) { return (p[0] * 54 + p[1] * 183 + p[2] * 19) >> 8; }
+
+// `open` is a patch without its closing brace; the debug view is appended last so that it wins.
+inline Classes classify(const std::string& open, uint32_t w, uint32_t h) {
+  Image matte = RenderTest::render(open + R"(,"debug":{"view":"matte"}})", w, h);
+  Image depth = RenderTest::render(open + R"(,"debug":{"view":"depth"}})", w, h);
+  Classes c;
+  for (size_t i = 0; i < size_t(w) * h; ++i) {
+    c.matte.push_back(matte.rgba[i * 4]);
+    c.depth.push_back(depth.rgba[i * 4]);
+  }
+  return c;
+}
+
+
+// Defined in pipeline_test.cpp: skin pixels darkened by SSS per silhouette pixel (see there).
+double silhouetteBandWidth(double distance, bool followSurface);
+
 }  // namespace sss::test

@@ -41,11 +41,30 @@ RenderParams nonDefaultParams() {
   RenderParams p;
   p.camera = {
       .yaw = 725.5, .pitch = -30.0, .distance = 1.25, .target = {0.1, -0.2, 0.3}, .fovy = 45.0};
-  p.sss = {.enabled = false, .mode = SssMode::SixGaussian, .width = 0.03};
+  p.sss = {.enabled = false,
+           .mode = SssMode::SixGaussian,
+           .width = 0.03,
+           .samples = 25,
+           .strength = {0.5, 0.4, 0.3},
+           .falloff = {0.9, 0.5, 0.2},
+           .followSurface = false,
+           .transmittance = false,
+           .translucency = 0.5};
   p.bloom = {.enabled = false, .threshold = 2.5, .intensity = 1.5, .radius = 16.0};
-  p.light = {
-      .position = {-1.0, 2.0, -3.0}, .temperature = 3200.0, .intensity = 10.0, .animate = true};
-  p.skin = {.fitzpatrick = 5, .roughness = 0.6, .brdf = Brdf::BlinnPhong};
+  p.light.position = {-1.0, 2.0, -3.0};
+  p.light.temperature = 3200.0;
+  p.light.intensity = 10.0;
+  p.light.shadow = false;
+  p.light.animate = true;
+  p.lights = {PointLight{{0.5, 0.5, 0.5}, 2700.0, 0.5, false}};
+  p.shadows = {.mapSize = 512};
+  p.skin = {.fitzpatrick = 5,
+            .roughness = 0.6,
+            .brdf = Brdf::BlinnPhong,
+            .normalStrength = 0.5,
+            .specularMap = false,
+            .specular = 2.0};
+  p.post = {.tonemap = Tonemap::Filmic, .exposure = 2.0};
   p.scene = {.sphere = true, .teapot = true};
   p.debug = {.view = DebugView::Depth};
   p.time = 12.75;
@@ -116,7 +135,7 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
       "$schema",  "title",   "description", "default",
       "x-ui",     "type",    "properties",  "additionalProperties",
       "minimum",  "maximum", "enum",        "items",
-      "minItems", "maxItems"};
+      "minItems", "maxItems", "required"};
   int leaves = 0;
   std::function<void(const json&, const std::string&)> check = [&](const json& node,
                                                                    const std::string& path) {
@@ -150,16 +169,29 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
       ASSERT_TRUE(node.contains("minItems"));
       ASSERT_TRUE(node.contains("maxItems"));
       const json& items = node.at("items");
-      EXPECT_EQ(items.at("type"), "number");
-      EXPECT_TRUE(items.contains("minimum"));
-      EXPECT_TRUE(items.contains("maximum"));
-      EXPECT_EQ(node.at("default").size(), node.at("minItems").get<std::size_t>());
+      if (items.at("type") == "object") {
+        // A list of records (lights): closed, every member required, defaults in range.
+        EXPECT_EQ(items.at("additionalProperties"), false);
+        ASSERT_TRUE(items.contains("required"));
+        EXPECT_EQ(items.at("required").size(), items.at("properties").size());
+        EXPECT_GE(node.at("default").size(), node.at("minItems").get<std::size_t>());
+        EXPECT_LE(node.at("default").size(), node.at("maxItems").get<std::size_t>());
+        for (const auto& [key, child] : items.at("properties").items()) {
+          EXPECT_TRUE(child.contains("type")) << key;
+          EXPECT_TRUE(child.contains("description")) << key;
+        }
+      } else {
+        EXPECT_EQ(items.at("type"), "number");
+        EXPECT_TRUE(items.contains("minimum"));
+        EXPECT_TRUE(items.contains("maximum"));
+        EXPECT_EQ(node.at("default").size(), node.at("minItems").get<std::size_t>());
+      }
     } else {
       EXPECT_EQ(type, "boolean");
     }
   };
   check(paramsSchema(), "");
-  EXPECT_EQ(leaves, 23);
+  EXPECT_EQ(leaves, 37);
 }
 
 TEST(ParamsSchema, RangesAreTheAgreedOnes) {
@@ -192,7 +224,9 @@ TEST(ParamsSchema, EnumsAreTheCppEnumSpellings) {
   EXPECT_EQ(s.at(pointerTo("properties.sss.properties.mode")).at("enum"),
             json({toString(SssMode::Separable), toString(SssMode::SixGaussian)}));
   EXPECT_EQ(s.at(pointerTo("properties.skin.properties.brdf")).at("enum"),
-            json({toString(Brdf::BlinnPhong), toString(Brdf::Ggx)}));
+            json({toString(Brdf::BlinnPhong), toString(Brdf::Ggx), toString(Brdf::Kelemen)}));
+  EXPECT_EQ(s.at(pointerTo("properties.post.properties.tonemap")).at("enum"),
+            json({toString(Tonemap::Reinhard), toString(Tonemap::Filmic)}));
   EXPECT_EQ(
       s.at(pointerTo("properties.debug.properties.view")).at("enum"),
       json({toString(DebugView::Final), toString(DebugView::Diffuse), toString(DebugView::Specular),
@@ -353,7 +387,8 @@ TEST(ParamsPatch, IntegersAreAcceptedForNumbers) {
 TEST(ParamsReject, UnknownTopLevelField) {
   expectRejection({{"zoom", 2}}, "unknown_field", "zoom");
   EXPECT_EQ(rejected({{"zoom", 2}}).message,
-            "zoom: unknown field (known: camera, sss, bloom, light, skin, scene, debug, time)");
+            "zoom: unknown field (known: camera, sss, bloom, light, lights, shadows, skin, scene, debug, "
+            "post, time)");
 }
 
 TEST(ParamsReject, UnknownNestedField) {
@@ -675,6 +710,62 @@ TEST(ParamsSet, PatchMustBeAnObject) {
   ASSERT_TRUE(error);
   EXPECT_EQ(error->code, "wrong_type");
   EXPECT_EQ(patch, json::array());
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// The light rig: `light` is the key light, `lights` the fill and rim after it.
+
+TEST(ParamsLights, DefaultRigIsKeyFillRim) {
+  RenderParams p;
+  EXPECT_TRUE(p.light.shadow);
+  ASSERT_EQ(p.lights.size(), 2u);
+  EXPECT_FALSE(p.lights[0].shadow) << "fill";
+  EXPECT_TRUE(p.lights[1].shadow) << "rim";
+  EXPECT_LT(p.lights[1].position[2], 0.0) << "the rim light is behind the head";
+}
+
+TEST(ParamsLights, PatchReplacesTheWholeList) {
+  RenderParams p;
+  ASSERT_FALSE(applyPatch(p, json::parse(R"({"lights":[{"position":[0,1,0],"temperature":3000,
+                                             "intensity":2,"shadow":true}]})")));
+  ASSERT_EQ(p.lights.size(), 1u);
+  EXPECT_EQ(p.lights[0].temperature, 3000.0);
+  ASSERT_FALSE(applyPatch(p, json::parse(R"({"lights":[]})")));
+  EXPECT_TRUE(p.lights.empty()) << "[] leaves the key light alone, as in the seed";
+  ASSERT_FALSE(applyPatch(p, json::parse(R"({"lights":null})")));
+  EXPECT_EQ(p.lights, defaultExtraLights()) << "null restores the default rig";
+}
+
+TEST(ParamsLights, RejectsBadLists) {
+  RenderParams p;
+  const RenderParams before = p;
+  auto err = applyPatch(p, json::parse(R"({"lights":[{"position":[0,1,0],"temperature":3000,"intensity":2}]})"));
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->field, "lights[0].shadow");
+  EXPECT_EQ(err->code, "bad_value");
+  err = applyPatch(p, json::parse(R"({"lights":[{"position":[0,1,0],"temperature":99,"intensity":2,"shadow":true}]})"));
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->field, "lights[0].temperature");
+  EXPECT_EQ(err->code, "out_of_range");
+  json three = json::array();
+  for (int i = 0; i < 3; ++i) three.push_back(toJson(p)["lights"][0]);
+  err = applyPatch(p, json{{"lights", three}});
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->field, "lights");
+  err = applyPatch(p, json::parse(R"({"sss":{"samples":13}})"));
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->field, "sss.samples");
+  EXPECT_EQ(err->code, "bad_enum");
+  EXPECT_EQ(p, before);
+}
+
+TEST(ParamsLights, KeyLightTakesTheNewFields) {
+  RenderParams p;
+  ASSERT_FALSE(applyPatch(p, json::parse(R"({"light":{"shadow":false},"post":{"tonemap":"filmic"}})")));
+  EXPECT_FALSE(p.light.shadow);
+  EXPECT_EQ(p.post.tonemap, Tonemap::Filmic);
+  EXPECT_EQ(toJson(p)["light"]["shadow"], false);
 }
 
 }  // namespace
