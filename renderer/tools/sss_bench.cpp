@@ -113,6 +113,37 @@ int main(int argc, char** argv) {
         for (const auto& n : order) std::printf("    %-14s %7.2f ms\n", n.c_str(), stats(passes[n]).median);
       }
     }
+    // What each skin-fidelity feature costs: the default frame (separable SSS, three lights,
+    // two shadow maps, maps, transmittance, follow surface) against one feature changed.
+    const std::pair<const char*, const char*> features[] = {
+        {"default", "{}"},
+        {"no_shadows", R"({"light":{"shadow":false},"lights":[{"position":[-0.45,0.05,0.35],"temperature":5600,"intensity":1,"shadow":false},{"position":[0.15,0.35,-0.55],"temperature":6500,"intensity":2.5,"shadow":false}]})"},
+        {"single_light", R"({"lights":[]})"},
+        {"no_transmittance", R"({"sss":{"transmittance":false}})"},
+        {"no_normal_map", R"({"skin":{"normal_strength":0}})"},
+        {"no_specular_map", R"({"skin":{"specular_map":false}})"},
+        {"follow_surface_off", R"({"sss":{"follow_surface":false}})"},
+        {"kernel_17", R"({"sss":{"samples":17}})"},
+        {"kernel_25", R"({"sss":{"samples":25}})"},
+        {"kelemen", R"({"skin":{"brdf":"kelemen"}})"},
+        {"filmic", R"({"post":{"tonemap":"filmic"}})"}};
+    nlohmann::json featureJson = nlohmann::json::object();
+    long featureFrames = std::max(3L, frames / 2);
+    for (const auto& [name, patch] : features) {
+      sss::RenderParams params;
+      nlohmann::json p;
+      (void)sss::parseJson(patch, p);
+      if (auto err = sss::applyPatch(params, p)) return fail(std::string(name) + ": " + err->message);
+      std::vector<double> render;
+      for (long f = -1; f < featureFrames; ++f) {
+        sss::Frame frame = renderer->render(*target, params);
+        if (f >= 0) render.push_back(frame.gpuMs);
+      }
+      Stats r = stats(render);
+      featureJson[name] = toJson(r);
+      if (!json) std::printf("feature %-20s render %7.1f ms (p95 %7.1f)\n", name, r.median, r.p95);
+    }
+    out["features"] = featureJson;
     out["device"] = renderer->deviceName();
     out["width"] = width;
     out["height"] = height;
