@@ -35,3 +35,8 @@ target_link_libraries(cli_tests PRIVATE sss_proto GTest::gtest_main nlohmann_jso
 target_compile_definitions(cli_tests PRIVATE SSS_RENDER_BIN="$<TARGET_FILE:sss-render>")
 add_dependencies(cli_tests sss-render)
 gtest_discover_tests(cli_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+
+# e2e/: the web client in headless Chromium against a real sssd.
+if(SSS_BUILD_SERVER)
+  add_subdirectory(e2e)
+endif()

@@ -1,0 +1,158 @@
+openapi: 3.0.3
+info:
+  title: sssd — remote skin rendering
+  version: 0.1.0
+  description: |
+    HTTP side of sssd. Interactive sessions use the WebSocket at /ws (see protocol.md);
+    this API serves the web client, single frames and operational endpoints.
+    Render parameters follow render_params.schema.json (served at /api/params/schema).
+servers:
+  - url: http://127.0.0.1:8080
+paths:
+  /:
+    get:
+      summary: The web client (index.html from --web-root)
+      responses:
+        "200": { description: HTML, content: { text/html: {} } }
+        "404": { $ref: "#/components/responses/Error" }
+  /{file}:
+    get:
+      summary: Static files of the web client
+      description: |
+        Served from --web-root with their MIME type. Directories are never listed; "..",
+        percent-encoded dots, backslashes, hidden names and absolute paths give 404.
+      parameters:
+        - { name: file, in: path, required: true, schema: { type: string } }
+      responses:
+        "200": { description: The file }
+        "404": { $ref: "#/components/responses/Error" }
+  /healthz:
+    get:
+      summary: Liveness and device
+      responses:
+        "200":
+          description: The server is up
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [status, device, sessions]
+                properties:
+                  status: { type: string, enum: [ok] }
+                  device: { type: string, description: Vulkan device name }
+                  sessions: { type: integer, description: Open WebSocket sessions }
+                  validation_messages:
+                    type: integer
+                    description: Vulkan validation messages seen (0 unless something is wrong)
+  /api/params:
+    get:
+      summary: The default render parameters (every field)
+      responses:
+        "200":
+          description: Defaults
+          content:
+            application/json:
+              schema: { $ref: "render_params.schema.json" }
+  /api/params/schema:
+    get:
+      summary: JSON Schema (draft 2020-12) of the render parameters
+      responses:
+        "200":
+          description: The schema
+          content: { application/schema+json: {} }
+  /api/render:
+    post:
+      summary: Render one frame
+      description: |
+        Takes its turn on the shared renderer with the WebSocket sessions (round robin).
+        At most --http-queue renders may wait; beyond that the answer is 503.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              properties:
+                params:
+                  type: object
+                  description: Merge patch applied to the defaults (render_params.schema.json)
+                width: { type: integer, minimum: 16, default: 640, description: "up to --max-resolution" }
+                height: { type: integer, minimum: 16, default: 360 }
+                format: { type: string, enum: [jpeg, png], default: jpeg }
+                quality: { type: integer, minimum: 1, maximum: 100, default: 85 }
+            example:
+              params: { camera: { yaw: 30 }, debug: { view: final } }
+              width: 1280
+              height: 720
+              format: jpeg
+              quality: 90
+      responses:
+        "200":
+          description: The image
+          headers:
+            X-Render-Ms: { schema: { type: number } }
+            X-Encode-Ms: { schema: { type: number } }
+            X-Queue-Ms: { schema: { type: number } }
+          content:
+            image/jpeg: {}
+            image/png: {}
+        "400": { $ref: "#/components/responses/Error" }
+        "405": { $ref: "#/components/responses/Error" }
+        "413": { $ref: "#/components/responses/Error" }
+        "415": { $ref: "#/components/responses/Error" }
+        "500": { $ref: "#/components/responses/Error" }
+        "503": { $ref: "#/components/responses/Busy" }
+  /metrics:
+    get:
+      summary: Prometheus metrics
+      description: |
+        sssd_sessions, sssd_sessions_opened_total, sssd_sessions_rejected_total,
+        sssd_sessions_stalled_total, sssd_frames_rendered_total, sssd_frames_sent_total,
+        sssd_frames_dropped_total, sssd_updates_coalesced_total, sssd_render_errors_total,
+        sssd_protocol_errors_total, sssd_bytes_sent_total, sssd_render_queue_depth,
+        sssd_validation_messages, sssd_render_seconds (histogram),
+        sssd_encode_seconds (histogram), sssd_http_requests_total{route,status}.
+      responses:
+        "200":
+          description: Text exposition format 0.0.4
+          content: { text/plain: {} }
+  /ws:
+    get:
+      summary: WebSocket render session (protocol.md)
+      responses:
+        "101": { description: Switching protocols }
+        "426": { $ref: "#/components/responses/Error" }
+        "503": { $ref: "#/components/responses/Busy" }
+components:
+  schemas:
+    Error:
+      type: object
+      required: [error]
+      properties:
+        error:
+          type: object
+          required: [code, message, field]
+          properties:
+            code:
+              type: string
+              description: |
+                bad_json, unknown_field, wrong_type, not_finite, out_of_range, bad_enum,
+                bad_value, not_found, method_not_allowed, body_too_large, header_too_large,
+                unsupported_media_type, upgrade_required, render_queue_full,
+                too_many_sessions, render_failed, bad_request
+            message: { type: string, description: Names the field or limit }
+            field: { type: string, description: "Dotted path (params.camera.fovy), or empty" }
+  responses:
+    Error:
+      description: An error
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }
+    Busy:
+      description: Render queue full, or --max-sessions reached
+      headers:
+        Retry-After: { schema: { type: integer }, description: Seconds }
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }

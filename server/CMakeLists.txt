@@ -1,0 +1,37 @@
+# sssd: the Boost.Beast streaming server, its socket-free core and the sss-load benchmark.
+#
+# sss_server_core holds everything except main(): the unit tests link it without a socket and,
+# as long as they do not touch render_service.o, without a Vulkan device.
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(sss_server_core STATIC
+  fair_scheduler.h
+  frame_encoder.cpp
+  frame_header.cpp
+  http_session.cpp
+  listener.cpp
+  log.cpp
+  metrics.cpp
+  protocol.cpp
+  render_service.cpp
+  request_handler.cpp
+  server_options.cpp
+  session_registry.cpp
+  static_files.cpp
+  websocket_session.cpp)
+target_include_directories(sss_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(sss_server_core
+  PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW BOOST_ASIO_NO_DEPRECATED
+  PRIVATE SSS_DEFAULT_WEB_ROOT="${CMAKE_SOURCE_DIR}/web_client")
+target_link_libraries(sss_server_core
+  PUBLIC Boost::boost Threads::Threads sss_proto sss_renderer nlohmann_json::nlohmann_json)
+
+add_executable(sssd main.cpp)
+target_link_libraries(sssd PRIVATE sss_server_core)
+
+# The load generator speaks only the wire protocol: it needs Beast, not the renderer.
+add_executable(sss-load tools/sss_load.cpp frame_header.cpp)
+target_include_directories(sss-load PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(sss-load PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
+target_link_libraries(sss-load PRIVATE Boost::boost Threads::Threads nlohmann_json::nlohmann_json)

@@ -1,0 +1,42 @@
+// The binary frame message: a fixed 40-byte little-endian header, then the JPEG bytes.
+// Layout (proto/protocol.md, "Frames"):
+//   0  char[4] magic "SSSF"     4  u16 version (1)      6  u16 header bytes (40)
+//   8  u32 frame number        12  u32 seq of the last client message applied
+//  16  u32 width               20  u32 height
+//  24  f32 render ms           28  f32 encode ms
+//  32  f32 queue ms            36  u32 payload bytes (the JPEG that follows)
+// Shared by sssd, sss-load and the tests; no dependencies beyond the standard library.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace sss::server {
+
+struct FrameHeader {
+  static constexpr char kMagic[4] = {'S', 'S', 'S', 'F'};
+  static constexpr uint16_t kVersion = 1;
+  static constexpr size_t kSize = 40;
+
+  uint32_t frame = 0;
+  uint32_t seq = 0;
+  uint32_t width = 0;
+  uint32_t height = 0;
+  float renderMs = 0;
+  float encodeMs = 0;
+  float queueMs = 0;
+  uint32_t payloadBytes = 0;
+};
+
+// Header followed by `payload`, ready to send as one binary WebSocket message.
+std::vector<uint8_t> encodeFrameMessage(FrameHeader header, std::span<const uint8_t> payload);
+
+// Parses and checks a message; `error` says what is wrong (magic, version, sizes).
+std::optional<FrameHeader> decodeFrameHeader(std::span<const uint8_t> message,
+                                             std::string* error = nullptr);
+
+}  // namespace sss::server

@@ -1,0 +1,164 @@
+#include "http_session.h"
+
+#include <boost/asio/dispatch.hpp>
+#include <boost/beast/websocket/rfc6455.hpp>
+
+#include "log.h"
+#include "websocket_session.h"
+
+namespace sss::server {
+
+HttpSession::HttpSession(tcp::socket&& socket, ServerContext& ctx)
+    : stream_(std::move(socket)), ctx_(ctx) {}
+
+HttpSession::~HttpSession() { endRequest(); }
+
+void HttpSession::run() {
+  // Start on the connection's strand: everything below runs there.
+  net::dispatch(stream_.get_executor(),
+                beast::bind_front_handler(&HttpSession::do_read, shared_from_this()));
+}
+
+void HttpSession::do_read() {
+  endRequest();
+  if (ctx_.stopping) return do_close();  // keep-alive ends with the server
+  parser_.emplace();
+  parser_->header_limit(kHeaderLimit);
+  parser_->body_limit(ctx_.http.maxBodyBytes);
+  stream_.expires_after(kTimeout);  // slowloris: a request must arrive in full in time
+  http::async_read(stream_, buffer_, *parser_,
+                   beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
+}
+
+void HttpSession::on_read(beast::error_code ec, std::size_t) {
+  if (ec == http::error::end_of_stream || ec == net::error::operation_aborted ||
+      ec == beast::error::timeout || ec == net::error::connection_reset || ec == net::error::eof)
+    return do_close();
+  if (ec) {
+    // A malformed or oversized request: answer once, then drop the connection, since the
+    // rest of the stream cannot be trusted to be in sync.
+    inRequest_ = true;
+    ++ctx_.httpInFlight;
+    const auto route = parser_->is_header_done() ? routeLabel(parser_->get().target()) : "other";
+    if (ec == http::error::body_limit)
+      return send(errorResponse(http::status::payload_too_large, "body_too_large",
+                                "request body exceeds " +
+                                    std::to_string(ctx_.http.maxBodyBytes) + " bytes",
+                                "", 11, false),
+                  route);
+    if (ec == http::error::header_limit)
+      return send(errorResponse(http::status::request_header_fields_too_large,
+                                "header_too_large",
+                                "request header exceeds " + std::to_string(kHeaderLimit) +
+                                    " bytes",
+                                "", 11, false),
+                  route);
+    return send(errorResponse(http::status::bad_request, "bad_request",
+                              "malformed HTTP request: " + ec.message(), "", 11, false),
+                route);
+  }
+
+  inRequest_ = true;
+  ++ctx_.httpInFlight;
+  Request req = parser_->release();
+  if (beast::websocket::is_upgrade(req)) {
+    if (routeLabel(req.target()) != "/ws")
+      return send(errorResponse(req, http::status::not_found, "not_found",
+                                "WebSocket upgrades are served at /ws only"),
+                  routeLabel(req.target()));
+    return do_upgrade(std::move(req));
+  }
+
+  HandlerResult result = handleRequest(req, ctx_.http);
+  if (result.render) return do_render(std::move(req), std::move(*result.render), result.route);
+  send(std::move(*result.response), result.route);
+}
+
+void HttpSession::do_upgrade(Request req) {
+  auto ticket = ctx_.registry.tryReserve();
+  if (!ticket) {
+    ctx_.metrics.sessionsRejected.inc();
+    auto res = busyResponse(req, "too_many_sessions",
+                            ctx_.stopping ? "the server is shutting down"
+                                          : "the server is at --max-sessions (" +
+                                                std::to_string(ctx_.registry.capacity()) +
+                                                "); try again later",
+                            5);
+    res.keep_alive(false);
+    return send(std::move(res), "/ws");
+  }
+  ctx_.metrics.countHttp("/ws", 101);
+  endRequest();
+  // The WebSocket session takes over the socket (still on this strand) and the request,
+  // whose handshake it answers; this HttpSession ends when the last handler returns.
+  stream_.expires_never();
+  std::make_shared<WebSocketSession>(stream_.release_socket(), ctx_, std::move(*ticket))
+      ->run(std::move(req));
+}
+
+void HttpSession::do_render(Request req, RenderRequest render, std::string route) {
+  auto reqPtr = std::make_shared<Request>(std::move(req));
+  auto renderCopy = render;
+  // The render thread owns the pixels; the result comes back on an encoder thread, and we
+  // hop onto this connection's strand before touching the stream.
+  stream_.expires_never();
+  const bool queued = ctx_.render.submitOneShot(
+      std::move(renderCopy),
+      [self = shared_from_this(), reqPtr, render, route](RenderResult result) {
+        net::post(self->stream_.get_executor(), [self, reqPtr, render, route,
+                                                 result = std::move(result)]() mutable {
+          self->send(imageResponse(*reqPtr, render, result), route);
+        });
+      });
+  if (!queued)
+    send(busyResponse(*reqPtr, "render_queue_full",
+                      ctx_.stopping ? "the server is shutting down"
+                                    : "the render queue is full; retry after a second"),
+         route);
+}
+
+void HttpSession::send(Response res, const std::string& route) {
+  ctx_.metrics.countHttp(route, res.result_int());
+  ctx_.metrics.httpBytesSent.inc(res.body().size());
+  if (ctx_.stopping) res.keep_alive(false);
+  res_ = std::make_shared<Response>(std::move(res));
+  stream_.expires_after(kTimeout);
+  http::async_write(stream_, *res_,
+                    beast::bind_front_handler(&HttpSession::on_write, shared_from_this(),
+                                              res_->need_eof()));
+}
+
+void HttpSession::on_write(bool close, beast::error_code ec, std::size_t) {
+  res_.reset();
+  if (ec || close) return do_close();
+  do_read();
+}
+
+void HttpSession::do_close() {
+  endRequest();
+  beast::error_code ec;
+  stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  if (ec) return;
+  // Lingering close: read and discard what the client may still be sending (say, the rest of
+  // a body we refused with 413). Closing with unread data would reset the connection, and a
+  // reset can destroy our answer in the client's buffers before it reads it.
+  stream_.expires_after(kLinger);
+  do_drain();
+}
+
+void HttpSession::do_drain() {
+  stream_.async_read_some(
+      net::buffer(drain_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+        self->drained_ += n;
+        if (!ec && self->drained_ < kMaxDrainBytes) self->do_drain();
+      });
+}
+
+void HttpSession::endRequest() {
+  if (inRequest_) {
+    inRequest_ = false;
+    --ctx_.httpInFlight;
+  }
+}
+
+}  // namespace sss::server

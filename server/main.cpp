@@ -1,0 +1,160 @@
+// sssd: the remote skin-rendering service. One process owns the GPU (or lavapipe); browsers
+// steer their own view over WebSocket /ws and programs fetch single frames from /api/render.
+//
+// Threads: N I/O threads run the io_context (every connection on its own strand); ONE render
+// thread owns the Renderer; a small pool encodes JPEG/PNG. See render_service.h.
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+#include <vector>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+
+#include "listener.h"
+#include "log.h"
+#include "scene/assets.h"
+#include "server_context.h"
+
+namespace net = boost::asio;
+namespace beast = boost::beast;
+using namespace sss;
+using namespace sss::server;
+
+namespace {
+
+// After SIGTERM: wait (bounded) for sessions to finish their close handshakes and for HTTP
+// renders in flight, then stop the io_context.
+void drainThenStop(net::io_context& ioc, ServerContext& ctx,
+                   std::shared_ptr<net::steady_timer> timer,
+                   std::chrono::steady_clock::time_point deadline) {
+  const bool drained =
+      ctx.registry.size() == 0 && ctx.httpInFlight.load() == 0 && ctx.render.idle();
+  if (drained || std::chrono::steady_clock::now() >= deadline) {
+    if (!drained)
+      log(LogLevel::Warn, "shutdown: giving up on ", ctx.registry.size(), " session(s) and ",
+          ctx.httpInFlight.load(), " HTTP request(s) still open");
+    ioc.stop();
+    return;
+  }
+  timer->expires_after(std::chrono::milliseconds(20));
+  timer->async_wait([&ioc, &ctx, timer, deadline](boost::system::error_code) {
+    drainThenStop(ioc, ctx, timer, deadline);
+  });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  auto parsed = parseServerOptions(std::vector<std::string>(argv + 1, argv + argc));
+  if (auto* help = std::get_if<OptionsHelp>(&parsed)) {
+    std::cout << help->text;
+    return 0;
+  }
+  if (auto* err = std::get_if<OptionsError>(&parsed)) {
+    std::cerr << "sssd: " << err->message << "\n";
+    return 2;
+  }
+  const ServerOptions opts = std::get<ServerOptions>(parsed);
+  setLogLevel(opts.logLevel);
+
+  // A client vanishing mid-write must not kill the process.
+  std::signal(SIGPIPE, SIG_IGN);
+
+  beast::error_code ec;
+  auto address = net::ip::make_address(opts.host, ec);
+  if (ec) {
+    std::cerr << "sssd: --host '" << opts.host << "' is not an IP address: " << ec.message()
+              << "\n";
+    return 2;
+  }
+  std::error_code fec;
+  std::filesystem::path webRoot = std::filesystem::canonical(opts.webRoot, fec);
+  if (fec || !std::filesystem::is_directory(webRoot)) {
+    log(LogLevel::Warn, "--web-root '", opts.webRoot.string(),
+        "' is not a directory; static files will 404");
+    webRoot.clear();
+  }
+
+  Metrics metrics;
+  SessionRegistry registry(opts.maxSessions);
+  registry.onChange([&metrics](size_t n) { metrics.sessions.set(static_cast<int64_t>(n)); });
+
+  std::unique_ptr<RenderService> render;
+  try {
+    RenderService::Config rc;
+    rc.renderer.assetDir = opts.assets;
+    rc.renderer.device = opts.device;
+    rc.encodeThreads = opts.encodeThreads;
+    rc.maxQueuedOneShot = opts.httpQueue;
+    render = std::make_unique<RenderService>(rc, metrics);
+  } catch (const std::exception& e) {
+    std::cerr << "sssd: cannot start the renderer: " << e.what() << "\n";
+    return 1;
+  }
+  log(LogLevel::Info, "renderer on ", render->deviceName());
+
+  ServerContext ctx{opts, metrics, registry, *render, {}, {}};
+  ctx.http.webRoot = webRoot;
+  ctx.http.minSize = Renderer::kMinSize;
+  ctx.http.maxWidth = opts.maxWidth;
+  ctx.http.maxHeight = opts.maxHeight;
+  ctx.http.health = [&] {
+    return HealthSnapshot{render->deviceName(), static_cast<int64_t>(registry.size()),
+                          render->validationMessages()};
+  };
+  ctx.http.metricsText = [&] {
+    return metrics.prometheusText(
+        {render->validationMessages(), static_cast<int64_t>(render->queueDepth())});
+  };
+  ctx.protocol.minSize = Renderer::kMinSize;
+  ctx.protocol.maxWidth = opts.maxWidth;
+  ctx.protocol.maxHeight = opts.maxHeight;
+  ctx.protocol.maxFps = opts.maxFps;
+
+  int exitCode = 0;
+  {
+    net::io_context ioc(static_cast<int>(opts.ioThreads));
+    auto listener = std::make_shared<Listener>(ioc, ctx);
+    if (!listener->open({address, opts.port}, ec)) {
+      std::cerr << "sssd: cannot listen on " << opts.host << ":" << opts.port << ": "
+                << ec.message() << "\n";
+      return 1;
+    }
+    listener->run();
+
+    net::signal_set signals(ioc, SIGINT, SIGTERM);
+    signals.async_wait([&](beast::error_code sigEc, int sig) {
+      if (sigEc) return;
+      log(LogLevel::Info, "signal ", sig, ": stopping");
+      ctx.stopping = true;
+      listener->stop();
+      registry.closeAll();
+      drainThenStop(ioc, ctx, std::make_shared<net::steady_timer>(ioc),
+                    std::chrono::steady_clock::now() + std::chrono::seconds(10));
+    });
+
+    const auto ep = listener->localEndpoint();
+    const std::string host =
+        ep.address().is_v6() ? "[" + ep.address().to_string() + "]" : ep.address().to_string();
+    // The one line on stdout: scripts and tests read the port from it.
+    std::printf("sssd listening on http://%s:%u/\n", host.c_str(), unsigned(ep.port()));
+    std::fflush(stdout);
+
+    std::vector<std::thread> threads;
+    for (unsigned i = 1; i < opts.ioThreads; ++i) threads.emplace_back([&ioc] { ioc.run(); });
+    ioc.run();
+    for (auto& t : threads) t.join();
+    // Drain the renderer while the io_context still exists: late results are posted to it
+    // (and destroyed with it) instead of to a dead executor.
+    render->stop();
+    // ~io_context destroys every remaining handler, and with them the sessions.
+  }
+  log(LogLevel::Info, "stopped; ", metrics.framesRendered.value(), " frames rendered, ",
+      render->validationMessages(), " validation messages");
+  return exitCode;
+}

@@ -1,0 +1,132 @@
+#include "metrics.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace sss::server {
+namespace {
+
+std::string fmt(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+void writeScalar(std::string& out, const char* name, const char* type, const char* help,
+                 const std::string& value) {
+  out += "# HELP ";
+  out += name;
+  out += ' ';
+  out += help;
+  out += "\n# TYPE ";
+  out += name;
+  out += ' ';
+  out += type;
+  out += '\n';
+  out += name;
+  out += ' ';
+  out += value;
+  out += '\n';
+}
+
+// Frame times on lavapipe range from a few ms (small frames) to ~1 s (1080p with everything on).
+std::vector<double> secondsBuckets() {
+  return {0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0};
+}
+
+}  // namespace
+
+Histogram::Histogram(std::vector<double> bounds)
+    : bounds_(std::move(bounds)), buckets_(bounds_.size()) {}
+
+void Histogram::observe(double value) {
+  if (!std::isfinite(value) || value < 0) value = 0;
+  for (size_t i = 0; i < bounds_.size(); ++i) {
+    if (value <= bounds_[i]) {
+      buckets_[i].fetch_add(1, std::memory_order_relaxed);
+      break;
+    }
+  }
+  count_.fetch_add(1, std::memory_order_relaxed);
+  sumMicros_.fetch_add(static_cast<uint64_t>(std::llround(value * 1e6)),
+                       std::memory_order_relaxed);
+}
+
+double Histogram::sum() const { return sumMicros_.load(std::memory_order_relaxed) / 1e6; }
+
+void Histogram::write(std::string& out, const std::string& name, const std::string& help) const {
+  out += "# HELP " + name + " " + help + "\n# TYPE " + name + " histogram\n";
+  uint64_t cumulative = 0;
+  for (size_t i = 0; i < bounds_.size(); ++i) {
+    cumulative += buckets_[i].load(std::memory_order_relaxed);
+    out += name + "_bucket{le=\"" + fmt(bounds_[i]) + "\"} " + std::to_string(cumulative) + "\n";
+  }
+  const uint64_t n = count();
+  out += name + "_bucket{le=\"+Inf\"} " + std::to_string(n) + "\n";
+  out += name + "_sum " + fmt(sum()) + "\n";
+  out += name + "_count " + std::to_string(n) + "\n";
+}
+
+Metrics::Metrics() : renderSeconds(secondsBuckets()), encodeSeconds(secondsBuckets()) {}
+
+void Metrics::countHttp(const std::string& route, unsigned status) {
+  std::lock_guard lock(httpMutex_);
+  ++http_[{route, status}];
+}
+
+uint64_t Metrics::httpCount(const std::string& route, unsigned status) const {
+  std::lock_guard lock(httpMutex_);
+  auto it = http_.find({route, status});
+  return it == http_.end() ? 0 : it->second;
+}
+
+std::string Metrics::prometheusText(const MetricsExtras& extras) const {
+  std::string out;
+  out.reserve(4096);
+  auto u = [](uint64_t v) { return std::to_string(v); };
+  writeScalar(out, "sssd_sessions", "gauge", "Open WebSocket render sessions.",
+              std::to_string(sessions.value()));
+  writeScalar(out, "sssd_sessions_opened_total", "counter", "WebSocket sessions accepted.",
+              u(sessionsOpened.value()));
+  writeScalar(out, "sssd_sessions_rejected_total", "counter",
+              "WebSocket upgrades refused because --max-sessions was reached.",
+              u(sessionsRejected.value()));
+  writeScalar(out, "sssd_sessions_stalled_total", "counter",
+              "Sessions closed because the client stopped reading.",
+              u(sessionsStalled.value()));
+  writeScalar(out, "sssd_frames_rendered_total", "counter", "Frames rendered (WebSocket and HTTP).",
+              u(framesRendered.value()));
+  writeScalar(out, "sssd_frames_sent_total", "counter", "Frames written to WebSocket clients.",
+              u(framesSent.value()));
+  writeScalar(out, "sssd_frames_dropped_total", "counter",
+              "Frames rendered but not delivered (session closed first).",
+              u(framesDropped.value()));
+  writeScalar(out, "sssd_updates_coalesced_total", "counter",
+              "Client updates merged into a newer state before they got a frame of their own.",
+              u(updatesCoalesced.value()));
+  writeScalar(out, "sssd_render_errors_total", "counter", "Renders that failed.",
+              u(renderErrors.value()));
+  writeScalar(out, "sssd_protocol_errors_total", "counter",
+              "Client messages rejected with a {\"type\":\"error\"} reply.",
+              u(protocolErrors.value()));
+  writeScalar(out, "sssd_bytes_sent_total", "counter",
+              "Payload bytes sent (WebSocket frames and messages, HTTP bodies).",
+              u(wsBytesSent.value() + httpBytesSent.value()));
+  writeScalar(out, "sssd_render_queue_depth", "gauge", "Render jobs waiting for the renderer.",
+              std::to_string(extras.renderQueueDepth));
+  writeScalar(out, "sssd_validation_messages", "gauge",
+              "Vulkan validation messages seen by the renderer (0 when validation is off).",
+              u(extras.validationMessages));
+  renderSeconds.write(out, "sssd_render_seconds", "Time in Renderer::render per frame.");
+  encodeSeconds.write(out, "sssd_encode_seconds", "Time encoding one frame (JPEG or PNG).");
+
+  out += "# HELP sssd_http_requests_total HTTP requests by route and status.\n"
+         "# TYPE sssd_http_requests_total counter\n";
+  std::lock_guard lock(httpMutex_);
+  for (const auto& [key, n] : http_)
+    out += "sssd_http_requests_total{route=\"" + key.first + "\",status=\"" +
+           std::to_string(key.second) + "\"} " + std::to_string(n) + "\n";
+  return out;
+}
+
+}  // namespace sss::server

@@ -1,0 +1,85 @@
+// Process-wide counters and histograms, rendered in the Prometheus text exposition format.
+// Everything is lock-free except the labelled HTTP counter map, so hot paths (render thread,
+// encoder workers, strands) can count without contention.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace sss::server {
+
+class Counter {
+ public:
+  void inc(uint64_t n = 1) { value_.fetch_add(n, std::memory_order_relaxed); }
+  uint64_t value() const { return value_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<uint64_t> value_{0};
+};
+
+class Gauge {
+ public:
+  void set(int64_t v) { value_.store(v, std::memory_order_relaxed); }
+  void add(int64_t d) { value_.fetch_add(d, std::memory_order_relaxed); }
+  int64_t value() const { return value_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<int64_t> value_{0};
+};
+
+// Cumulative histogram with fixed upper bounds (seconds), as Prometheus expects.
+class Histogram {
+ public:
+  explicit Histogram(std::vector<double> bounds);
+  void observe(double value);
+  uint64_t count() const { return count_.load(std::memory_order_relaxed); }
+  double sum() const;
+  // Appends `name_bucket{le=...}`, `name_sum`, `name_count` lines.
+  void write(std::string& out, const std::string& name, const std::string& help) const;
+
+ private:
+  std::vector<double> bounds_;
+  std::vector<std::atomic<uint64_t>> buckets_;  // per bound, non-cumulative; +Inf is count_
+  std::atomic<uint64_t> count_{0};
+  std::atomic<uint64_t> sumMicros_{0};  // sum kept in microseconds to stay integral and atomic
+};
+
+struct MetricsExtras {
+  uint64_t validationMessages = 0;
+  int64_t renderQueueDepth = 0;
+};
+
+class Metrics {
+ public:
+  Metrics();
+
+  Gauge sessions;
+  Counter sessionsOpened;
+  Counter sessionsRejected;
+  Counter sessionsStalled;
+  Counter framesRendered;
+  Counter framesSent;
+  Counter framesDropped;      // rendered but never sent (session gone or closing)
+  Counter updatesCoalesced;   // client updates merged into a newer state without own frame
+  Counter renderErrors;
+  Counter protocolErrors;     // schema errors answered with {"type":"error"}
+  Counter wsBytesSent;
+  Counter httpBytesSent;
+  Histogram renderSeconds;
+  Histogram encodeSeconds;
+
+  void countHttp(const std::string& route, unsigned status);
+  uint64_t httpCount(const std::string& route, unsigned status) const;
+
+  std::string prometheusText(const MetricsExtras& extras) const;
+
+ private:
+  mutable std::mutex httpMutex_;
+  std::map<std::pair<std::string, unsigned>, uint64_t> http_;
+};
+
+}  // namespace sss::server

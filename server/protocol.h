@@ -1,0 +1,72 @@
+// The WebSocket protocol of /ws without sockets: parsing client text messages and building the
+// server's JSON messages. proto/protocol.md is the prose version; proto/ws_*.schema.json the
+// schemas. The session decides what to do with a parsed message; nothing here has state.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+
+#include "params.h"
+
+namespace sss::server {
+
+struct ProtocolLimits {
+  uint32_t minSize = 16;
+  uint32_t maxWidth = 1920;
+  uint32_t maxHeight = 1080;
+  unsigned maxFps = 60;
+  size_t maxMessageBytes = 64 * 1024;
+  int framesInFlight = 2;
+};
+
+struct ParamsMessage {
+  uint32_t seq = 0;
+  nlohmann::json patch;  // an object; validated by applyPatch against the session's state
+};
+struct ResizeMessage {
+  uint32_t seq = 0;
+  uint32_t width = 0;
+  uint32_t height = 0;
+};
+struct QualityMessage {
+  uint32_t seq = 0;
+  int jpeg = 0;
+};
+struct PingMessage {
+  uint32_t seq = 0;
+};
+
+// Valid JSON that breaks the message schema: answered with {"type":"error"}, session stays.
+struct MessageError {
+  std::optional<uint32_t> seq;  // echoed when the message carried a usable one
+  ParamError error;
+};
+// Not JSON at all: the session closes with 1007.
+struct NotJson {
+  std::string reason;
+};
+
+using ClientMessage = std::variant<ParamsMessage, ResizeMessage, QualityMessage, PingMessage,
+                                   MessageError, NotJson>;
+
+ClientMessage parseClientMessage(std::string_view text, const ProtocolLimits& limits);
+
+// Server -> client messages, serialised.
+std::string helloMessage(uint64_t session, const RenderParams& params, uint32_t width,
+                         uint32_t height, int quality, const ProtocolLimits& limits);
+std::string errorMessage(std::optional<uint32_t> seq, const ParamError& error);
+std::string pongMessage(uint32_t seq, double serverTimeMs);
+
+// "params.camera.fovy" from a params error on "camera.fovy": errors name the message field.
+ParamError prefixField(ParamError error, std::string_view prefix);
+
+// WebSocket close reasons must fit a control frame (123 bytes); longer text is cut cleanly
+// at a UTF-8 boundary.
+std::string closeReason(std::string_view text);
+
+}  // namespace sss::server

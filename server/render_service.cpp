@@ -1,0 +1,192 @@
+#include "render_service.h"
+
+#include <exception>
+
+#include "log.h"
+
+namespace sss::server {
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+}  // namespace
+
+RenderService::RenderService(const Config& config, Metrics& metrics) : metrics_(metrics) {
+  encoder_ = std::make_unique<FrameEncoder>(config.encodeThreads);
+  maxQueuedOneShot_ = config.maxQueuedOneShot;
+  // Shared: the render thread may still be inside set_value() when get() returns here.
+  auto ready = std::make_shared<std::promise<void>>();
+  auto readyFuture = ready->get_future();
+  thread_ = std::thread([this, rc = config.renderer, ready] { renderLoop(rc, *ready); });
+  try {
+    readyFuture.get();  // rethrows the renderer's creation error
+  } catch (...) {
+    thread_.join();
+    throw;
+  }
+}
+
+RenderService::~RenderService() { stop(); }
+
+RenderService::ClientId RenderService::openClient() { return nextId_++; }
+
+void RenderService::submit(ClientId client, RenderRequest request, RenderCallback done) {
+  std::optional<Pending> replaced;
+  {
+    std::lock_guard lock(mutex_);
+    if (!stopping_) {
+      replaced = scheduler_.submit(client, Pending{std::move(request), std::move(done),
+                                                   Clock::now()});
+      cv_.notify_one();
+      done = nullptr;
+    }
+  }
+  if (done) {
+    RenderResult r;
+    r.error = "the server is shutting down";
+    done(std::move(r));
+  }
+  // `replaced` (a superseded job) is destroyed here, outside the lock: its callback may own
+  // the last reference to a session whose destructor calls back into this service.
+}
+
+void RenderService::closeClient(ClientId client) {
+  std::optional<Pending> dropped;
+  {
+    std::lock_guard lock(mutex_);
+    dropped = scheduler_.remove(client);
+    if (scheduler_.isBusy(client)) {
+      closed_.insert(client);
+    } else {
+      toRelease_.push_back(client);
+      cv_.notify_one();
+    }
+  }
+}
+
+bool RenderService::submitOneShot(RenderRequest request, RenderCallback done) {
+  std::lock_guard lock(mutex_);
+  if (stopping_ || oneShotPending_ >= maxQueuedOneShot_) return false;
+  const ClientId key = nextId_++;
+  oneShot_.insert(key);
+  ++oneShotPending_;
+  scheduler_.submit(key, Pending{std::move(request), std::move(done), Clock::now()});
+  cv_.notify_one();
+  return true;
+}
+
+void RenderService::stop() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+bool RenderService::idle() const {
+  std::lock_guard lock(mutex_);
+  return scheduler_.idle();
+}
+
+size_t RenderService::queueDepth() const {
+  std::lock_guard lock(mutex_);
+  return scheduler_.pendingCount();
+}
+
+void RenderService::renderLoop(const RendererConfig& config, std::promise<void>& ready) {
+  try {
+    renderer_ = Renderer::create(config);
+    deviceName_ = renderer_->deviceName();
+    validationMessages_ = renderer_->validationMessageCount();
+  } catch (...) {
+    ready.set_exception(std::current_exception());
+    return;
+  }
+  ready.set_value();
+
+  for (;;) {
+    std::vector<ClientId> release;
+    std::optional<std::pair<ClientId, Pending>> job;
+    {
+      std::unique_lock lock(mutex_);
+      cv_.wait(lock, [&] {
+        return !toRelease_.empty() || scheduler_.hasRunnable() ||
+               (stopping_ && scheduler_.idle());
+      });
+      release.swap(toRelease_);
+      job = scheduler_.next();
+      if (job && oneShot_.count(job->first)) --oneShotPending_;
+      if (!job && release.empty() && stopping_ && scheduler_.idle()) break;
+    }
+    for (ClientId key : release) targets_.erase(key);
+    if (job) renderOne(job->first, std::move(job->second));
+  }
+  // Targets before their Renderer (renderer.h's destruction order).
+  targets_.clear();
+  validationMessages_ = renderer_->validationMessageCount();
+  renderer_.reset();
+}
+
+void RenderService::renderOne(ClientId key, Pending job) {
+  RenderResult result;
+  result.queueMs = msSince(job.submitted);
+  const RenderRequest& req = job.request;
+  Frame frame;
+  try {
+    auto& target = targets_[key];
+    if (!target || target->width() != req.width || target->height() != req.height) {
+      target.reset();  // free the old size first: peak memory stays one target
+      target = renderer_->createTarget(req.width, req.height);
+    }
+    const auto start = Clock::now();
+    frame = renderer_->render(*target, req.params);
+    result.renderMs = msSince(start);
+  } catch (const std::exception& e) {
+    targets_.erase(key);
+    validationMessages_ = renderer_->validationMessageCount();
+    metrics_.renderErrors.inc();
+    log(LogLevel::Error, "render failed (", req.width, "x", req.height, "): ", e.what());
+    result.error = std::string("render failed: ") + e.what();
+    finished(key);
+    job.done(std::move(result));
+    return;
+  }
+  validationMessages_ = renderer_->validationMessageCount();
+  metrics_.framesRendered.inc();
+  metrics_.renderSeconds.observe(result.renderMs / 1000.0);
+  result.width = frame.width;
+  result.height = frame.height;
+
+  EncodeTask task;
+  task.rgba = frame.rgba;
+  task.width = frame.width;
+  task.height = frame.height;
+  task.format = req.format;
+  task.quality = req.quality;
+  task.done = [this, key, result = std::move(result), done = std::move(job.done)](
+                  std::vector<uint8_t> bytes, double ms, std::string error) mutable {
+    result.encodeMs = ms;
+    metrics_.encodeSeconds.observe(ms / 1000.0);
+    if (error.empty()) {
+      result.ok = true;
+      result.image = std::move(bytes);
+    } else {
+      result.error = std::move(error);
+    }
+    // The pixels are no longer needed: let the key render again before we hand over.
+    finished(key);
+    done(std::move(result));
+  };
+  encoder_->encode(std::move(task));
+}
+
+void RenderService::finished(ClientId key) {
+  std::lock_guard lock(mutex_);
+  scheduler_.finish(key);
+  if (oneShot_.erase(key) || closed_.erase(key)) toRelease_.push_back(key);
+  cv_.notify_one();
+}
+
+}  // namespace sss::server

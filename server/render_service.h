@@ -1,0 +1,107 @@
+// The render service owns the Renderer and runs it on ONE dedicated thread (the Renderer and
+// its targets are single-threaded), so no render ever happens on an I/O thread.
+//
+// Work arrives from many clients: persistent ones (a WebSocket session, which keeps its render
+// target between frames and re-creates it on resize) and one-shot ones (an HTTP render, whose
+// target lives for one frame). A FairScheduler picks the next job round robin; each client has
+// at most one pending job (latest wins). After rendering, the frame's pixels go straight from
+// the target's readback memory to the encoder pool; the client stays "busy" until encoding is
+// done, so its target is never overwritten while it is read. Results reach the client through
+// its RenderCallback, on an encoder thread: the client posts them to its own strand.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <future>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "fair_scheduler.h"
+#include "frame_encoder.h"
+#include "metrics.h"
+#include "render_types.h"
+#include "renderer.h"
+
+namespace sss::server {
+
+class RenderService {
+ public:
+  using ClientId = uint64_t;
+
+  struct Config {
+    RendererConfig renderer;
+    unsigned encodeThreads = 0;     // 0 = one per core
+    unsigned maxQueuedOneShot = 8;  // HTTP renders allowed to wait; beyond: 503
+  };
+
+  // Starts the render thread and creates the Renderer on it; rethrows its AssetError or
+  // RendererError here, so a broken set-up fails at start with the renderer's message.
+  RenderService(const Config& config, Metrics& metrics);
+  ~RenderService();
+  RenderService(const RenderService&) = delete;
+  RenderService& operator=(const RenderService&) = delete;
+
+  // A persistent client: its target survives between frames.
+  ClientId openClient();
+  // Queues (or replaces: latest wins) the client's next frame. After stop(), `done` is called
+  // at once with an error.
+  void submit(ClientId client, RenderRequest request, RenderCallback done);
+  // Drops the client's pending job; its target is freed once its in-flight frame is encoded.
+  void closeClient(ClientId client);
+
+  // A one-shot render (HTTP). False when maxQueuedOneShot renders are already waiting or the
+  // service is stopping: the caller answers 503.
+  bool submitOneShot(RenderRequest request, RenderCallback done);
+
+  // Finishes queued and in-flight work, then joins the render thread. Idempotent.
+  void stop();
+
+  bool idle() const;  // nothing queued, rendering or encoding
+  size_t queueDepth() const;
+  const std::string& deviceName() const { return deviceName_; }
+  uint64_t validationMessages() const { return validationMessages_.load(); }
+
+ private:
+  struct Pending {
+    RenderRequest request;
+    RenderCallback done;
+    std::chrono::steady_clock::time_point submitted;
+  };
+
+  void renderLoop(const RendererConfig& config, std::promise<void>& ready);
+  void renderOne(ClientId key, Pending job);
+  // From an encoder thread (or the render thread on failure): the key may render again.
+  void finished(ClientId key);
+
+  Metrics& metrics_;
+  std::string deviceName_;
+  std::atomic<uint64_t> validationMessages_{0};
+  std::atomic<uint64_t> nextId_{1};
+
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  FairScheduler<Pending> scheduler_;
+  std::unordered_set<ClientId> oneShot_;  // keys whose target is freed after one frame
+  std::unordered_set<ClientId> closed_;   // persistent keys closed while busy
+  std::vector<ClientId> toRelease_;       // targets the render thread must destroy
+  size_t oneShotPending_ = 0;
+  size_t maxQueuedOneShot_ = 8;
+  bool stopping_ = false;
+
+  // Render-thread only.
+  std::unique_ptr<Renderer> renderer_;
+  std::unordered_map<ClientId, std::unique_ptr<RenderTarget>> targets_;
+
+  // Declared last: destroyed (and drained) first, while the members above still exist.
+  std::unique_ptr<FrameEncoder> encoder_;
+  std::thread thread_;
+};
+
+}  // namespace sss::server

@@ -1,0 +1,38 @@
+// Values that travel between the network side and the render side.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "params.h"
+
+namespace sss::server {
+
+enum class ImageFormat { Jpeg, Png };
+
+// What to draw and how to encode it: a full snapshot, never a reference to live session state.
+struct RenderRequest {
+  RenderParams params;
+  uint32_t width = 640;
+  uint32_t height = 360;
+  ImageFormat format = ImageFormat::Jpeg;
+  int quality = 85;  // JPEG only
+};
+
+struct RenderResult {
+  bool ok = false;
+  std::string error;          // when !ok: what failed
+  std::vector<uint8_t> image;  // encoded bytes
+  uint32_t width = 0;
+  uint32_t height = 0;
+  double queueMs = 0;   // submit -> render start
+  double renderMs = 0;  // Renderer::render wall time
+  double encodeMs = 0;
+};
+
+// Called exactly once, on a render-side thread: never block in it, post to your own executor.
+using RenderCallback = std::function<void(RenderResult)>;
+
+}  // namespace sss::server

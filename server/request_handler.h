@@ -1,0 +1,71 @@
+// HTTP routing as a pure function from a request to a response (or to a render request that
+// the caller runs and turns into a response with imageResponse). No sockets, no renderer: the
+// unit tests call it directly.
+//
+// Routes: GET / and static files below --web-root; GET /healthz; GET /api/params;
+// GET /api/params/schema; POST /api/render; GET /metrics. /ws is the WebSocket upgrade (the
+// session layer handles it; a plain GET there gets 426). Every error body is
+// {"error":{"code":...,"message":...,"field":...}}.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include <boost/beast/http.hpp>
+
+#include "params.h"
+#include "render_types.h"
+
+namespace sss::server {
+
+namespace http = boost::beast::http;
+using Request = http::request<http::string_body>;
+using Response = http::response<http::string_body>;
+
+struct HealthSnapshot {
+  std::string device;
+  int64_t sessions = 0;
+  uint64_t validationMessages = 0;
+};
+
+struct HandlerEnv {
+  std::filesystem::path webRoot;  // canonical; empty = no static files
+  uint32_t minSize = 16;
+  uint32_t maxWidth = 1920;
+  uint32_t maxHeight = 1080;
+  size_t maxBodyBytes = 64 * 1024;
+  std::function<HealthSnapshot()> health;
+  std::function<std::string()> metricsText;
+};
+
+struct HandlerResult {
+  std::string route;                    // label for sssd_http_requests_total
+  std::optional<Response> response;     // answer now, or ...
+  std::optional<RenderRequest> render;  // ... render this, then call imageResponse
+};
+
+HandlerResult handleRequest(const Request& req, const HandlerEnv& env);
+
+// The metrics label of a target: a fixed set, so clients cannot blow up label cardinality.
+std::string routeLabel(std::string_view target);
+
+// Validates a POST /api/render body: {"params":{patch},"width","height","format","quality"}.
+std::variant<RenderRequest, ParamError> parseRenderBody(std::string_view body,
+                                                        const HandlerEnv& env);
+
+Response errorResponse(http::status status, std::string_view code, std::string_view message,
+                       std::string_view field, unsigned version, bool keepAlive);
+Response errorResponse(const Request& req, http::status status, std::string_view code,
+                       std::string_view message, std::string_view field = {});
+// 503 with Retry-After, for a full render queue or --max-sessions.
+Response busyResponse(const Request& req, std::string_view code, std::string_view message,
+                      unsigned retryAfterSeconds = 1);
+Response imageResponse(const Request& req, const RenderRequest& render,
+                       const RenderResult& result);
+
+}  // namespace sss::server

@@ -1,0 +1,140 @@
+#include "server_options.h"
+
+#include <charconv>
+#include <functional>
+#include <map>
+
+#include "renderer.h"
+
+namespace sss::server {
+namespace {
+
+template <class T>
+std::optional<T> parseUnsigned(const std::string& text, T min, T max) {
+  uint64_t value = 0;
+  auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size() || text.empty()) return std::nullopt;
+  if (value < min || value > max) return std::nullopt;
+  return static_cast<T>(value);
+}
+
+}  // namespace
+
+std::optional<std::pair<uint32_t, uint32_t>> parseResolution(const std::string& text) {
+  auto x = text.find('x');
+  if (x == std::string::npos) return std::nullopt;
+  auto w = parseUnsigned<uint32_t>(text.substr(0, x), 1, 1u << 20);
+  auto h = parseUnsigned<uint32_t>(text.substr(x + 1), 1, 1u << 20);
+  if (!w || !h) return std::nullopt;
+  return std::pair{*w, *h};
+}
+
+std::string serverUsage() {
+  return "usage: sssd [options]\n"
+         "  --host ADDR            address to bind (default 127.0.0.1)\n"
+         "  --port N               TCP port, 0 = pick a free one (default 8080)\n"
+         "  --assets DIR           asset folder (default $SSS_ASSET_DIR, else .assets/)\n"
+         "  --web-root DIR         static files for GET / (default: the repo's web_client/)\n"
+         "  --max-sessions N       concurrent WebSocket sessions (default 4)\n"
+         "  --max-resolution WxH   largest frame a client may ask for (default 1920x1080)\n"
+         "  --max-fps N            frame rate cap per session (default 60)\n"
+         "  --device NAME|INDEX    Vulkan physical device (default: best available)\n"
+         "  --log-level LEVEL      error, warn, info or debug (default info)\n"
+         "  --stall-timeout SEC    close a client that reads nothing for SEC s (default 30)\n"
+         "  --ws-send-buffer BYTES socket send buffer per WebSocket, 0 = kernel default\n"
+         "                         (default 262144)\n"
+         "  --http-queue N         HTTP renders allowed to wait before 503 (default 8)\n"
+         "  --io-threads N         network threads (default 2)\n"
+         "  --encode-threads N     JPEG/PNG encoder threads, 0 = one per core (default 0)\n";
+}
+
+OptionsResult parseServerOptions(const std::vector<std::string>& args) {
+  ServerOptions o;
+  using Setter = std::function<std::optional<std::string>(const std::string&)>;
+  auto unsignedOpt = [](unsigned& out, unsigned min, unsigned max) -> Setter {
+    return [&out, min, max](const std::string& v) -> std::optional<std::string> {
+      auto n = parseUnsigned<unsigned>(v, min, max);
+      if (!n)
+        return "must be an integer in " + std::to_string(min) + ".." + std::to_string(max);
+      out = *n;
+      return std::nullopt;
+    };
+  };
+  const std::map<std::string, Setter> setters = {
+      {"--host", [&](const std::string& v) -> std::optional<std::string> {
+         if (v.empty()) return "must not be empty";
+         o.host = v;
+         return std::nullopt;
+       }},
+      {"--port", [&](const std::string& v) -> std::optional<std::string> {
+         auto n = parseUnsigned<uint16_t>(v, 0, 65535);
+         if (!n) return "must be an integer in 0..65535";
+         o.port = *n;
+         return std::nullopt;
+       }},
+      {"--assets", [&](const std::string& v) -> std::optional<std::string> {
+         o.assets = v;
+         return std::nullopt;
+       }},
+      {"--web-root", [&](const std::string& v) -> std::optional<std::string> {
+         o.webRoot = v;
+         return std::nullopt;
+       }},
+      {"--max-sessions", unsignedOpt(o.maxSessions, 1, 1024)},
+      {"--max-resolution", [&](const std::string& v) -> std::optional<std::string> {
+         auto r = parseResolution(v);
+         if (!r || r->first < Renderer::kMinSize || r->second < Renderer::kMinSize ||
+             r->first > Renderer::kMaxSize || r->second > Renderer::kMaxSize)
+           return "must be WIDTHxHEIGHT with each side in " + std::to_string(Renderer::kMinSize) +
+                  ".." + std::to_string(Renderer::kMaxSize);
+         o.maxWidth = r->first;
+         o.maxHeight = r->second;
+         return std::nullopt;
+       }},
+      {"--max-fps", unsignedOpt(o.maxFps, 1, 240)},
+      {"--device", [&](const std::string& v) -> std::optional<std::string> {
+         o.device = v;
+         return std::nullopt;
+       }},
+      {"--log-level", [&](const std::string& v) -> std::optional<std::string> {
+         auto l = parseLogLevel(v);
+         if (!l) return "must be one of error, warn, info, debug";
+         o.logLevel = *l;
+         return std::nullopt;
+       }},
+      {"--stall-timeout", [&](const std::string& v) -> std::optional<std::string> {
+         char* end = nullptr;
+         double s = std::strtod(v.c_str(), &end);
+         if (v.empty() || end != v.c_str() + v.size() || !(s >= 0.1 && s <= 3600))
+           return "must be a number of seconds in 0.1..3600";
+         o.stallTimeout = std::chrono::milliseconds(static_cast<int64_t>(s * 1000));
+         return std::nullopt;
+       }},
+      {"--http-queue", unsignedOpt(o.httpQueue, 1, 1024)},
+      {"--ws-send-buffer", unsignedOpt(o.wsSendBuffer, 0, 64u << 20)},
+      {"--io-threads", unsignedOpt(o.ioThreads, 1, 64)},
+      {"--encode-threads", unsignedOpt(o.encodeThreads, 0, 64)},
+  };
+
+  for (size_t i = 0; i < args.size(); ++i) {
+    std::string name = args[i];
+    if (name == "--help" || name == "-h") return OptionsHelp{serverUsage()};
+    std::optional<std::string> value;
+    if (auto eq = name.find('='); name.rfind("--", 0) == 0 && eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name = name.substr(0, eq);
+    }
+    auto it = setters.find(name);
+    if (it == setters.end()) return OptionsError{"unknown option '" + name + "' (see --help)"};
+    if (!value) {
+      if (i + 1 >= args.size()) return OptionsError{"option " + name + " needs a value"};
+      value = args[++i];
+    }
+    if (auto err = it->second(*value))
+      return OptionsError{"option " + name + " '" + *value + "' " + *err};
+  }
+  if (o.webRoot.empty()) o.webRoot = SSS_DEFAULT_WEB_ROOT;
+  return o;
+}
+
+}  // namespace sss::server

@@ -1,0 +1,321 @@
+#include "websocket_session.h"
+
+#include <algorithm>
+
+#include <boost/asio/post.hpp>
+
+#include "frame_header.h"
+#include "log.h"
+
+namespace sss::server {
+namespace {
+template <class... Ts>
+struct Overloaded : Ts... {
+  using Ts::operator()...;
+};
+template <class... Ts>
+Overloaded(Ts...) -> Overloaded<Ts...>;
+}  // namespace
+
+WebSocketSession::WebSocketSession(tcp::socket&& socket, ServerContext& ctx,
+                                   SessionTicket ticket)
+    : ws_(std::move(socket)),
+      ctx_(ctx),
+      ticket_(std::move(ticket)),
+      client_(ctx.render.openClient()),
+      stallTimer_(ws_.get_executor()),
+      paceTimer_(ws_.get_executor()),
+      width_(std::min(kDefaultWidth, ctx.protocol.maxWidth)),
+      height_(std::min(kDefaultHeight, ctx.protocol.maxHeight)) {}
+
+WebSocketSession::~WebSocketSession() {
+  ctx_.render.closeClient(client_);
+  log(LogLevel::Debug, "session ", ticket_.id(), " ended after ", frameNumber_, " frames");
+}
+
+void WebSocketSession::run(Request upgrade) {
+  if (ctx_.options.wsSendBuffer > 0) {
+    beast::error_code ec;  // best effort: the kernel may clamp it
+    beast::get_lowest_layer(ws_).socket().set_option(
+        net::socket_base::send_buffer_size(static_cast<int>(ctx_.options.wsSendBuffer)), ec);
+  }
+  websocket::stream_base::timeout timeouts;
+  timeouts.handshake_timeout = std::chrono::seconds(10);  // also bounds the close handshake
+  // A peer that sends nothing (not even a pong to our pings) for this long is gone.
+  timeouts.idle_timeout = ctx_.options.stallTimeout;
+  timeouts.keep_alive_pings = true;
+  ws_.set_option(timeouts);
+  ws_.set_option(websocket::stream_base::decorator(
+      [](websocket::response_type& res) { res.set(http::field::server, "sssd"); }));
+  // A backstop only: we read in chunks and close at maxMessageBytes ourselves, with a reason.
+  ws_.read_message_max(1024 * 1024);
+  ws_.async_accept(upgrade,
+                   beast::bind_front_handler(&WebSocketSession::on_accept, shared_from_this()));
+}
+
+void WebSocketSession::shutdown() {
+  net::post(ws_.get_executor(), [self = shared_from_this()] {
+    self->beginClose(websocket::close_code::going_away, "going away");
+  });
+}
+
+void WebSocketSession::on_accept(beast::error_code ec) {
+  if (ec) {
+    log(LogLevel::Debug, "websocket handshake failed: ", ec.message());
+    return;
+  }
+  open_ = true;
+  ctx_.metrics.sessionsOpened.inc();
+  ctx_.registry.attach(ticket_, weak_from_this());
+  // closeAll() may have run between our reservation and attach(): check after attaching.
+  if (ctx_.stopping) beginClose(websocket::close_code::going_away, "going away");
+  log(LogLevel::Info, "session ", ticket_.id(), " opened (", ctx_.registry.size(), "/",
+      ctx_.registry.capacity(), ")");
+  sendText(helloMessage(ticket_.id(), params_, width_, height_, quality_, ctx_.protocol));
+  do_read();
+  maybe_render();  // the first frame needs no request: a viewer sees the head at once
+  maybe_close();
+}
+
+// ---- reading -------------------------------------------------------------------------------
+
+void WebSocketSession::do_read() {
+  // Chunks, so an oversized message is refused by our own limit, with a close reason.
+  ws_.async_read_some(buffer_, kReadChunk,
+                      beast::bind_front_handler(&WebSocketSession::on_read, shared_from_this()));
+}
+
+void WebSocketSession::on_read(beast::error_code ec, std::size_t) {
+  if (ec) {
+    // closed: the peer's close handshake (Beast has answered it); anything else: the
+    // connection is gone. Either way nothing more can be sent.
+    if (ec != websocket::error::closed && ec != net::error::operation_aborted)
+      log(LogLevel::Debug, "session ", ticket_.id(), " read: ", ec.message());
+    open_ = false;
+    paceTimer_.cancel();
+    return;
+  }
+  if (closeRequested_) return;  // the close handshake reads the rest
+  if (ws_.got_binary())
+    return beginClose(websocket::close_code::unknown_data,
+                      "binary messages are not accepted: send JSON text messages");
+  if (buffer_.size() > ctx_.protocol.maxMessageBytes)
+    return beginClose(websocket::close_code::too_big,
+                      "message exceeds the " + std::to_string(ctx_.protocol.maxMessageBytes) +
+                          "-byte limit");
+  if (!ws_.is_message_done()) return do_read();
+
+  const auto data = buffer_.data();
+  handleText(std::string_view(static_cast<const char*>(data.data()), data.size()));
+  buffer_.consume(buffer_.size());
+  if (!closeRequested_ && open_) do_read();
+}
+
+void WebSocketSession::handleText(std::string_view text) {
+  auto reject = [this](std::optional<uint32_t> seq, const ParamError& e) {
+    ctx_.metrics.protocolErrors.inc();
+    sendText(errorMessage(seq, e));
+  };
+  ClientMessage message = parseClientMessage(text, ctx_.protocol);
+  std::visit(
+      Overloaded{
+          [&](ParamsMessage& m) {
+            // applyPatch is atomic: on error params_ is untouched and the session goes on.
+            if (auto e = applyPatch(params_, m.patch)) return reject(m.seq, prefixField(*e, "params"));
+            lastSeq_ = m.seq;
+            markDirty();
+          },
+          [&](ResizeMessage& m) {
+            width_ = m.width;
+            height_ = m.height;
+            lastSeq_ = m.seq;
+            markDirty();
+          },
+          [&](QualityMessage& m) {
+            quality_ = m.jpeg;
+            lastSeq_ = m.seq;
+            markDirty();
+          },
+          [&](PingMessage& m) { sendText(pongMessage(m.seq, ctx_.clockSeconds() * 1000.0)); },
+          [&](MessageError& m) { reject(m.seq, m.error); },
+          [&](NotJson& m) {
+            beginClose(websocket::close_code::bad_payload, "message is not JSON: " + m.reason);
+          },
+      },
+      message);
+}
+
+// ---- rendering -----------------------------------------------------------------------------
+
+void WebSocketSession::markDirty() {
+  // The state that was waiting for a frame will now never get one of its own.
+  if (dirty_) ctx_.metrics.updatesCoalesced.inc();
+  dirty_ = true;
+  maybe_render();
+}
+
+void WebSocketSession::maybe_render() {
+  if (!open_ || closeRequested_ || renderInFlight_ || !dirty_) return;
+  // Backpressure: render only if nothing waits behind the frame being written (if any).
+  const bool frameWaiting =
+      framesQueued_ > 1 || (framesQueued_ == 1 && !(writing_ && queue_.front().binary));
+  if (frameWaiting) return;
+
+  const auto now = std::chrono::steady_clock::now();
+  const auto minGap = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(1.0 / ctx_.options.maxFps));
+  if (now < lastRenderStart_ + minGap) {
+    if (!paceArmed_) {
+      paceArmed_ = true;
+      paceTimer_.expires_at(lastRenderStart_ + minGap);
+      paceTimer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+        self->paceArmed_ = false;
+        if (!ec) self->maybe_render();
+      });
+    }
+    return;
+  }
+
+  lastRenderStart_ = now;
+  dirty_ = false;
+  renderInFlight_ = true;
+  RenderRequest request{params_, width_, height_, ImageFormat::Jpeg, quality_};
+  if (params_.light.animate) request.params.time = ctx_.clockSeconds();
+  ctx_.render.submit(client_, std::move(request),
+                     [self = shared_from_this(), seq = lastSeq_](RenderResult result) {
+                       // Encoder thread: hop onto our strand before touching anything.
+                       auto ex = self->ws_.get_executor();
+                       net::post(ex, [self = std::move(self), seq,
+                                      result = std::move(result)]() mutable {
+                         self->on_frame(std::move(result), seq);
+                       });
+                     });
+}
+
+void WebSocketSession::on_frame(RenderResult result, uint32_t seq) {
+  renderInFlight_ = false;
+  if (!open_ || closeStarted_) {
+    if (result.ok) ctx_.metrics.framesDropped.inc();
+    return;
+  }
+  if (!result.ok) {
+    sendText(errorMessage(seq, ParamError{"render_failed", "", result.error}));
+  } else {
+    FrameHeader h;
+    h.frame = ++frameNumber_;
+    h.seq = seq;
+    h.width = result.width;
+    h.height = result.height;
+    h.renderMs = static_cast<float>(result.renderMs);
+    h.encodeMs = static_cast<float>(result.encodeMs);
+    h.queueMs = static_cast<float>(result.queueMs);
+    enqueue({std::make_shared<const std::vector<uint8_t>>(encodeFrameMessage(h, result.image)),
+             true});
+  }
+  // The animated light moves on the server clock: there is always a newer state.
+  if (params_.light.animate) dirty_ = true;
+  maybe_render();
+  maybe_close();
+}
+
+// ---- writing -------------------------------------------------------------------------------
+
+void WebSocketSession::sendText(std::string text) {
+  if (queue_.size() >= kMaxQueuedMessages) {
+    // Replies pile up only when the client sends but never reads: treat it as stalled.
+    log(LogLevel::Warn, "session ", ticket_.id(), ": ", queue_.size(),
+        " unread replies; closing a client that does not read");
+    ctx_.metrics.sessionsStalled.inc();
+    return abort();
+  }
+  enqueue({std::make_shared<const std::vector<uint8_t>>(text.begin(), text.end()), false});
+}
+
+void WebSocketSession::enqueue(Outgoing out) {
+  if (!open_ || closeStarted_) return;
+  if (out.binary) ++framesQueued_;
+  queue_.push_back(std::move(out));
+  if (!writing_) do_write();
+}
+
+void WebSocketSession::do_write() {
+  if (queue_.empty() || closeStarted_) return;
+  writing_ = true;
+  const Outgoing& out = queue_.front();
+  ws_.binary(out.binary);
+  stallTimer_.expires_after(ctx_.options.stallTimeout);
+  stallTimer_.async_wait(
+      beast::bind_front_handler(&WebSocketSession::on_stall, shared_from_this()));
+  ws_.async_write(net::buffer(*out.bytes),
+                  beast::bind_front_handler(&WebSocketSession::on_write, shared_from_this()));
+}
+
+void WebSocketSession::on_write(beast::error_code ec, std::size_t bytes) {
+  writing_ = false;
+  stallTimer_.cancel();
+  if (ec) {
+    if (ec != net::error::operation_aborted)
+      log(LogLevel::Debug, "session ", ticket_.id(), " write: ", ec.message());
+    ctx_.metrics.framesDropped.inc(framesQueued_);
+    framesQueued_ = 0;
+    queue_.clear();
+    open_ = false;
+    paceTimer_.cancel();
+    return;
+  }
+  ctx_.metrics.wsBytesSent.inc(bytes);
+  if (queue_.front().binary) {
+    --framesQueued_;
+    ctx_.metrics.framesSent.inc();
+  }
+  queue_.pop_front();
+  if (!queue_.empty()) do_write();
+  maybe_render();
+  maybe_close();
+}
+
+void WebSocketSession::on_stall(beast::error_code ec) {
+  // Cancelled (the write completed in time), or a stale expiry racing a newer write.
+  if (ec || !writing_ || stallTimer_.expiry() > std::chrono::steady_clock::now()) return;
+  log(LogLevel::Warn, "session ", ticket_.id(), ": client read nothing for ",
+      ctx_.options.stallTimeout.count(), " ms; closing");
+  ctx_.metrics.sessionsStalled.inc();
+  abort();
+}
+
+// ---- closing -------------------------------------------------------------------------------
+
+void WebSocketSession::beginClose(websocket::close_code code, std::string reason) {
+  if (closeRequested_) return;
+  closeRequested_ = true;
+  closeReason_ = websocket::close_reason(code, closeReason(reason));
+  dirty_ = false;
+  paceTimer_.cancel();
+  log(LogLevel::Debug, "session ", ticket_.id(), " closing: ", static_cast<int>(code), " ",
+      reason);
+  maybe_close();
+}
+
+void WebSocketSession::maybe_close() {
+  if (!closeRequested_ || closeStarted_ || !open_) return;
+  // Finish what is in flight first: queued replies and the frame being rendered.
+  if (writing_ || !queue_.empty() || renderInFlight_) return;
+  closeStarted_ = true;
+  ws_.async_close(closeReason_,
+                  beast::bind_front_handler(&WebSocketSession::on_close, shared_from_this()));
+}
+
+void WebSocketSession::on_close(beast::error_code ec) {
+  open_ = false;
+  if (ec && ec != net::error::operation_aborted)
+    log(LogLevel::Debug, "session ", ticket_.id(), " close: ", ec.message());
+}
+
+void WebSocketSession::abort() {
+  open_ = false;
+  closeStarted_ = true;
+  paceTimer_.cancel();
+  beast::get_lowest_layer(ws_).close();  // pending reads and writes complete with an error
+}
+
+}  // namespace sss::server

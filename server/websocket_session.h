@@ -1,0 +1,113 @@
+// One render session over WebSocket /ws (proto/protocol.md).
+//
+// All state lives on the connection's strand; the render service calls back on an encoder
+// thread and we post onto the strand before touching anything.
+//
+// Flow control, the heart of it:
+// - Latest wins. Client updates are merged into params_ at once. At most ONE render is in
+//   flight; updates arriving meanwhile only mark the state dirty, and the next render takes
+//   the newest state. 50 queued updates cost one or two renders, not 50.
+// - Backpressure. A new render starts only when no frame is waiting to be written, so there
+//   are at most two frames per client in flight (one rendering, one being written). A client
+//   that reads slowly gets fewer frames; one that stops reading gets none, and its memory
+//   stays flat.
+// - Stall timeout. A write that has not completed for --stall-timeout closes the socket.
+// - Pacing. Renders start at most --max-fps times a second; with light.animate on, the
+//   session keeps rendering on the server clock (params.time) at that rate.
+#pragma once
+
+#include <chrono>
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <boost/asio/steady_timer.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include "server_context.h"
+#include "session_registry.h"
+
+namespace sss::server {
+
+namespace beast = boost::beast;
+namespace net = boost::asio;
+namespace websocket = beast::websocket;
+using tcp = net::ip::tcp;
+
+class WebSocketSession : public Closable,
+                         public std::enable_shared_from_this<WebSocketSession> {
+ public:
+  static constexpr uint32_t kDefaultWidth = 640;
+  static constexpr uint32_t kDefaultHeight = 360;
+  static constexpr int kDefaultQuality = 80;
+  static constexpr size_t kReadChunk = 16 * 1024;
+  // Text replies (pongs, errors) a client may leave unread before it counts as stalled.
+  static constexpr size_t kMaxQueuedMessages = 64;
+
+  WebSocketSession(tcp::socket&& socket, ServerContext& ctx, SessionTicket ticket);
+  ~WebSocketSession() override;
+
+  void run(Request upgrade);
+  void shutdown() override;  // thread-safe: 1001 going away
+
+ private:
+  struct Outgoing {
+    std::shared_ptr<const std::vector<uint8_t>> bytes;
+    bool binary = false;
+  };
+
+  void on_accept(beast::error_code ec);
+  void do_read();
+  void on_read(beast::error_code ec, std::size_t bytes);
+  void handleText(std::string_view text);
+
+  void markDirty();
+  void maybe_render();
+  void on_frame(RenderResult result, uint32_t seq);
+
+  void sendText(std::string text);
+  void enqueue(Outgoing out);
+  void do_write();
+  void on_write(beast::error_code ec, std::size_t bytes);
+  void on_stall(beast::error_code ec);
+
+  // Starts a close handshake once queued writes and the in-flight frame are out.
+  void beginClose(websocket::close_code code, std::string reason);
+  void maybe_close();
+  void on_close(beast::error_code ec);
+  void abort();  // drop the TCP connection now (stalled or broken client)
+
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer buffer_;
+  ServerContext& ctx_;
+  SessionTicket ticket_;
+  const RenderService::ClientId client_;
+  net::steady_timer stallTimer_;
+  net::steady_timer paceTimer_;
+
+  // Session state: what the next frame shows.
+  RenderParams params_;
+  uint32_t width_ = kDefaultWidth;
+  uint32_t height_ = kDefaultHeight;
+  int quality_ = kDefaultQuality;
+  uint32_t lastSeq_ = 0;  // seq of the last state-changing message applied
+
+  bool open_ = false;            // handshake done, not yet closing
+  bool dirty_ = true;            // state differs from the last frame submitted
+  bool renderInFlight_ = false;
+  bool paceArmed_ = false;
+  std::chrono::steady_clock::time_point lastRenderStart_{};
+  uint32_t frameNumber_ = 0;
+
+  std::deque<Outgoing> queue_;  // front() is being written while writing_
+  size_t framesQueued_ = 0;     // binary messages in queue_
+  bool writing_ = false;
+
+  bool closeRequested_ = false;
+  bool closeStarted_ = false;
+  websocket::close_reason closeReason_;
+};
+
+}  // namespace sss::server

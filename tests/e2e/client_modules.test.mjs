@@ -1,0 +1,125 @@
+// The client's DOM-free modules under node (no browser, no server): frame header, schema
+// helpers, URL hash, parameter store. Quick, so a mistake there shows before the browser run.
+// Run: node --test tests/e2e/client_modules.test.mjs
+import assert from "node:assert/strict";
+import { readFileSync } from "node:fs";
+import { join } from "node:path";
+import { test } from "node:test";
+import { repo } from "./harness.mjs";
+
+const src = join(repo, "web_client", "src");
+const { decodeFrame } = await import(join(src, "frame_header.js"));
+const { leaves, mergePatch, sanitize, schemaDefaults, titleFor } = await import(join(src, "schema.js"));
+const { formatHash, parseHash } = await import(join(src, "url_state.js"));
+const { ParamStore } = await import(join(src, "params_store.js"));
+
+const schema = JSON.parse(readFileSync(join(repo, "proto", "render_params.schema.json"), "utf8"));
+
+function frameMessage({ seq = 7, jpeg = [0xff, 0xd8, 0xff, 0xd9], headerBytes = 40 } = {}) {
+  const buf = new ArrayBuffer(headerBytes + jpeg.length);
+  const v = new DataView(buf);
+  [..."SSSF"].forEach((c, i) => v.setUint8(i, c.charCodeAt(0)));
+  v.setUint16(4, 1, true);
+  v.setUint16(6, headerBytes, true);
+  v.setUint32(8, 3, true);
+  v.setUint32(12, seq, true);
+  v.setUint32(16, 480, true);
+  v.setUint32(20, 270, true);
+  v.setFloat32(24, 12.5, true);
+  v.setFloat32(28, 1.5, true);
+  v.setFloat32(32, 0.25, true);
+  v.setUint32(36, jpeg.length, true);
+  new Uint8Array(buf, headerBytes).set(jpeg);
+  return buf;
+}
+
+test("frame header: fields, JPEG from the declared header size, bad frames refused", async () => {
+  const f = decodeFrame(frameMessage());
+  assert.deepEqual(
+    { number: f.number, seq: f.seq, width: f.width, height: f.height, renderMs: f.renderMs, encodeMs: f.encodeMs, queueMs: f.queueMs },
+    { number: 3, seq: 7, width: 480, height: 270, renderMs: 12.5, encodeMs: 1.5, queueMs: 0.25 },
+  );
+  assert.deepEqual([...new Uint8Array(await f.jpeg.arrayBuffer())], [0xff, 0xd8, 0xff, 0xd9]);
+  // A later version's longer header: the JPEG still starts at header-size bytes.
+  const g = decodeFrame(frameMessage({ headerBytes: 48 }));
+  assert.deepEqual([...new Uint8Array(await g.jpeg.arrayBuffer())], [0xff, 0xd8, 0xff, 0xd9]);
+  const bad = frameMessage();
+  new DataView(bad).setUint8(0, 0x58);
+  assert.throws(() => decodeFrame(bad), /magic/);
+  assert.throws(() => decodeFrame(new ArrayBuffer(10)), /shorter/);
+  const v2 = frameMessage();
+  new DataView(v2).setUint16(4, 2, true);
+  assert.throws(() => decodeFrame(v2), /version/);
+});
+
+test("schema: every leaf has a default, and sanitize clamps to the schema", () => {
+  const all = leaves(schema);
+  assert.ok(all.length >= 20);
+  for (const l of all) assert.notEqual(l.node.default, undefined, `${l.key} has no default`);
+  const cam = schema.properties.camera.properties;
+  assert.equal(sanitize(cam.pitch, 120), 89);
+  assert.equal(sanitize(cam.pitch, "12.3000000001"), 12.3);
+  assert.equal(sanitize(cam.pitch, Number.NaN), undefined);
+  assert.deepEqual(sanitize(cam.target, "0,9,-9"), [0, 2, -2]);
+  assert.equal(sanitize(cam.target, "0,1"), undefined);
+  assert.equal(sanitize(schema.properties.skin.properties.fitzpatrick, 4.6), 5);
+  assert.equal(sanitize(schema.properties.sss.properties.mode, "nope"), undefined);
+  assert.equal(sanitize(schema.properties.sss.properties.enabled, "false"), false);
+  assert.equal(titleFor(schema.properties.sss, "sss"), "SSS");
+  assert.equal(titleFor(schema.properties.camera, "camera"), "Camera");
+  assert.deepEqual(mergePatch({ a: { b: 1, c: 2 }, d: [1] }, { a: { b: null, e: 3 }, d: [2, 3] }), {
+    a: { c: 2, e: 3 },
+    d: [2, 3],
+  });
+});
+
+test("URL hash: non-default leaves round-trip; junk is ignored", () => {
+  const store = new ParamStore(schema, schemaDefaults(schema));
+  store.update({ camera: { yaw: 31.5, target: [0, 0.02, 0] }, sss: { enabled: false }, debug: { view: "depth" } });
+  const hash = formatHash(store.changedLeaves());
+  assert.equal(hash, "#camera.yaw=31.5&camera.target=0,0.02,0&sss.enabled=false&debug.view=depth");
+  const { patch, ignored } = parseHash(`${hash}&nope=1&camera.fovy=abc`, schema);
+  assert.deepEqual(ignored, ["nope", "camera.fovy"]);
+  const again = new ParamStore(schema, schemaDefaults(schema));
+  again.update(patch);
+  assert.deepEqual(again.state, store.state);
+});
+
+test("params store: edits coalesce into one patch; the camera goes whole", () => {
+  const store = new ParamStore(schema, schemaDefaults(schema));
+  let events = 0;
+  store.addEventListener("change", () => events++);
+  store.set(["camera", "yaw"], 10);
+  store.set(["camera", "yaw"], 20);
+  store.set(["light", "position"], [1, 2, 3]);
+  store.set(["bloom", "radius"], 1000); // clamped
+  store.set(["bloom", "radius"], 64); // no change after the clamp: no event
+  const p = store.takePending();
+  assert.deepEqual(Object.keys(p.camera).sort(), ["distance", "fovy", "pitch", "target", "yaw"]);
+  assert.equal(p.camera.yaw, 20);
+  assert.deepEqual(p.light, { position: [1, 2, 3] });
+  assert.deepEqual(p.bloom, { radius: 64 });
+  assert.equal(events, 4);
+  assert.equal(store.takePending(), null);
+  store.reset(["camera"]);
+  assert.equal(store.get(["camera", "yaw"]), 0);
+  assert.deepEqual(Object.keys(store.changedLeaves()).sort(), ["bloom.radius", "light.position"]);
+});
+
+test("a list of records (the lights) survives the URL hash and is validated", async () => {
+  const { formatHash, parseHash } = await import("../../web_client/src/url_state.js");
+  const { sanitize } = await import("../../web_client/src/schema.js");
+  const node = {
+    type: "array", minItems: 0, maxItems: 2,
+    items: { type: "object", required: ["position", "shadow"],
+             properties: { position: { type: "array", minItems: 3, maxItems: 3, items: { type: "number", minimum: -5, maximum: 5 } },
+                           shadow: { type: "boolean" } } },
+  };
+  const schema = { type: "object", properties: { lights: node } };
+  const lights = [{ position: [0.1, 0.2, 0.3], shadow: true }];
+  const hash = formatHash({ lights });
+  const { patch } = parseHash(hash, schema);
+  assert.deepEqual(patch.lights, lights);
+  assert.equal(sanitize(node, [{ position: [0, 0, 0] }]), undefined, "a record missing a required member");
+  assert.equal(sanitize(node, [{ position: [0, 0, 0], shadow: true, extra: 1 }]), undefined, "an unknown member");
+});

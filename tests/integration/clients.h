@@ -1,0 +1,107 @@
+// Blocking test clients with deadlines: a WebSocket client (Beast, async ops run with
+// run_for so no call can hang a test) and one-shot HTTP requests.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <nlohmann/json.hpp>
+
+#include "frame_header.h"
+
+namespace sss::test {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using namespace std::chrono_literals;
+
+struct WsMessage {
+  bool binary = false;
+  std::string data;
+  nlohmann::json json() const { return nlohmann::json::parse(data); }
+};
+
+struct Frame {
+  server::FrameHeader header;
+  std::vector<uint8_t> jpeg;
+};
+
+class WsClient {
+ public:
+  explicit WsClient(unsigned short port) : port_(port) {}
+  ~WsClient();
+
+  // Connects and upgrades /ws. On a refused upgrade, `rejected()` holds the HTTP response.
+  // `receiveBuffer` > 0 shrinks SO_RCVBUF (a slow client's small window).
+  bool connect(std::string path = "/ws", int receiveBuffer = 0);
+  const std::optional<http::response<http::string_body>>& rejected() const { return rejected_; }
+  const std::string& error() const { return error_; }
+
+  bool sendText(const std::string& text, std::chrono::milliseconds timeout = 5s);
+  bool sendJson(const nlohmann::json& j, std::chrono::milliseconds timeout = 5s) {
+    return sendText(j.dump(), timeout);
+  }
+  bool sendBinary(const std::vector<uint8_t>& bytes, std::chrono::milliseconds timeout = 5s);
+
+  // Next message, or nullopt on timeout / close (then closed() and closeReason() tell which).
+  std::optional<WsMessage> read(std::chrono::milliseconds timeout = 20s);
+  // Reads until a text message of `type` arrives (skipping frames); nullopt on timeout.
+  std::optional<nlohmann::json> readType(const std::string& type,
+                                         std::chrono::milliseconds timeout = 20s);
+  // Reads until a frame whose header seq >= `seq` arrives; counts frames seen on the way.
+  std::optional<Frame> readFrameWithSeq(uint32_t seq, std::chrono::milliseconds timeout = 30s,
+                                        int* framesSeen = nullptr);
+  // After the server closed: read until the close arrives and return its reason.
+  std::optional<websocket::close_reason> awaitClose(std::chrono::milliseconds timeout = 10s);
+
+  bool closed() const { return closed_; }
+  websocket::close_reason closeReason() const { return ws_ ? ws_->reason() : websocket::close_reason{}; }
+  void close();
+
+ private:
+  template <class Start>
+  beast::error_code run(Start start, std::chrono::milliseconds timeout);
+
+  unsigned short port_;
+  boost::asio::io_context ioc_;
+  std::optional<websocket::stream<beast::tcp_stream>> ws_;
+  beast::flat_buffer buffer_;
+  std::optional<http::response<http::string_body>> rejected_;
+  std::string error_;
+  bool closed_ = false;
+};
+
+struct HttpResult {
+  bool ok = false;  // transport succeeded (any status)
+  std::string error;
+  http::response<http::string_body> response;
+  unsigned status() const { return response.result_int(); }
+  nlohmann::json json() const { return nlohmann::json::parse(response.body()); }
+};
+
+HttpResult httpRequest(unsigned short port, http::verb verb, const std::string& target,
+                       const std::string& body = {}, const std::string& contentType = {},
+                       std::chrono::milliseconds timeout = 30s);
+inline HttpResult httpGet(unsigned short port, const std::string& target) {
+  return httpRequest(port, http::verb::get, target);
+}
+inline HttpResult postRender(unsigned short port, const nlohmann::json& body) {
+  return httpRequest(port, http::verb::post, "/api/render", body.dump(), "application/json");
+}
+// Sends raw bytes as a request and returns the raw response head+body (for targets no client
+// library would send as they are).
+std::string rawHttp(unsigned short port, const std::string& request,
+                    std::chrono::milliseconds timeout = 10s);
+
+// One sample from /metrics ("name" or "name{labels}"), -1 when absent.
+double metricValue(const std::string& metricsText, const std::string& series);
+
+}  // namespace sss::test

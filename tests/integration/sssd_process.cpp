@@ -1,0 +1,97 @@
+#include "sssd_process.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <regex>
+#include <thread>
+
+namespace sss::test {
+
+SssdProcess::SssdProcess(std::vector<std::string> args) {
+  int out[2];
+  if (pipe(out) != 0) {
+    error_ = "pipe failed";
+    return;
+  }
+  std::vector<std::string> argv = {SSSD_PATH, "--port", "0"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  pid_ = fork();
+  if (pid_ == 0) {
+    dup2(out[1], STDOUT_FILENO);
+    close(out[0]);
+    close(out[1]);
+    std::vector<char*> cargv;
+    for (auto& a : argv) cargv.push_back(a.data());
+    cargv.push_back(nullptr);
+    execv(cargv[0], cargv.data());
+    _exit(127);
+  }
+  close(out[1]);
+  // Renderer creation (assets, pipelines, validation layer) takes a few seconds on lavapipe.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  std::string buf;
+  while (buf.find('\n') == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+    pollfd p{out[0], POLLIN, 0};
+    if (poll(&p, 1, 200) <= 0) continue;
+    char c[256];
+    ssize_t n = read(out[0], c, sizeof c);
+    if (n <= 0) break;  // exited before printing
+    buf.append(c, static_cast<size_t>(n));
+  }
+  close(out[0]);  // sssd prints exactly one line; nothing else is written to stdout
+  firstLine_ = buf.substr(0, buf.find('\n'));
+  std::smatch m;
+  static const std::regex re(R"(^sssd listening on http://127\.0\.0\.1:(\d+)/$)");
+  if (std::regex_match(firstLine_, m, re)) {
+    port_ = static_cast<unsigned short>(std::stoi(m[1]));
+  } else {
+    error_ = "sssd did not print its listening line (got '" + firstLine_ + "')";
+    auto code = waitExit(std::chrono::milliseconds(100));
+    if (code) error_ += ", exit code " + std::to_string(*code);
+  }
+}
+
+SssdProcess::~SssdProcess() {
+  if (pid_ <= 0 || exited_) return;
+  kill(pid_, SIGTERM);
+  if (!waitExit(std::chrono::seconds(15))) {
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+  }
+}
+
+void SssdProcess::signal(int sig) {
+  if (pid_ > 0 && !exited_) kill(pid_, sig);
+}
+
+std::optional<int> SssdProcess::waitExit(std::chrono::milliseconds timeout) {
+  if (pid_ <= 0 || exited_) return std::nullopt;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    int status = 0;
+    pid_t r = waitpid(pid_, &status, WNOHANG);
+    if (r == pid_) {
+      exited_ = true;
+      if (WIFEXITED(status)) return WEXITSTATUS(status);
+      error_ = "sssd was killed by signal " + std::to_string(WTERMSIG(status));
+      return std::nullopt;
+    }
+    if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling waitpid
+  }
+}
+
+long SssdProcess::rssKiB() const {
+  std::ifstream in("/proc/" + std::to_string(pid_) + "/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  return 0;
+}
+
+}  // namespace sss::test

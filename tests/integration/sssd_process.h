@@ -1,0 +1,42 @@
+// Starts the real sssd as a child process on a free port and stops it again.
+#pragma once
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sss::test {
+
+class SssdProcess {
+ public:
+  // Starts SSSD_PATH --port 0 <args> and waits (bounded) for its "listening on" line.
+  explicit SssdProcess(std::vector<std::string> args);
+  ~SssdProcess();  // SIGTERM, bounded wait, then SIGKILL
+  SssdProcess(const SssdProcess&) = delete;
+  SssdProcess& operator=(const SssdProcess&) = delete;
+
+  bool ok() const { return port_ != 0; }
+  const std::string& error() const { return error_; }
+  const std::string& firstLine() const { return firstLine_; }
+  unsigned short port() const { return port_; }
+  pid_t pid() const { return pid_; }
+
+  void signal(int sig);
+  // Waits up to `timeout` for the process to exit; its exit code, or nullopt (still running
+  // or killed by a signal, which `error()` then describes).
+  std::optional<int> waitExit(std::chrono::milliseconds timeout);
+  // VmRSS of the process in KiB (from /proc/PID/status), 0 if unreadable.
+  long rssKiB() const;
+
+ private:
+  pid_t pid_ = -1;
+  bool exited_ = false;
+  unsigned short port_ = 0;
+  std::string firstLine_;
+  std::string error_;
+};
+
+}  // namespace sss::test

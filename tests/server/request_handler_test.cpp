@@ -1,0 +1,229 @@
+#include "request_handler.h"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+using namespace sss::server;
+using nlohmann::json;
+
+class RequestHandlerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("sss_handler_" + std::string(::testing::UnitTest::GetInstance()
+                                             ->current_test_info()
+                                             ->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "root" / "css");
+    std::ofstream(dir_ / "root" / "index.html") << "<!doctype html><title>sss</title>";
+    std::ofstream(dir_ / "root" / "css" / "site.css") << "body{}";
+    std::ofstream(dir_ / "outside.txt") << "secret";
+    env_.webRoot = fs::canonical(dir_ / "root");
+    env_.maxWidth = 1920;
+    env_.maxHeight = 1080;
+    env_.health = [] { return HealthSnapshot{"llvmpipe (test)", 2, 0}; };
+    env_.metricsText = [] { return std::string("sssd_sessions 2\n"); };
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  static Request get(std::string target, http::verb verb = http::verb::get) {
+    Request req{verb, target, 11};
+    req.set(http::field::host, "localhost");
+    return req;
+  }
+  static Request post(std::string body, std::string type = "application/json") {
+    Request req{http::verb::post, "/api/render", 11};
+    if (!type.empty()) req.set(http::field::content_type, type);
+    req.body() = std::move(body);
+    req.prepare_payload();
+    return req;
+  }
+  Response respond(const Request& req) {
+    auto r = handleRequest(req, env_);
+    EXPECT_TRUE(r.response) << "expected an immediate response for " << req.target();
+    return r.response ? *r.response : Response{};
+  }
+  static json errorOf(const Response& res) {
+    auto j = json::parse(res.body());
+    EXPECT_TRUE(j.contains("error"));
+    EXPECT_TRUE(j["error"].contains("code"));
+    EXPECT_TRUE(j["error"].contains("message"));
+    EXPECT_TRUE(j["error"].contains("field"));
+    return j["error"];
+  }
+
+  fs::path dir_;
+  HandlerEnv env_;
+};
+
+TEST_F(RequestHandlerTest, IndexAndStaticFilesWithMime) {
+  auto res = respond(get("/"));
+  EXPECT_EQ(res.result(), http::status::ok);
+  EXPECT_EQ(res[http::field::content_type], "text/html; charset=utf-8");
+  EXPECT_NE(res.body().find("<title>sss</title>"), std::string::npos);
+  auto css = respond(get("/css/site.css"));
+  EXPECT_EQ(css.result(), http::status::ok);
+  EXPECT_EQ(css[http::field::content_type], "text/css; charset=utf-8");
+  EXPECT_EQ(handleRequest(get("/css/site.css"), env_).route, "static");
+}
+
+TEST_F(RequestHandlerTest, HeadHasLengthButNoBody) {
+  auto res = respond(get("/", http::verb::head));
+  EXPECT_EQ(res.result(), http::status::ok);
+  EXPECT_TRUE(res.body().empty());
+  EXPECT_EQ(res[http::field::content_length], std::to_string(33));
+}
+
+TEST_F(RequestHandlerTest, TraversalAndDirectoriesAre404) {
+  for (const char* t : {"/../outside.txt", "/%2e%2e/outside.txt", "/%2E%2E%2Foutside.txt",
+                        "/css/../../outside.txt", "/..%5coutside.txt", "/..\\outside.txt",
+                        "/css", "/css/", "//etc/passwd", "/etc/passwd", "/C:/x",
+                        "/%252e%252e/outside.txt", "/.hidden"}) {
+    auto res = respond(get(t));
+    EXPECT_EQ(res.result(), http::status::not_found) << t;
+    EXPECT_EQ(errorOf(res)["code"], "not_found") << t;
+    EXPECT_EQ(res.body().find("secret"), std::string::npos) << t;
+  }
+}
+
+TEST_F(RequestHandlerTest, Healthz) {
+  auto res = respond(get("/healthz"));
+  EXPECT_EQ(res.result(), http::status::ok);
+  auto j = json::parse(res.body());
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["device"], "llvmpipe (test)");
+  EXPECT_EQ(j["sessions"], 2);
+  EXPECT_EQ(j["validation_messages"], 0);
+}
+
+TEST_F(RequestHandlerTest, ParamsDefaultsAndSchema) {
+  auto res = respond(get("/api/params"));
+  EXPECT_EQ(res.result(), http::status::ok);
+  EXPECT_EQ(json::parse(res.body()), sss::toJson(sss::RenderParams{}));
+  auto schema = respond(get("/api/params/schema"));
+  EXPECT_EQ(schema.result(), http::status::ok);
+  EXPECT_EQ(json::parse(schema.body()), sss::paramsSchema());
+}
+
+TEST_F(RequestHandlerTest, Metrics) {
+  auto res = respond(get("/metrics"));
+  EXPECT_EQ(res.result(), http::status::ok);
+  EXPECT_NE(res[http::field::content_type].find("text/plain"), std::string::npos);
+  EXPECT_EQ(res.body(), "sssd_sessions 2\n");
+}
+
+TEST_F(RequestHandlerTest, WrongMethodIs405WithAllow) {
+  auto res = respond(get("/healthz", http::verb::post));
+  EXPECT_EQ(res.result(), http::status::method_not_allowed);
+  EXPECT_EQ(res[http::field::allow], "GET, HEAD");
+  auto render = respond(get("/api/render"));
+  EXPECT_EQ(render.result(), http::status::method_not_allowed);
+  EXPECT_EQ(render[http::field::allow], "POST");
+}
+
+TEST_F(RequestHandlerTest, PlainGetOnWsIs426) {
+  auto res = respond(get("/ws"));
+  EXPECT_EQ(res.result(), http::status::upgrade_required);
+  EXPECT_EQ(errorOf(res)["code"], "upgrade_required");
+}
+
+TEST_F(RequestHandlerTest, RenderRequestIsValidatedIntoAJob) {
+  auto r = handleRequest(
+      post(R"({"params":{"camera":{"yaw":45},"debug":{"view":"depth"}},"width":320,)"
+           R"("height":180,"format":"png","quality":70})"),
+      env_);
+  EXPECT_FALSE(r.response);
+  ASSERT_TRUE(r.render);
+  EXPECT_EQ(r.route, "/api/render");
+  EXPECT_EQ(r.render->width, 320u);
+  EXPECT_EQ(r.render->height, 180u);
+  EXPECT_EQ(r.render->format, ImageFormat::Png);
+  EXPECT_EQ(r.render->quality, 70);
+  EXPECT_EQ(r.render->params.camera.yaw, 45.0);
+  EXPECT_EQ(r.render->params.debug.view, sss::DebugView::Depth);
+
+  auto defaults = handleRequest(post("{}"), env_);
+  ASSERT_TRUE(defaults.render);
+  EXPECT_EQ(defaults.render->format, ImageFormat::Jpeg);
+  EXPECT_EQ(defaults.render->params, sss::RenderParams{});
+}
+
+TEST_F(RequestHandlerTest, RenderErrors) {
+  struct Case {
+    Request req;
+    http::status status;
+    const char* code;
+    const char* field;
+  };
+  std::vector<Case> cases;
+  cases.push_back({post("{nope"), http::status::bad_request, "bad_json", ""});
+  cases.push_back({post("[1]"), http::status::bad_request, "wrong_type", ""});
+  cases.push_back({post(R"({"widht":3})"), http::status::bad_request, "unknown_field", "widht"});
+  cases.push_back({post(R"({"width":8})"), http::status::bad_request, "out_of_range", "width"});
+  cases.push_back(
+      {post(R"({"height":4000})"), http::status::bad_request, "out_of_range", "height"});
+  cases.push_back({post(R"({"width":"big"})"), http::status::bad_request, "wrong_type", "width"});
+  cases.push_back({post(R"({"format":"gif"})"), http::status::bad_request, "bad_enum", "format"});
+  cases.push_back({post(R"({"quality":0})"), http::status::bad_request, "out_of_range", "quality"});
+  cases.push_back({post(R"({"params":{"camera":{"fovy":"wide"}}})"), http::status::bad_request,
+                   "wrong_type", "params.camera.fovy"});
+  cases.push_back({post(R"({"params":{"nope":1}})"), http::status::bad_request, "unknown_field",
+                   "params.nope"});
+  cases.push_back({post(R"({"params":5})"), http::status::bad_request, "wrong_type", "params"});
+  cases.push_back({post("{}", "text/plain"), http::status::unsupported_media_type,
+                   "unsupported_media_type", ""});
+  cases.push_back({post("{}", ""), http::status::unsupported_media_type,
+                   "unsupported_media_type", ""});
+  cases.push_back({post(std::string(70000, ' ') + "{}"), http::status::payload_too_large,
+                   "body_too_large", ""});
+  for (auto& c : cases) {
+    auto r = handleRequest(c.req, env_);
+    ASSERT_TRUE(r.response) << c.req.body().substr(0, 60);
+    EXPECT_EQ(r.response->result(), c.status) << c.req.body().substr(0, 60);
+    auto e = errorOf(*r.response);
+    EXPECT_EQ(e["code"], c.code) << c.req.body().substr(0, 60);
+    EXPECT_EQ(e["field"], c.field) << c.req.body().substr(0, 60);
+    EXPECT_EQ(r.response->at(http::field::content_type), "application/json");
+  }
+}
+
+TEST_F(RequestHandlerTest, JsonContentTypeWithCharsetIsAccepted) {
+  auto r = handleRequest(post("{}", "Application/JSON; charset=utf-8"), env_);
+  EXPECT_TRUE(r.render);
+}
+
+TEST_F(RequestHandlerTest, ImageAndBusyResponses) {
+  RenderRequest job;
+  job.format = ImageFormat::Png;
+  RenderResult ok;
+  ok.ok = true;
+  ok.image = {0x89, 'P', 'N', 'G'};
+  auto req = post("{}");
+  auto res = imageResponse(req, job, ok);
+  EXPECT_EQ(res.result(), http::status::ok);
+  EXPECT_EQ(res[http::field::content_type], "image/png");
+  EXPECT_EQ(res.body().size(), 4u);
+  job.format = ImageFormat::Jpeg;
+  EXPECT_EQ(imageResponse(req, job, ok)[http::field::content_type], "image/jpeg");
+
+  RenderResult failed;
+  failed.error = "device lost";
+  auto err = imageResponse(req, job, failed);
+  EXPECT_EQ(err.result(), http::status::internal_server_error);
+  EXPECT_EQ(errorOf(err)["code"], "render_failed");
+
+  auto busy = busyResponse(req, "render_queue_full", "full", 2);
+  EXPECT_EQ(busy.result(), http::status::service_unavailable);
+  EXPECT_EQ(busy[http::field::retry_after], "2");
+  EXPECT_EQ(errorOf(busy)["code"], "render_queue_full");
+}
+
+TEST(RouteLabel, FixedSet) {
+  EXPECT_EQ(routeLabel("/healthz?x=1"), "/healthz");
+  EXPECT_EQ(routeLabel("/api/render"), "/api/render");
+  EXPECT_EQ(routeLabel("/api/whatever"), "/api/other");
+  EXPECT_EQ(routeLabel("/random/file.js"), "static");
+}

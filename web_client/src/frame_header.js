@@ -1,0 +1,35 @@
+// Reader of sssd's binary frame message (proto/protocol.md, "Frames"): a little-endian header,
+// then the JPEG. Kept apart from the socket code so it is easy to check against the C++ reader
+// (server/frame_header.h).
+export const FRAME_MAGIC = "SSSF";
+export const FRAME_VERSION = 1;
+export const FRAME_HEADER_MIN = 40;
+
+/** { number, seq, width, height, renderMs, encodeMs, queueMs, jpeg: Blob, bytes } or throws. */
+export function decodeFrame(buf) {
+  if (!(buf instanceof ArrayBuffer) || buf.byteLength < FRAME_HEADER_MIN)
+    throw new Error(`frame of ${buf?.byteLength ?? 0} bytes is shorter than its header`);
+  const v = new DataView(buf);
+  const magic = String.fromCharCode(...new Uint8Array(buf, 0, 4));
+  if (magic !== FRAME_MAGIC) throw new Error(`frame magic is '${magic}', not '${FRAME_MAGIC}'`);
+  const version = v.getUint16(4, true);
+  if (version !== FRAME_VERSION) throw new Error(`frame version ${version} is not supported`);
+  // Take the image from the declared header size: later versions may append header fields.
+  const headerBytes = v.getUint16(6, true);
+  if (headerBytes < FRAME_HEADER_MIN || headerBytes > buf.byteLength)
+    throw new Error(`frame header size ${headerBytes} is invalid`);
+  const payload = v.getUint32(36, true);
+  if (payload !== buf.byteLength - headerBytes)
+    throw new Error(`frame says ${payload} JPEG bytes but carries ${buf.byteLength - headerBytes}`);
+  return {
+    number: v.getUint32(8, true),
+    seq: v.getUint32(12, true),
+    width: v.getUint32(16, true),
+    height: v.getUint32(20, true),
+    renderMs: v.getFloat32(24, true),
+    encodeMs: v.getFloat32(28, true),
+    queueMs: v.getFloat32(32, true),
+    bytes: buf.byteLength,
+    jpeg: new Blob([new Uint8Array(buf, headerBytes)], { type: "image/jpeg" }),
+  };
+}

@@ -1,0 +1,98 @@
+// The view: shows streamed JPEG frames on a canvas and works out the frame size to ask for.
+//
+// Memory: each frame becomes an ImageBitmap that is drawn once and close()d at once, so no
+// decoded image outlives its frame (trame's remote view grew without bound by keeping them).
+// Only one decode runs at a time; frames arriving meanwhile replace each other ("latest wins",
+// like the server), so a slow decoder skips frames instead of queueing them.
+
+export class FrameView extends EventTarget {
+  constructor(canvas) {
+    super();
+    this.canvas = canvas;
+    this.ctx = canvas.getContext("2d", { alpha: false });
+    this.decoding = false;
+    this.next = null; // the newest frame waiting for the decoder
+    this.lastDrawn = null; // header of the frame on screen
+    this.framesDrawn = 0;
+    this.minSeq = 0; // frames older than this seq belong to a state we no longer show
+  }
+
+  /** Frames answering messages before `seq` are dropped (used after a reconnect, so the
+   *  server's default first frame does not flash before the restored view). */
+  acceptFromSeq(seq) {
+    this.minSeq = seq;
+    this.next = null;
+  }
+
+  show(frame) {
+    if (frame.seq < this.minSeq) return;
+    this.next = frame;
+    if (!this.decoding) this.#decodeLoop();
+  }
+
+  async #decodeLoop() {
+    this.decoding = true;
+    while (this.next) {
+      const frame = this.next;
+      this.next = null;
+      let bitmap;
+      try {
+        bitmap = await createImageBitmap(frame.jpeg);
+      } catch (e) {
+        console.warn("sss: could not decode a frame:", e.message);
+        continue;
+      }
+      try {
+        if (frame.seq < this.minSeq) continue;
+        if (this.canvas.width !== bitmap.width || this.canvas.height !== bitmap.height) {
+          this.canvas.width = bitmap.width;
+          this.canvas.height = bitmap.height;
+        }
+        this.ctx.drawImage(bitmap, 0, 0);
+      } finally {
+        bitmap.close();
+      }
+      this.lastDrawn = frame;
+      this.framesDrawn += 1;
+      // The Blob is referenced by `frame` only; dropping `jpeg` lets it go with the next frame.
+      this.dispatchEvent(new CustomEvent("drawn", { detail: frame }));
+    }
+    this.decoding = false;
+  }
+
+  /** The frame size for the canvas's CSS box at this devicePixelRatio, scaled down (keeping
+   *  the aspect ratio) to the server's limits from hello. */
+  wantedSize(limits) {
+    const rect = this.canvas.getBoundingClientRect();
+    const dpr = window.devicePixelRatio || 1;
+    let w = Math.max(1, rect.width * dpr);
+    let h = Math.max(1, rect.height * dpr);
+    if (limits) {
+      const scale = Math.min(1, limits.max_width / w, limits.max_height / h);
+      w *= scale;
+      h *= scale;
+      w = Math.max(limits.min_width, Math.round(w));
+      h = Math.max(limits.min_height, Math.round(h));
+    }
+    return { width: Math.round(w), height: Math.round(h) };
+  }
+}
+
+/** Calls `fn` at most once per `ms` (first call at once, the last one always delivered). */
+export function throttle(fn, ms) {
+  let last = 0;
+  let timer = 0;
+  return (...args) => {
+    const wait = last + ms - performance.now();
+    clearTimeout(timer);
+    if (wait <= 0) {
+      last = performance.now();
+      fn(...args);
+    } else {
+      timer = setTimeout(() => {
+        last = performance.now();
+        fn(...args);
+      }, wait);
+    }
+  };
+}

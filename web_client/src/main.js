@@ -1,0 +1,327 @@
+// Wires the client together: schema + defaults from the server, the ParamStore, the panel,
+// camera controls, the WebSocket, the view, stats, URL hash, Save PNG, help.
+//
+// Sending rule: every change lands in the store's pending merge patch; one requestAnimationFrame
+// callback sends it, so there is at most one params message per displayed frame however fast
+// the mouse moves (the server coalesces too, but a flood would still cost parsing and
+// bandwidth). After every (re)connect the whole state is sent, so the server never needs to
+// remember anything about us.
+import { CameraControls } from "./camera_controls.js";
+import { Connection } from "./connection.js";
+import { FrameView, throttle } from "./frame_view.js";
+import { Panel } from "./panel.js";
+import { ParamStore } from "./params_store.js";
+import { pngFileName, savePng } from "./save_png.js";
+import { mergePatch, schemaDefaults } from "./schema.js";
+import { Stats } from "./stats.js";
+import { StatusLine, Toast } from "./status.js";
+import { UrlState } from "./url_state.js";
+
+// JPEG quality while the view moves and once it rests (vtk.js' interactive/still quality): a
+// drag wants fast, small frames; the frame it ends on should be sharp.
+const QUALITY_MOVING = 60;
+const QUALITY_STILL = 85;
+const STILL_AFTER_MS = 200;
+const RESIZE_THROTTLE_MS = 250;
+
+const $ = (id) => document.getElementById(id);
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+async function loadJson(url) {
+  const res = await fetch(url, { cache: "no-store" });
+  if (!res.ok) throw new Error(`${url}: ${res.status} ${res.statusText}`);
+  return res.json();
+}
+
+function wsUrl() {
+  const u = new URL("ws", location.href); // relative: works behind a path prefix too
+  u.protocol = u.protocol === "https:" ? "wss:" : "ws:";
+  u.hash = "";
+  u.search = "";
+  return u.href;
+}
+
+async function boot() {
+  const toast = new Toast($("toast"));
+  let conn = null;
+  const status = new StatusLine($("status"), { onRetry: () => conn?.retryNow() });
+
+  // The schema and defaults come first: the panel and the URL are built from them. While the
+  // server is down this waits (with the same capped backoff as the socket).
+  let schema;
+  let defaults;
+  for (let attempt = 0; ; attempt++) {
+    try {
+      [schema, defaults] = await Promise.all([
+        loadJson("api/params/schema"),
+        loadJson("api/params"),
+      ]);
+      break;
+    } catch (e) {
+      const delayMs = Math.min(5000, 250 * 2 ** attempt);
+      status.show({ state: "reconnecting", attempt: attempt + 1, delayMs, reason: "the server does not answer" });
+      console.warn(`sss: ${e.message}; retrying in ${delayMs} ms`);
+      await sleep(delayMs);
+    }
+  }
+
+  const store = new ParamStore(schema, mergePatch(schemaDefaults(schema), defaults));
+  const url = new UrlState(store, schema);
+  if (location.hash.length > 1) url.applyHash(location.hash);
+  store.takePending(); // nothing is sent before the connection; it gets the full state
+
+  const canvas = $("frame");
+  const view = new FrameView(canvas);
+  const stats = new Stats($("stats"));
+  const controls = new CameraControls(canvas, store);
+
+  conn = new Connection(wsUrl(), { healthUrl: "healthz" });
+
+  // ---- sending ------------------------------------------------------------------------------
+  let flushScheduled = false;
+  const quality = { wanted: QUALITY_STILL, sent: null };
+  let sentSize = null;
+  let lastStateSeq = 0; // seq of the newest params/resize/quality message
+  let lastErrorSeq = -1;
+
+  const flush = () => {
+    flushScheduled = false;
+    if (!conn.isOpen) return;
+    const patch = store.takePending();
+    if (patch) lastStateSeq = conn.send({ type: "params", params: patch });
+    if (quality.wanted !== quality.sent) {
+      quality.sent = quality.wanted;
+      lastStateSeq = conn.send({ type: "quality", jpeg: quality.wanted });
+      stats.quality = quality.wanted;
+    }
+  };
+  const scheduleFlush = () => {
+    if (flushScheduled) return;
+    flushScheduled = true;
+    requestAnimationFrame(flush);
+  };
+  store.addEventListener("change", scheduleFlush);
+
+  const sendResize = () => {
+    if (!conn.isOpen) return;
+    const size = view.wantedSize(conn.hello.limits);
+    if (sentSize && size.width === sentSize.width && size.height === sentSize.height) return;
+    sentSize = size;
+    lastStateSeq = conn.send({ type: "resize", ...size });
+  };
+  const throttledResize = throttle(sendResize, RESIZE_THROTTLE_MS);
+  new ResizeObserver(throttledResize).observe(canvas);
+  // devicePixelRatio changes (browser zoom, a window moved to another screen) leave the CSS
+  // box alone, so the ResizeObserver misses them; a resolution media query catches them.
+  const watchDpr = () =>
+    matchMedia(`(resolution: ${window.devicePixelRatio}dppx)`).addEventListener(
+      "change",
+      () => {
+        throttledResize();
+        watchDpr();
+      },
+      { once: true },
+    );
+  watchDpr();
+
+  let stillTimer = 0; // non-zero while the sharp still frame is yet to be asked for
+  const moving = () => {
+    clearTimeout(stillTimer);
+    stillTimer = 0;
+    quality.wanted = QUALITY_MOVING;
+    scheduleFlush();
+  };
+  const resting = () => {
+    clearTimeout(stillTimer);
+    stillTimer = setTimeout(() => {
+      stillTimer = 0;
+      quality.wanted = QUALITY_STILL;
+      scheduleFlush();
+    }, STILL_AFTER_MS);
+  };
+  controls.addEventListener("start", moving);
+  controls.addEventListener("end", resting);
+  controls.addEventListener("wheel", () => {
+    moving();
+    resting();
+  });
+
+  // ---- receiving ----------------------------------------------------------------------------
+  conn.addEventListener("state", (e) => status.show(e.detail));
+  conn.addEventListener("hello", (e) => {
+    const hello = e.detail;
+    stats.session = hello.session;
+    // A fresh session knows nothing of us: size, quality and every parameter, in that order,
+    // and frames from before the restore (the server's default first frame) are not shown.
+    sentSize = null;
+    quality.sent = null;
+    sendResize();
+    store.takePending(); // whatever was pending is part of the full state sent below
+    flush(); // the quality
+    lastStateSeq = conn.send({ type: "params", params: store.fullPatch() });
+    view.acceptFromSeq(lastStateSeq);
+  });
+  conn.addEventListener("frame", (e) => {
+    stats.onFrame(e.detail);
+    view.show(e.detail);
+  });
+  conn.addEventListener("error", (e) => {
+    const { seq, error } = e.detail;
+    if (seq === lastStateSeq) lastErrorSeq = seq;
+    const text = `Server refused an update: ${error.message}${error.field ? ` (${error.field})` : ""}`;
+    console.warn(`sss: ${text}`, e.detail);
+    toast.show(text);
+  });
+  let serverClock = null; // the server's clock at our last pong, for Save PNG while animating
+  conn.addEventListener("pong", (e) => {
+    stats.rttMs = e.detail.rttMs;
+    serverClock = { serverMs: e.detail.serverTimeMs, at: performance.now() };
+  });
+
+  // ---- actions ------------------------------------------------------------------------------
+  const actions = {
+    resetCamera: () => controls.reset(),
+    savePng: async () => {
+      const params = store.fullPatch();
+      // While the light is animated the server's clock drives params.time; the PNG should show
+      // the light where the stream shows it, not at time 0.
+      if (params.light?.animate && serverClock) {
+        const t = (serverClock.serverMs + performance.now() - serverClock.at) / 1000;
+        params.time = Math.min(t, schema.properties.time?.maximum ?? t);
+      }
+      const size = view.wantedSize(conn.hello?.limits);
+      toast.show(`Rendering ${size.width}×${size.height} PNG…`, 60000);
+      try {
+        const bytes = await savePng({ params, ...size, filename: pngFileName() });
+        toast.show(`Saved PNG (${(bytes / 1024).toFixed(0)} KiB)`);
+      } catch (err) {
+        console.warn(`sss: ${err.message}`);
+        toast.show(err.message, 8000);
+      }
+    },
+    copyLink: async () => {
+      url.writeNow();
+      const link = url.link();
+      try {
+        await navigator.clipboard.writeText(link);
+        toast.show("Link to this view copied");
+      } catch {
+        // No clipboard on plain http from another host: the address bar has the link too.
+        toast.show(`Link to this view: ${link}`, 10000);
+      }
+    },
+    toggleStats: () => stats.toggle(),
+    help: () => toggleHelp(),
+    resetAll: () => store.reset([], { source: "reset" }),
+  };
+
+  const panel = new Panel({
+    schema,
+    store,
+    actions: [
+      { id: "resetCamera", label: "Reset camera", run: actions.resetCamera, title: "R" },
+      { id: "savePng", label: "Save PNG", run: actions.savePng, title: "Full-quality PNG of this view (P)" },
+      { id: "copyLink", label: "Copy link", run: actions.copyLink, title: "Link that reopens this view (L)" },
+      { id: "toggleStats", label: "Stats", run: actions.toggleStats, title: "Stream statistics (S)" },
+      { id: "help", label: "Help", run: actions.help, title: "Mouse and keyboard controls (?)" },
+      { id: "resetAll", label: "Reset all", run: actions.resetAll, title: "Every parameter back to its default" },
+    ],
+    folderActions: { camera: [{ id: "resetCameraFolder", label: "Reset", run: actions.resetCamera }] },
+  });
+
+  const help = $("help");
+  const toggleHelp = () => (help.open ? help.close() : help.showModal());
+  $("help-open").addEventListener("click", toggleHelp);
+
+  window.addEventListener("keydown", (e) => {
+    const t = e.target;
+    // Typing into a panel field must not move the camera.
+    if (t instanceof HTMLInputElement || t instanceof HTMLSelectElement || t instanceof HTMLTextAreaElement) return;
+    if (e.ctrlKey || e.metaKey || e.altKey) return;
+    if (help.open && e.key !== "?" && e.key !== "h" && e.key !== "H") return; // Esc: the dialog
+    const key = e.key;
+    let handled = true;
+    if (key === "?" || key === "h" || key === "H") toggleHelp();
+    else if (key === "s" || key === "S") stats.toggle();
+    else if (key === "p" || key === "P") actions.savePng();
+    else if (key === "l" || key === "L") actions.copyLink();
+    else handled = controls.handleKey(e);
+    if (handled) e.preventDefault();
+  });
+
+  // Back online, or back from the back/forward cache: try at once instead of waiting out the
+  // backoff (a healthy connection is left alone).
+  const reviveIfDown = () => {
+    if (conn.state !== "connected") conn.retryNow();
+  };
+  window.addEventListener("online", reviveIfDown);
+  window.addEventListener("pageshow", (e) => e.persisted && reviveIfDown());
+  // Leaving: close cleanly so the server frees the session now, not after a timeout.
+  window.addEventListener("pagehide", () => conn.close("page closed"));
+
+  // ---- a handle for people debugging in the console, and for the browser tests ---------------
+  window.sss = {
+    store,
+    conn,
+    view,
+    stats,
+    panel,
+    url,
+    get state() {
+      return store.state;
+    },
+    get lastFrame() {
+      return view.lastDrawn && { ...view.lastDrawn, jpeg: undefined };
+    },
+    /** Whether the frame on screen shows every update sent so far. */
+    settled() {
+      const f = view.lastDrawn;
+      return (
+        conn.isOpen &&
+        !store.pending &&
+        !flushScheduled &&
+        stillTimer === 0 &&
+        !controls.interacting &&
+        f !== null &&
+        (f.seq >= lastStateSeq || lastErrorSeq === lastStateSeq)
+      );
+    },
+    /** What settled() looks at, for a test's failure message. */
+    debugInfo() {
+      return {
+        connection: conn.state,
+        open: conn.isOpen,
+        session: conn.hello?.session,
+        lastStateSeq,
+        lastErrorSeq,
+        sentSeq: conn.seq,
+        pending: store.pending,
+        flushScheduled,
+        stillPending: stillTimer !== 0,
+        frame: view.lastDrawn && { number: view.lastDrawn.number, seq: view.lastDrawn.seq },
+        framesDrawn: view.framesDrawn,
+      };
+    },
+    /** A 64x36 grey-level thumbnail of the view, for comparing images. */
+    thumbnail(w = 64, h = 36) {
+      const c = document.createElement("canvas");
+      c.width = w;
+      c.height = h;
+      const g = c.getContext("2d", { willReadFrequently: true });
+      g.drawImage(canvas, 0, 0, w, h);
+      const px = g.getImageData(0, 0, w, h).data;
+      const out = new Array(w * h);
+      for (let i = 0; i < w * h; i++) out[i] = Math.round((px[4 * i] + px[4 * i + 1] + px[4 * i + 2]) / 3);
+      return out;
+    },
+  };
+
+  conn.connect();
+}
+
+boot().catch((e) => {
+  // Nothing else can show it: a broken client must say so on the page.
+  console.error("sss: the client failed to start:", e);
+  const s = document.getElementById("status-text");
+  if (s) s.textContent = `The client failed to start: ${e.message}`;
+});

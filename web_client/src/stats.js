@@ -1,0 +1,110 @@
+// The stats overlay (Pixel Streaming's stats panel, trimmed to what this service has): frames
+// per second shown, update-to-frame latency (time from sending a message with seq N to drawing
+// the first frame whose header carries seq >= N), frame size, bandwidth, the server's render /
+// encode / queue times from the frame header, round-trip time of our pings, session id.
+
+const WINDOW_MS = 2000; // rates are averaged over the last two seconds
+
+export class Stats {
+  constructor(el) {
+    this.el = el;
+    this.samples = []; // {t, bytes}
+    this.latencies = []; // recent update-to-frame latencies, ms
+    this.last = null; // header of the last drawn frame
+    this.session = null;
+    this.rttMs = NaN;
+    this.quality = null;
+    this.timer = 0;
+  }
+
+  get visible() {
+    return !this.el.hidden;
+  }
+
+  setVisible(on) {
+    this.el.hidden = !on;
+    clearInterval(this.timer);
+    if (on) {
+      this.render();
+      this.timer = setInterval(() => this.render(), 500);
+    }
+  }
+
+  toggle() {
+    this.setVisible(!this.visible);
+  }
+
+  onFrame(frame) {
+    const t = performance.now();
+    this.samples.push({ t, bytes: frame.bytes });
+    this.#trim(t);
+    if (frame.latencyMs !== undefined) {
+      this.latencies.push(frame.latencyMs);
+      if (this.latencies.length > 30) this.latencies.shift();
+    }
+    this.last = frame;
+  }
+
+  #trim(now) {
+    while (this.samples.length && now - this.samples[0].t > WINDOW_MS) this.samples.shift();
+  }
+
+  /** The numbers shown (also read by the browser tests). */
+  snapshot() {
+    const now = performance.now();
+    this.#trim(now);
+    const n = this.samples.length;
+    // Frames over the window; with fewer than two frames there is no rate yet.
+    const span = n >= 2 ? (now - this.samples[0].t) / 1000 : WINDOW_MS / 1000;
+    const fps = n >= 2 ? (n - 1) / Math.max(span, 1e-3) : n / span;
+    const bytes = this.samples.reduce((s, x) => s + x.bytes, 0);
+    const lat = [...this.latencies].sort((a, b) => a - b);
+    const f = this.last;
+    return {
+      fps,
+      kbps: (bytes * 8) / 1000 / (WINDOW_MS / 1000),
+      latencyMs: lat.length ? this.latencies[this.latencies.length - 1] : NaN,
+      latencyP50Ms: lat.length ? lat[Math.floor(lat.length / 2)] : NaN,
+      frameBytes: f?.bytes ?? 0,
+      width: f?.width ?? 0,
+      height: f?.height ?? 0,
+      renderMs: f?.renderMs ?? NaN,
+      encodeMs: f?.encodeMs ?? NaN,
+      queueMs: f?.queueMs ?? NaN,
+      frame: f?.number ?? 0,
+      seq: f?.seq ?? 0,
+      rttMs: this.rttMs,
+      session: this.session,
+      quality: this.quality,
+    };
+  }
+
+  render() {
+    const s = this.snapshot();
+    const ms = (v) => (Number.isFinite(v) ? `${v.toFixed(1)} ms` : "–");
+    const rows = [
+      ["fps", s.fps.toFixed(1)],
+      ["latency", `${ms(s.latencyMs)} (p50 ${ms(s.latencyP50Ms)})`],
+      ["frame", `${s.width}×${s.height}, ${(s.frameBytes / 1024).toFixed(1)} KiB`],
+      ["bandwidth", `${(s.kbps / 1000).toFixed(2)} Mbit/s`],
+      ["render", ms(s.renderMs)],
+      ["encode", ms(s.encodeMs)],
+      ["queue", ms(s.queueMs)],
+      ["rtt", ms(s.rttMs)],
+      ["jpeg q", s.quality ?? "–"],
+      ["frame #", `${s.frame} (seq ${s.seq})`],
+      ["session", s.session ?? "–"],
+    ];
+    // textContent only: nothing from the network becomes markup.
+    const frag = document.createDocumentFragment();
+    for (const [k, v] of rows) {
+      const dt = document.createElement("dt");
+      dt.textContent = k;
+      const dd = document.createElement("dd");
+      dd.textContent = String(v);
+      dd.dataset.stat = k.replace(/\W+/g, "");
+      frag.append(dt, dd);
+    }
+    this.el.querySelector("dl").replaceChildren(frag);
+  }
+}
