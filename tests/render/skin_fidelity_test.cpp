@@ -46,9 +46,11 @@ TEST_F(SkinFidelity, NormalMapAddsDetailOnSkinOnly) {
   Image mapped = render(open + R"(,"skin":{"normal_strength":1}})", w, h);
   Classes cls = classify(open, w, h);
   EXPECT_GT(detail(mapped, cls.matte), 1.3 * detail(flat, cls.matte));
-  for (size_t i = 0; i < cls.matte.size(); ++i)
-    if (cls.matte[i] < 128) ASSERT_TRUE(std::equal(&flat.rgba[i * 4], &flat.rgba[i * 4 + 4], &mapped.rgba[i * 4]))
+  for (size_t i = 0; i < cls.matte.size(); ++i) {
+    if (cls.matte[i] >= 128) continue;
+    ASSERT_TRUE(std::equal(&flat.rgba[i * 4], &flat.rgba[i * 4 + 4], &mapped.rgba[i * 4]))
         << "the normal map touched a non-skin pixel";
+  }
 }
 
 TEST_F(SkinFidelity, SpecularMapAndBrdfsChangeTheSpecular) {
