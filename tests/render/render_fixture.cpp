@@ -39,4 +39,30 @@ Image RenderTest::render(const std::string& patch, uint32_t width, uint32_t heig
   return img;
 }
 
+// The blur step is divided by linear depth: from closer, the blur covers more pixels. With the
+// seed's blur (follow surface off) the band of skin darkened by the background next to the
+// silhouette is a direct measure of the blur's reach in pixels.
+double silhouetteBandWidth(double distance, bool followSurface) {
+  const uint32_t w = 256, h = 144;
+  // The key light alone, unshadowed: the rim light or a shadow would hide the band.
+  std::string base = R"({"lights":[],"light":{"shadow":false},"bloom":{"enabled":false},"debug":{"view":"diffuse"},"camera":{"distance":)" +
+                     std::to_string(distance) + "}";
+  std::string follow = followSurface ? "true" : "false";
+  Image off = RenderTest::render(base + R"(,"sss":{"enabled":false}})", w, h);
+  Image on = RenderTest::render(base + R"(,"sss":{"mode":"separable","transmittance":false,"follow_surface":)" + follow + "}}", w, h);
+  Classes cls = classify(base, w, h);
+  size_t boundary = 0, darkened = 0;
+  for (uint32_t y = 1; y + 1 < h; ++y)
+    for (uint32_t x = 1; x + 1 < w; ++x) {
+      size_t i = size_t(y) * w + x;
+      if (cls.matte[i] < 128) continue;
+      bool edge = cls.depth[i - 1] == 0 || cls.depth[i + 1] == 0 || cls.depth[i - w] == 0 || cls.depth[i + w] == 0;
+      boundary += edge;
+      int before = lum(&off.rgba[i * 4]), after = lum(&on.rgba[i * 4]);
+      if (after + 4 < before && before > 30) ++darkened;
+    }
+  EXPECT_GT(boundary, 50u);
+  return double(darkened) / double(std::max<size_t>(boundary, 1));
+}
+
 }  // namespace sss::test

@@ -63,7 +63,8 @@ inline Classes classify(const std::string& open, uint32_t w, uint32_t h) {
 }
 
 
-// Defined in pipeline_test.cpp: skin pixels darkened by SSS per silhouette pixel (see there).
+// Skin pixels darkened by SSS per silhouette pixel at a camera distance: the blur's reach in
+// pixels as the seed's halo shows it (render_fixture.cpp).
 double silhouetteBandWidth(double distance, bool followSurface);
 
 }  // namespace sss::test
