@@ -102,6 +102,13 @@ export class Panel {
       );
       return;
     }
+    if ((node.type === "number" || node.type === "integer") && node.enum) {
+      // A few allowed values (kernel taps 11 / 17 / 25): a dropdown, never a slider in between.
+      add("v", value, (m, k) => folder.add(m, k, ui.presets ?? node.enum).name(label)).onChange((v) =>
+        this.#set(path, Number(v)),
+      );
+      return;
+    }
     if (node.type === "number" || node.type === "integer") {
       const presets = ui.presets;
       const coversRange =
@@ -129,8 +136,9 @@ export class Panel {
       return;
     }
     if (node.type === "array" && node.maxItems && node.maxItems <= 4) {
-      // Light X/Y/Z: one slider per component, each sending the whole array.
-      const names = ["X", "Y", "Z", "W"];
+      // Light X/Y/Z (or the schema's component names, R/G/B): one slider per component, each
+      // sending the whole array.
+      const names = ui.components ?? ["X", "Y", "Z", "W"];
       for (let i = 0; i < node.maxItems; i++) {
         add(
           `c${i}`,

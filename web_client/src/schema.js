@@ -63,6 +63,7 @@ const round6 = (v) => Math.round(v * 1e6) / 1e6;
 
 function clampNumber(node, v, integer) {
   if (typeof v !== "number" || !Number.isFinite(v)) return undefined;
+  if (node.enum) return node.enum.includes(v) ? v : undefined;  // no clamping into a gap
   if (node.minimum !== undefined) v = Math.max(node.minimum, v);
   if (node.maximum !== undefined) v = Math.min(node.maximum, v);
   return integer ? Math.round(v) : round6(v);
