@@ -1,0 +1,14 @@
+#!/bin/bash
+# HEALTHCHECK of the sssd image: GET /healthz over bash's /dev/tcp (the image has no HTTP
+# client) and succeed only on a 200 whose body says "status":"ok". Port: $SSS_HEALTH_PORT
+# (default 8080, the image's --port).
+set -u
+port="${SSS_HEALTH_PORT:-8080}"
+exec 3<>"/dev/tcp/127.0.0.1/${port}" || exit 1
+printf 'GET /healthz HTTP/1.0\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n' >&3
+response="$(timeout 4 cat <&3)" || true
+exec 3<&-
+case "$response" in
+  "HTTP/1."?" 200"*'"status":"ok"'*) exit 0 ;;
+  *) echo "healthz: ${response:-no answer}" | head -c 300; exit 1 ;;
+esac

@@ -1,0 +1,55 @@
+# ingress-nginx. A WebSocket session lives on one pod: /ws is sticky by cookie, so a browser
+# that reconnects (the client does, with backoff, and restores its view) returns to the same pod
+# while it is up. /api/render and the static files are stateless and balanced per request.
+apiVersion: networking.k8s.io/v1
+kind: Ingress
+metadata:
+  name: sssd-ws
+  annotations:
+    nginx.ingress.kubernetes.io/affinity: cookie
+    nginx.ingress.kubernetes.io/affinity-mode: persistent
+    nginx.ingress.kubernetes.io/session-cookie-name: sss-route
+    nginx.ingress.kubernetes.io/session-cookie-path: /ws
+    nginx.ingress.kubernetes.io/session-cookie-samesite: Lax
+    nginx.ingress.kubernetes.io/session-cookie-max-age: "3600"
+    # WebSockets are long-lived; sssd itself pings idle connections (every 15 s).
+    nginx.ingress.kubernetes.io/proxy-read-timeout: "3600"
+    nginx.ingress.kubernetes.io/proxy-send-timeout: "3600"
+    nginx.ingress.kubernetes.io/proxy-body-size: 64k
+spec:
+  ingressClassName: nginx
+  rules:
+    - host: sss.example.com
+      http:
+        paths:
+          - path: /ws
+            pathType: Exact
+            backend:
+              service: {name: sssd-ws, port: {name: http}}
+---
+apiVersion: networking.k8s.io/v1
+kind: Ingress
+metadata:
+  name: sssd-http
+  annotations:
+    # sssd answers 413 above 64 KiB itself; nginx refuses earlier.
+    nginx.ingress.kubernetes.io/proxy-body-size: 64k
+    # A render waits its turn behind the sessions (503 + Retry-After when the queue is full).
+    nginx.ingress.kubernetes.io/proxy-read-timeout: "60"
+    # 503 from a full pod: try the next one.
+    nginx.ingress.kubernetes.io/proxy-next-upstream: "error timeout http_503"
+    nginx.ingress.kubernetes.io/proxy-next-upstream-tries: "3"
+spec:
+  ingressClassName: nginx
+  rules:
+    - host: sss.example.com
+      http:
+        paths:
+          - path: /api/render
+            pathType: Exact
+            backend:
+              service: {name: sssd-http, port: {name: http}}
+          - path: /
+            pathType: Prefix
+            backend:
+              service: {name: sssd-http, port: {name: http}}
