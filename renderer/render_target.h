@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,8 @@ struct RenderTarget::Impl {
   vkx::Buffer readback;
   vkx::Buffer frameUniforms;  // gpu::FrameUniforms, host-visible
   vkx::Buffer kernel;         // gpu::SeparableKernel, host-visible
+  // The SSS parameters `kernel` was computed for: it is recomputed only when they change.
+  std::optional<SssParams> kernelParams;
   // One shadow map per light slot, created when a light first casts a shadow and re-created
   // when the requested size changes.
   std::array<vkx::Image, 3> shadowMaps;

@@ -104,6 +104,21 @@ vk::raii::Sampler makeSampler(const vk::raii::Device& device, vk::Filter filter,
                                        .maxLod = mipmaps ? VK_LOD_CLAMP_NONE : 0.0f});
 }
 
+// Computes the separable kernel into the target's uniform buffer when the parameters it depends
+// on changed since the last frame (a camera drag changes none of them).
+void updateKernel(const vkx::Context& ctx, RenderTarget::Impl& t, const SssParams& s) {
+  const auto& k = t.kernelParams;
+  if (k && k->samples == s.samples && k->strength == s.strength && k->falloff == s.falloff) return;
+  auto taps = computeSeparableKernel(s.samples, glm::vec3(s.strength[0], s.strength[1], s.strength[2]),
+                                     glm::vec3(s.falloff[0], s.falloff[1], s.falloff[2]));
+  gpu::SeparableKernel kernel{};
+  for (size_t i = 0; i < taps.size() && i < size_t(gpu::kMaxKernelTaps); ++i)
+    kernel.taps[i] = glm::vec4(taps[i].weight, taps[i].offset);
+  std::memcpy(t.kernel.mapped, &kernel, sizeof(kernel));
+  t.kernel.flush(ctx.device());
+  t.kernelParams = s;
+}
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -203,14 +218,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params) {
     uniforms.maps.z = r.specularMapScale;
     std::memcpy(t.frameUniforms.mapped, &uniforms, sizeof(uniforms));
     t.frameUniforms.flush(r.ctx.device());
-    const auto& s = params.sss;
-    auto taps = computeSeparableKernel(s.samples, glm::vec3(s.strength[0], s.strength[1], s.strength[2]),
-                                       glm::vec3(s.falloff[0], s.falloff[1], s.falloff[2]));
-    gpu::SeparableKernel kernel{};
-    for (size_t i = 0; i < taps.size() && i < size_t(gpu::kMaxKernelTaps); ++i)
-      kernel.taps[i] = glm::vec4(taps[i].weight, taps[i].offset);
-    std::memcpy(t.kernel.mapped, &kernel, sizeof(kernel));
-    t.kernel.flush(r.ctx.device());
+    updateKernel(r.ctx, t, params.sss);
 
     std::vector<GBufferPass::Draw> draws;
     std::vector<ShadowPass::Caster> casters;

@@ -1,18 +1,17 @@
 #version 450
-// G-buffer pass, vertex stage: world position, normal, tangent frame and linear view depth.
+// G-buffer pass, vertex stage: world position, normal and linear view depth. (The normal map's
+// tangent frame is built per pixel in gbuffer.frag; see cotangentFrame.)
 #extension GL_GOOGLE_include_directive : require
 #include "frame_uniforms.glsl"
 
 layout(location = 0) in vec3 inPosition;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec2 inUv;
-layout(location = 3) in vec4 inTangent;
 
 layout(location = 0) out vec3 outWorld;
 layout(location = 1) out vec3 outNormal;
 layout(location = 2) out vec2 outUv;
 layout(location = 3) out float outViewDepth;
-layout(location = 4) out vec4 outTangent;
 
 void main() {
   vec4 world = object.model * vec4(inPosition, 1.0);
@@ -22,7 +21,6 @@ void main() {
   // Model matrices are rotation + uniform scale + translation, so mat3(model) keeps normals
   // perpendicular; the fragment stage renormalises.
   outNormal = mat3(object.model) * inNormal;
-  outTangent = vec4(mat3(object.model) * inTangent.xyz, inTangent.w);
   outUv = inUv;
   outViewDepth = -viewPos.z;
 }

@@ -26,8 +26,7 @@ vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::
       .vertexInput({{.binding = 0, .stride = sizeof(Vertex), .inputRate = vk::VertexInputRate::eVertex}},
                    {A{.location = 0, .binding = 0, .format = vk::Format::eR32G32B32Sfloat, .offset = offsetof(Vertex, position)},
                     A{.location = 1, .binding = 0, .format = vk::Format::eR32G32B32Sfloat, .offset = offsetof(Vertex, normal)},
-                    A{.location = 2, .binding = 0, .format = vk::Format::eR32G32Sfloat, .offset = offsetof(Vertex, uv)},
-                    A{.location = 3, .binding = 0, .format = vk::Format::eR32G32B32A32Sfloat, .offset = offsetof(Vertex, tangent)}})
+                    A{.location = 2, .binding = 0, .format = vk::Format::eR32G32Sfloat, .offset = offsetof(Vertex, uv)}})
       .colorFormats({fmt::kHdr, fmt::kHdr, fmt::kLinearDepth, fmt::kMatte})
       .depthFormat(fmt::kDepth)
       .build(layout);

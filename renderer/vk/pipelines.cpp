@@ -26,7 +26,7 @@ vk::raii::DescriptorSetLayout makePushDescriptorLayout(const vk::raii::Device& d
                                                        std::span<const Binding> bindings) {
   std::vector<vk::DescriptorSetLayoutBinding> out;
   for (const auto& b : bindings)
-    out.push_back({.binding = b.binding, .descriptorType = b.type, .descriptorCount = b.count,
+    out.push_back({.binding = b.binding, .descriptorType = b.type, .descriptorCount = 1,
                    .stageFlags = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment});
   return vk::raii::DescriptorSetLayout(
       device, vk::DescriptorSetLayoutCreateInfo{.flags = vk::DescriptorSetLayoutCreateFlagBits::ePushDescriptorKHR,
@@ -150,11 +150,6 @@ vk::raii::ShaderModule loadShader(const vk::raii::Device& device, const std::str
 vk::WriteDescriptorSet sampledImageWrite(uint32_t binding, const vk::DescriptorImageInfo& info) {
   return {.dstBinding = binding, .descriptorCount = 1,
           .descriptorType = vk::DescriptorType::eCombinedImageSampler, .pImageInfo = &info};
-}
-
-vk::WriteDescriptorSet sampledImageArrayWrite(uint32_t binding, std::span<const vk::DescriptorImageInfo> infos) {
-  return {.dstBinding = binding, .descriptorCount = static_cast<uint32_t>(infos.size()),
-          .descriptorType = vk::DescriptorType::eCombinedImageSampler, .pImageInfo = infos.data()};
 }
 
 vk::WriteDescriptorSet uniformBufferWrite(uint32_t binding, const vk::DescriptorBufferInfo& info) {

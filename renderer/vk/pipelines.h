@@ -32,7 +32,6 @@ vk::raii::ShaderModule loadShader(const vk::raii::Device& device, const std::str
 struct Binding {
   uint32_t binding;
   vk::DescriptorType type;
-  uint32_t count = 1;  // array size in the shader
 };
 
 // A push-descriptor set layout visible to vertex and fragment stages.
@@ -79,7 +78,6 @@ class PipelineBuilder {
 
 // Descriptor writes for push descriptors; the infos must outlive the push call.
 vk::WriteDescriptorSet sampledImageWrite(uint32_t binding, const vk::DescriptorImageInfo& info);
-vk::WriteDescriptorSet sampledImageArrayWrite(uint32_t binding, std::span<const vk::DescriptorImageInfo> infos);
 vk::WriteDescriptorSet uniformBufferWrite(uint32_t binding, const vk::DescriptorBufferInfo& info);
 
 }  // namespace sss::vkx
