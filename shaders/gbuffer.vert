@@ -14,9 +14,14 @@ layout(location = 2) out vec2 outUv;
 layout(location = 3) out float outViewDepth;
 
 void main() {
-  vec4 world = object.model * vec4(inPosition, 1.0);
-  vec4 viewPos = frame.view * world;
-  gl_Position = frame.proj * viewPos;
+  // `precise`: the depth pre-pass (this shader without a fragment stage) and the shading pass
+  // must compute bit-identical positions for the EQUAL depth test; no contraction into FMAs
+  // that one compilation might do and the other not. (`invariant gl_Position` would say the
+  // same, but Mesa 22's SPIR-V front end warns about it on the gl_PerVertex member.)
+  precise vec4 world = object.model * vec4(inPosition, 1.0);
+  precise vec4 viewPos = frame.view * world;
+  precise vec4 position = frame.proj * viewPos;
+  gl_Position = position;
   outWorld = world.xyz;
   // Model matrices are rotation + uniform scale + translation, so mat3(model) keeps normals
   // perpendicular; the fragment stage renormalises.

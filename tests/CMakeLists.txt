@@ -16,7 +16,8 @@ gtest_discover_tests(unit_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" DISCOVE
 file(GLOB SSS_RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
 if(SSS_RENDER_TESTS)
   add_executable(render_tests ${SSS_RENDER_TESTS})
-  target_link_libraries(render_tests PRIVATE sss_renderer GTest::gtest_main)
+  target_link_libraries(render_tests PRIVATE sss_renderer GTest::gtest_main PkgConfig::STB)
+  target_compile_definitions(render_tests PRIVATE SSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(render_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}"
                        DISCOVERY_TIMEOUT 60 TIMEOUT 600)
 endif()

@@ -20,15 +20,26 @@ const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eUniformBuffer},
                                   {8, vk::DescriptorType::eCombinedImageSampler},
                                   {9, vk::DescriptorType::eCombinedImageSampler}};
 
-vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout) {
+vkx::PipelineBuilder& meshInput(vkx::PipelineBuilder&& builder) {
   using A = vk::VertexInputAttributeDescription;
-  return vkx::PipelineBuilder(device, "gbuffer.vert", "gbuffer.frag")
-      .vertexInput({{.binding = 0, .stride = sizeof(Vertex), .inputRate = vk::VertexInputRate::eVertex}},
-                   {A{.location = 0, .binding = 0, .format = vk::Format::eR32G32B32Sfloat, .offset = offsetof(Vertex, position)},
-                    A{.location = 1, .binding = 0, .format = vk::Format::eR32G32B32Sfloat, .offset = offsetof(Vertex, normal)},
-                    A{.location = 2, .binding = 0, .format = vk::Format::eR32G32Sfloat, .offset = offsetof(Vertex, uv)}})
+  return builder.vertexInput(
+      {{.binding = 0, .stride = sizeof(Vertex), .inputRate = vk::VertexInputRate::eVertex}},
+      {A{.location = 0, .binding = 0, .format = vk::Format::eR32G32B32Sfloat, .offset = offsetof(Vertex, position)},
+       A{.location = 1, .binding = 0, .format = vk::Format::eR32G32B32Sfloat, .offset = offsetof(Vertex, normal)},
+       A{.location = 2, .binding = 0, .format = vk::Format::eR32G32Sfloat, .offset = offsetof(Vertex, uv)}});
+}
+
+// Depth only, same vertex shader (its position is `precise`, so both passes rasterise the
+// same depths and EQUAL passes exactly the front-most fragment).
+vk::raii::Pipeline makeDepthPipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout) {
+  return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", "")).depthFormat(fmt::kDepth).build(layout);
+}
+
+vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout) {
+  return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", "gbuffer.frag"))
       .colorFormats({fmt::kHdr, fmt::kHdr, fmt::kLinearDepth, fmt::kMatte})
       .depthFormat(fmt::kDepth)
+      .depthEqualNoWrite()
       .build(layout);
 }
 
@@ -37,6 +48,7 @@ vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::
 GBufferPass::GBufferPass(const vkx::Context& ctx)
     : setLayout_(vkx::makePushDescriptorLayout(ctx.device(), kBindings)),
       layout_(vkx::makePipelineLayout(ctx.device(), setLayout_, sizeof(gpu::ObjectConstants))),
+      depthPipeline_(makeDepthPipeline(ctx.device(), layout_)),
       pipeline_(makePipeline(ctx.device(), layout_)) {}
 
 void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& samplers,
@@ -49,15 +61,35 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
     compare[i] = sampled(samplers.shadowCompare, *shadowMaps[i]);
     raw[i] = sampled(samplers.nearestClamp, *shadowMaps[i]);
   }
+  vk::DescriptorBufferInfo ubo{.buffer = *t.frameUniforms.buffer, .offset = 0, .range = VK_WHOLE_SIZE};
+  auto drawMesh = [&](const Draw& draw) {
+    cmd.pushConstants<gpu::ObjectConstants>(*layout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
+                                            0, draw.constants);
+    cmd.bindVertexBuffers(0, {*draw.mesh->vertices.buffer}, {vk::DeviceSize(0)});
+    cmd.bindIndexBuffer(*draw.mesh->indices.buffer, 0, vk::IndexType::eUint32);
+    cmd.drawIndexed(draw.mesh->indexCount, 1, 0, 0, 0);
+  };
+
+  // Depth pre-pass: the head overlaps itself (no back-face culling: the scan is open at the
+  // neck), and on a CPU device every shaded fragment counts; after this pass the expensive
+  // G-buffer shader runs once per covered pixel.
+  beginDepthRendering(cmd, t.depth);
+  cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *depthPipeline_);
+  {
+    vk::WriteDescriptorSet writes[] = {vkx::uniformBufferWrite(0, ubo)};
+    cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
+  }
+  for (const auto& draw : draws) drawMesh(draw);
+  cmd.endRendering();
+
   using L = ColorAttachment::Load;
   beginRendering(cmd,
                  {{&t.diffuse, L::Clear, {std::array<float, 4>{bg.r, bg.g, bg.b, 1.0f}}},
                   {&t.specular, L::Clear, {std::array<float, 4>{0, 0, 0, 1}}},
                   {&t.linearDepth, L::Clear, {std::array<float, 4>{0, 0, 0, 0}}},
                   {&t.matte, L::Clear, {std::array<float, 4>{0, 0, 0, 0}}}},
-                 &t.depth);
+                 &t.depth, DepthLoad::Keep);
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline_);
-  vk::DescriptorBufferInfo ubo{.buffer = *t.frameUniforms.buffer, .offset = 0, .range = VK_WHOLE_SIZE};
   for (const auto& draw : draws) {
     vk::DescriptorImageInfo albedo = sampled(samplers.texture, *draw.albedo),
                             normal = sampled(samplers.texture, *draw.normalMap),
@@ -70,11 +102,7 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
                                        vkx::sampledImageWrite(6, compare[2]), vkx::sampledImageWrite(7, raw[0]),
                                        vkx::sampledImageWrite(8, raw[1]), vkx::sampledImageWrite(9, raw[2])};
     cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
-    cmd.pushConstants<gpu::ObjectConstants>(*layout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
-                                            0, draw.constants);
-    cmd.bindVertexBuffers(0, {*draw.mesh->vertices.buffer}, {vk::DeviceSize(0)});
-    cmd.bindIndexBuffer(*draw.mesh->indices.buffer, 0, vk::IndexType::eUint32);
-    cmd.drawIndexed(draw.mesh->indexCount, 1, 0, 0, 0);
+    drawMesh(draw);
   }
   cmd.endRendering();
   rec.endPass("gbuffer");

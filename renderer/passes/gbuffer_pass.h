@@ -1,5 +1,6 @@
 // G-buffer pass (deferred shading, Sascha Willems' `deferred` sample shape): every object drawn
-// once into four colour targets — diffuse, specular, linear depth, matte — with a depth buffer.
+// once into four colour targets — diffuse, specular, linear depth, matte — with a depth buffer
+// filled by a depth pre-pass first, so that each pixel is shaded once.
 #pragma once
 
 #include <span>
@@ -32,6 +33,7 @@ class GBufferPass {
  private:
   vk::raii::DescriptorSetLayout setLayout_;
   vk::raii::PipelineLayout layout_;
+  vk::raii::Pipeline depthPipeline_;
   vk::raii::Pipeline pipeline_;
 };
 

@@ -18,7 +18,7 @@ void FrameRecorder::endPass(std::string name) {
 }
 
 void beginRendering(const vk::raii::CommandBuffer& cmd, std::initializer_list<ColorAttachment> colors,
-                    vkx::Image* depth) {
+                    vkx::Image* depth, DepthLoad depthLoad, std::optional<vk::Rect2D> area) {
   std::vector<vk::RenderingAttachmentInfo> infos;
   vk::Extent2D extent = colors.begin()->image->extent;
   for (const auto& c : colors) {
@@ -35,20 +35,22 @@ void beginRendering(const vk::raii::CommandBuffer& cmd, std::initializer_list<Co
   }
   vk::RenderingAttachmentInfo depthInfo;
   if (depth) {
-    depth->transition(cmd, vk::ImageLayout::eDepthAttachmentOptimal, true);
+    bool keep = depthLoad == DepthLoad::Keep;
+    depth->transition(cmd, vk::ImageLayout::eDepthAttachmentOptimal, !keep);
     depthInfo = {.imageView = *depth->view,
                  .imageLayout = vk::ImageLayout::eDepthAttachmentOptimal,
-                 .loadOp = vk::AttachmentLoadOp::eClear,
+                 .loadOp = keep ? vk::AttachmentLoadOp::eLoad : vk::AttachmentLoadOp::eClear,
                  .storeOp = vk::AttachmentStoreOp::eDontCare,
                  .clearValue = vk::ClearValue{.depthStencil = {1.0f, 0}}};
   }
-  cmd.beginRendering(vk::RenderingInfo{.renderArea = {{0, 0}, extent},
+  const vk::Rect2D rect = area.value_or(vk::Rect2D{{0, 0}, extent});
+  cmd.beginRendering(vk::RenderingInfo{.renderArea = rect,
                                        .layerCount = 1,
                                        .colorAttachmentCount = static_cast<uint32_t>(infos.size()),
                                        .pColorAttachments = infos.data(),
                                        .pDepthAttachment = depth ? &depthInfo : nullptr});
   cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(extent.width), float(extent.height), 0.0f, 1.0f});
-  cmd.setScissor(0, vk::Rect2D{{0, 0}, extent});
+  cmd.setScissor(0, rect);
 }
 
 void beginDepthRendering(const vk::raii::CommandBuffer& cmd, vkx::Image& depth) {

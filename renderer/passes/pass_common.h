@@ -47,10 +47,14 @@ struct ColorAttachment {
   vk::ClearColorValue clear{};
 };
 
-// Transitions the attachments to attachment layouts, begins dynamic rendering over the whole
-// of the first attachment's extent and sets viewport and scissor to it.
+enum class DepthLoad { Clear, Keep };
+
+// Transitions the attachments to attachment layouts, begins dynamic rendering and sets the
+// viewport to the first attachment's extent. `area` (default: the whole extent) limits the
+// render area and scissor: pixels outside it are neither shaded nor written.
 void beginRendering(const vk::raii::CommandBuffer& cmd, std::initializer_list<ColorAttachment> colors,
-                    vkx::Image* depth = nullptr);
+                    vkx::Image* depth = nullptr, DepthLoad depthLoad = DepthLoad::Clear,
+                    std::optional<vk::Rect2D> area = std::nullopt);
 // Depth-only rendering into `depth` (cleared to 1), viewport and scissor over all of it.
 void beginDepthRendering(const vk::raii::CommandBuffer& cmd, vkx::Image& depth);
 // Moves each image to SHADER_READ_ONLY for sampling in the next pass.

@@ -2,12 +2,19 @@
 // queries), readback and JPEG encode time, median and p95 over N frames after a warm-up.
 //
 //   sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]
+//             [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features]
+//
+// --set changes the base parameters of every mode (e.g. --set camera.distance=1.2), so one
+// command measures a variant side by side with nothing else changed.
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +29,14 @@ namespace {
 struct Stats {
   double median = 0, p95 = 0;
 };
+
+// CPU time of the whole process (every lavapipe worker thread included), in ms. On a CPU device
+// it is the frame's cost independent of other load on the machine, which wall time is not.
+double processCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
 
 Stats stats(std::vector<double> v) {
   if (v.empty()) return {};
@@ -47,8 +62,10 @@ bool parseInt(const std::string& text, long lo, long hi, long& out) {
 
 int main(int argc, char** argv) {
   long width = 1280, height = 720, frames = 20, quality = 80;
-  bool json = false;
+  bool json = false, withFeatures = true;
   std::string device;
+  std::vector<std::string> sets;
+  std::string modeList = "off,separable,six_gaussian";
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
@@ -58,11 +75,27 @@ int main(int argc, char** argv) {
     else if (a == "--frames") { if (!parseInt(next(), 1, 100000, frames)) return fail("--frames: an integer 1..100000"); }
     else if (a == "--quality") { if (!parseInt(next(), 1, 100, quality)) return fail("--quality: an integer 1..100"); }
     else if (a == "--device") device = next();
+    else if (a == "--set") sets.push_back(next());
+    else if (a == "--modes") modeList = next();
+    else if (a == "--no-features") withFeatures = false;
     else if (a == "-h" || a == "--help") {
-      std::cout << "usage: sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]\n";
+      std::cout << "usage: sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]\n"
+                   "                 [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features]\n";
       return 0;
     } else return fail("unknown argument \"" + a + "\"");
   }
+
+  nlohmann::json base = nlohmann::json::object();
+  for (const auto& s : sets)
+    if (auto err = sss::addDottedAssignment(base, s)) return fail("--set " + s + ": " + err->message);
+  // Every mode starts from the --set parameters; its own patch goes on top.
+  auto paramsFor = [&](const char* patch, sss::RenderParams& params) -> std::optional<std::string> {
+    if (auto err = sss::applyPatch(params, base)) return "--set: " + err->message;
+    nlohmann::json p;
+    (void)sss::parseJson(patch, p);
+    if (auto err = sss::applyPatch(params, p)) return err->message;
+    return std::nullopt;
+  };
 
   try {
     sss::RendererConfig config;
@@ -75,16 +108,17 @@ int main(int argc, char** argv) {
         {"separable", R"({"sss":{"enabled":true,"mode":"separable"}})"},
         {"six_gaussian", R"({"sss":{"enabled":true,"mode":"six_gaussian"}})"}};
     for (const auto& [name, patch] : modes) {
+      if (("," + modeList + ",").find("," + std::string(name) + ",") == std::string::npos) continue;
       sss::RenderParams params;
-      nlohmann::json p;
-      (void)sss::parseJson(patch, p);
-      if (auto err = sss::applyPatch(params, p)) return fail(err->message);
-      std::vector<double> render, readback, encode, wall;
+      if (auto err = paramsFor(patch, params)) return fail(*err);
+      std::vector<double> render, readback, encode, wall, cpu;
       std::map<std::string, std::vector<double>> passes;
       std::vector<std::string> order;
       for (long f = -2; f < frames; ++f) {  // two warm-up frames
         auto t0 = std::chrono::steady_clock::now();
+        double c0 = processCpuMs();
         sss::Frame frame = renderer->render(*target, params);
+        double c1 = processCpuMs();
         auto t1 = std::chrono::steady_clock::now();
         auto jpeg = sss::encodeJpeg(frame.rgba, frame.width, frame.height, int(quality));
         auto t2 = std::chrono::steady_clock::now();
@@ -92,6 +126,7 @@ int main(int argc, char** argv) {
         render.push_back(frame.gpuMs);
         readback.push_back(frame.readbackMs);
         wall.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        cpu.push_back(c1 - c0);
         encode.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
         for (const auto& pass : frame.passes) {
           if (!passes.count(pass.name)) order.push_back(pass.name);
@@ -104,12 +139,13 @@ int main(int argc, char** argv) {
                    {"readback_ms", toJson(stats(readback))},
                    {"encode_ms", toJson(stats(encode))},
                    {"frame_wall_ms", toJson(stats(wall))},
+                   {"render_cpu_ms", toJson(stats(cpu))},
                    {"passes", passJson}};
       if (!json) {
-        Stats r = stats(render), rb = stats(readback), e = stats(encode), w = stats(wall);
+        Stats r = stats(render), rb = stats(readback), e = stats(encode), w = stats(wall), c = stats(cpu);
         std::printf("%-13s render %7.1f ms (p95 %7.1f)  readback %5.1f (p95 %5.1f)  encode %5.1f (p95 %5.1f)  "
-                    "frame wall %7.1f (p95 %7.1f)\n",
-                    name, r.median, r.p95, rb.median, rb.p95, e.median, e.p95, w.median, w.p95);
+                    "frame wall %7.1f (p95 %7.1f)  render CPU %7.1f (p95 %7.1f)\n",
+                    name, r.median, r.p95, rb.median, rb.p95, e.median, e.p95, w.median, w.p95, c.median, c.p95);
         for (const auto& n : order) std::printf("    %-14s %7.2f ms\n", n.c_str(), stats(passes[n]).median);
       }
     }
@@ -130,10 +166,9 @@ int main(int argc, char** argv) {
     nlohmann::json featureJson = nlohmann::json::object();
     long featureFrames = std::max(3L, frames / 2);
     for (const auto& [name, patch] : features) {
+      if (!withFeatures) break;
       sss::RenderParams params;
-      nlohmann::json p;
-      (void)sss::parseJson(patch, p);
-      if (auto err = sss::applyPatch(params, p)) return fail(std::string(name) + ": " + err->message);
+      if (auto err = paramsFor(patch, params)) return fail(std::string(name) + ": " + *err);
       std::vector<double> render;
       for (long f = -1; f < featureFrames; ++f) {
         sss::Frame frame = renderer->render(*target, params);
@@ -143,7 +178,7 @@ int main(int argc, char** argv) {
       featureJson[name] = toJson(r);
       if (!json) std::printf("feature %-20s render %7.1f ms (p95 %7.1f)\n", name, r.median, r.p95);
     }
-    out["features"] = featureJson;
+    if (withFeatures) out["features"] = featureJson;
     out["device"] = renderer->deviceName();
     out["width"] = width;
     out["height"] = height;

@@ -73,6 +73,7 @@ PipelineBuilder& PipelineBuilder::vertexInput(std::vector<vk::VertexInputBinding
   return *this;
 }
 PipelineBuilder& PipelineBuilder::cullBackFaces() { cull_ = vk::CullModeFlagBits::eBack; return *this; }
+PipelineBuilder& PipelineBuilder::depthEqualNoWrite() { depthEqual_ = true; return *this; }
 PipelineBuilder& PipelineBuilder::depthBias(float constantFactor, float slopeFactor) {
   depthBias_ = true;
   biasConstant_ = constantFactor;
@@ -103,8 +104,8 @@ vk::raii::Pipeline PipelineBuilder::build(const vk::raii::PipelineLayout& layout
                                                   .lineWidth = 1.0f};
   vk::PipelineMultisampleStateCreateInfo multisample{.rasterizationSamples = vk::SampleCountFlagBits::e1};
   bool depth = depthFormat_ != vk::Format::eUndefined;
-  vk::PipelineDepthStencilStateCreateInfo depthState{.depthTestEnable = depth, .depthWriteEnable = depth,
-                                                     .depthCompareOp = vk::CompareOp::eLess};
+  vk::PipelineDepthStencilStateCreateInfo depthState{.depthTestEnable = depth, .depthWriteEnable = depth && !depthEqual_,
+                                                     .depthCompareOp = depthEqual_ ? vk::CompareOp::eEqual : vk::CompareOp::eLess};
   std::vector<vk::PipelineColorBlendAttachmentState> blends;
   using CC = vk::ColorComponentFlagBits;
   for (bool add : additive_) {

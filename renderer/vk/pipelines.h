@@ -54,6 +54,8 @@ class PipelineBuilder {
   PipelineBuilder& depthFormat(vk::Format format);  // enables depth test and write (LESS)
   PipelineBuilder& vertexInput(std::vector<vk::VertexInputBindingDescription> bindings,
                                std::vector<vk::VertexInputAttributeDescription> attributes);
+  // Depth test EQUAL without writes: shading after a depth pre-pass (one fragment per pixel).
+  PipelineBuilder& depthEqualNoWrite();
   PipelineBuilder& cullBackFaces();
   PipelineBuilder& depthBias(float constantFactor, float slopeFactor);
   // Attachment `index` adds the shader's output to what is there (ONE, ONE).
@@ -73,6 +75,7 @@ class PipelineBuilder {
   std::vector<vk::VertexInputAttributeDescription> attributes_;
   vk::CullModeFlags cull_ = vk::CullModeFlagBits::eNone;
   bool depthBias_ = false;
+  bool depthEqual_ = false;
   float biasConstant_ = 0.0f, biasSlope_ = 0.0f;
 };
 
