@@ -19,8 +19,6 @@ RenderTarget::Impl::Impl(const vkx::Context& ctx, uint32_t width, uint32_t heigh
   matte = vkx::createImage(ctx, {extent, fmt::kMatte, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "matte"});
   depth = vkx::createImage(ctx, {extent, fmt::kDepth, U::eDepthStencilAttachment, 1, vk::ImageAspectFlagBits::eDepth, "depth"});
   sssA = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_a"});
-  sssB = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_b"});
-  sssAccum = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_accum"});
   bloomA = vkx::createImage(ctx, {halfExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_a"});
   bloomB = vkx::createImage(ctx, {halfExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_b"});
   output = vkx::createImage(ctx, {extent, fmt::kOutput, U::eColorAttachment | U::eTransferSrc, 1,
@@ -40,6 +38,11 @@ RenderTarget::Impl::Impl(const vkx::Context& ctx, uint32_t width, uint32_t heigh
                                                                       .queryCount = kMaxTimestamps});
 }
 
+void RenderTarget::Impl::sixGaussianScratch(const vkx::Context& ctx) {
+  if (!*sssB.image)
+    sssB = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_b"});
+}
+
 vkx::Image& RenderTarget::Impl::shadowMap(const vkx::Context& ctx, size_t light, uint32_t size) {
   vkx::Image& map = shadowMaps.at(light);
   if (!*map.image || map.extent.width != size)
@@ -50,7 +53,7 @@ vkx::Image& RenderTarget::Impl::shadowMap(const vkx::Context& ctx, size_t light,
 
 uint64_t RenderTarget::Impl::memoryBytes() const {
   uint64_t total = 0;
-  for (const vkx::Image* img : {&diffuse, &specular, &linearDepth, &matte, &depth, &sssA, &sssB, &sssAccum,
+  for (const vkx::Image* img : {&diffuse, &specular, &linearDepth, &matte, &depth, &sssA, &sssB,
                                 &bloomA, &bloomB, &output})
     total += img->bytes;
   for (const vkx::Image& map : shadowMaps) total += map.bytes;

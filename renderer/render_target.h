@@ -33,10 +33,11 @@ struct RenderTarget::Impl {
   vkx::Image linearDepth;  // R32F: view-space distance along -Z, 0 = background
   vkx::Image matte;        // R8: 1 = skin
   vkx::Image depth;        // D32F
-  // SSS ping-pong (full resolution) and the six-Gaussian accumulation.
+  // SSS intermediate (full resolution); the passes write their result back into `diffuse`.
   vkx::Image sssA;
+  // The six-Gaussian cascade's second intermediate, created when that mode is first used.
   vkx::Image sssB;
-  vkx::Image sssAccum;
+  void sixGaussianScratch(const vkx::Context& ctx);
   // Bloom ping-pong at half resolution.
   vkx::Image bloomA;
   vkx::Image bloomB;
@@ -47,6 +48,7 @@ struct RenderTarget::Impl {
   vkx::Buffer kernel;         // gpu::SeparableKernel, host-visible
   // The SSS parameters `kernel` was computed for: it is recomputed only when they change.
   std::optional<SssParams> kernelParams;
+  float kernelReachMm = 0.0f;  // the kernel's largest |offset|
   // One shadow map per light slot, created when a light first casts a shadow and re-created
   // when the requested size changes.
   std::array<vkx::Image, 3> shadowMaps;

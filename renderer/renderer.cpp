@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstring>
+#include <utility>
 #include <stdexcept>
 
 #include "gpu_types.h"
@@ -117,6 +119,15 @@ void updateKernel(const vkx::Context& ctx, RenderTarget::Impl& t, const SssParam
   std::memcpy(t.kernel.mapped, &kernel, sizeof(kernel));
   t.kernel.flush(ctx.device());
   t.kernelParams = s;
+  t.kernelReachMm = 0.0f;
+  for (const auto& tap : taps) t.kernelReachMm = std::max(t.kernelReachMm, std::abs(tap.offset));
+}
+
+std::vector<glm::vec3> worldPositions(const MeshData& mesh, const glm::mat4& model) {
+  std::vector<glm::vec3> out;
+  out.reserve(mesh.vertices.size());
+  for (const Vertex& v : mesh.vertices) out.push_back(glm::vec3(model * glm::vec4(v.position, 1.0f)));
+  return out;
 }
 
 }  // namespace
@@ -131,6 +142,9 @@ struct Renderer::Impl {
   vk::raii::Sampler shadowSampler;
   GpuMesh head, sphere, teapot;
   glm::mat4 headModel;
+  // The head on the CPU (world positions, triangles): where SSS must run (sssPixelRect).
+  std::vector<glm::vec3> headPositions;
+  std::vector<uint32_t> headTriangles;
   vkx::Image albedo, normalMap, specularMap, white, flatNormal, noShadow;
   float specularMapScale;
   ShadowPass shadows;
@@ -154,6 +168,8 @@ struct Renderer::Impl {
         sphere(upload(ctx, uploadPool, makeUvSphere())),
         teapot(upload(ctx, uploadPool, makeTeapot())),
         headModel(headModelMatrix(headMesh.boundsMin, headMesh.boundsMax)),
+        headPositions(worldPositions(headMesh, headModel)),
+        headTriangles(headMesh.indices),
         albedo(uploadTexture(ctx, uploadPool, albedoImage, true, "albedo")),
         normalMap(uploadTexture(ctx, uploadPool, normalImage, false, "normal_map")),
         specularMap(uploadTexture(ctx, uploadPool, specularImage, false, "specular_map")),
@@ -250,13 +266,22 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params) {
     }
     r.gbuffer.record(rec, t, samplers, draws, kBackgroundColor, shadowMaps);
 
+    // SSS blurs diffuse in place, only within the rectangle around the skin.
     vkx::Image* diffuse = &t.diffuse;
     if (params.sss.enabled && params.sss.width > 0.0) {
       glm::vec2 uvPerMm = sssUvPerMm(params, aspect);
       float reject = params.sss.followSurface ? followSurfaceRejectPerMetre(params.sss) : 0.0f;
-      diffuse = params.sss.mode == SssMode::Separable
-                    ? &r.sssSeparable.record(rec, t, samplers, uvPerMm, params.sss.samples, reject)
-                    : &r.sssSixGaussian.record(rec, t, samplers, uvPerMm, reject);
+      const bool separable = params.sss.mode == SssMode::Separable;
+      PixelRect rect = sssPixelRect(params, t.extent.width, t.extent.height, r.headPositions, r.headTriangles,
+                                    separable ? t.kernelReachMm : SssSixGaussianPass::passReachMm());
+      if (!rect.empty()) {
+        if (separable) {
+          r.sssSeparable.record(rec, t, samplers, uvPerMm, params.sss.samples, reject, rect);
+        } else {
+          t.sixGaussianScratch(r.ctx);
+          r.sssSixGaussian.record(rec, t, samplers, uvPerMm, reject, rect);
+        }
+      }
     }
     float sigmaPixels = float(params.bloom.radius) * float(t.extent.height) / 720.0f;
     vkx::Image& bloom = params.bloom.enabled

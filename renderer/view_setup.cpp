@@ -118,6 +118,79 @@ glm::vec2 sssUvPerMm(const RenderParams& p, float aspect) {
   return {worldPerMm * uvPerWorldAtUnitDepth / aspect, worldPerMm * uvPerWorldAtUnitDepth};
 }
 
+namespace {
+
+// Bounds of the part of a screen-space triangle inside [0, size] (Sutherland-Hodgman against
+// the four edges); false when nothing is inside. A triangle crossing the screen's edge would
+// otherwise count with its off-screen extent.
+bool clippedBounds(std::array<glm::vec2, 3> triangle, glm::vec2 size, glm::vec2& lo, glm::vec2& hi) {
+  std::vector<glm::vec2> poly(triangle.begin(), triangle.end()), next;
+  for (int edge = 0; edge < 4 && !poly.empty(); ++edge) {
+    const int axis = edge & 1;
+    const bool upper = edge >= 2;
+    const float bound = upper ? size[axis] : 0.0f;
+    auto inside = [&](glm::vec2 v) { return upper ? v[axis] <= bound : v[axis] >= bound; };
+    next.clear();
+    for (size_t i = 0; i < poly.size(); ++i) {
+      glm::vec2 cur = poly[i], prev = poly[(i + poly.size() - 1) % poly.size()];
+      if (inside(cur) != inside(prev)) {
+        float t = (bound - prev[axis]) / (cur[axis] - prev[axis]);
+        next.push_back(prev + t * (cur - prev));
+      }
+      if (inside(cur)) next.push_back(cur);
+    }
+    poly.swap(next);
+  }
+  if (poly.empty()) return false;
+  lo = hi = poly[0];
+  for (glm::vec2 v : poly) {
+    lo = glm::min(lo, v);
+    hi = glm::max(hi, v);
+  }
+  return true;
+}
+
+}  // namespace
+
+PixelRect sssPixelRect(const RenderParams& p, uint32_t width, uint32_t height, std::span<const glm::vec3> positions,
+                       std::span<const uint32_t> triangles, float passReachMm) {
+  const PixelRect full{0, 0, width, height};
+  const float aspect = float(width) / float(height);
+  const gpu::FrameUniforms u = makeFrameUniforms(p, aspect);
+  const glm::mat4 viewProj = u.proj * u.view;
+  const glm::vec2 size{float(width), float(height)};
+  struct Projected {
+    glm::vec2 px;
+    float depth;
+  };
+  std::vector<Projected> projected(positions.size());
+  for (size_t i = 0; i < positions.size(); ++i) {
+    glm::vec4 clip = viewProj * glm::vec4(positions[i], 1.0f);
+    // clip.w is the linear view depth; the pixel is meaningless at or behind the camera.
+    projected[i] = {clip.w > 0.0f ? (glm::vec2(clip) / clip.w * 0.5f + 0.5f) * size : glm::vec2(0.0f), clip.w};
+  }
+  glm::vec2 lo(1e30f), hi(-1e30f);
+  float nearest = 1e30f;
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+    const Projected& a = projected[triangles[t]];
+    const Projected& b = projected[triangles[t + 1]];
+    const Projected& c = projected[triangles[t + 2]];
+    // A triangle reaching the near plane projects unboundedly: cover everything.
+    if (std::min({a.depth, b.depth, c.depth}) <= 2.0f * kNearPlane) return full;
+    glm::vec2 tlo, thi;
+    if (!clippedBounds({a.px, b.px, c.px}, size, tlo, thi)) continue;  // off screen
+    lo = glm::min(lo, tlo);
+    hi = glm::max(hi, thi);
+    nearest = std::min({nearest, a.depth, b.depth, c.depth});
+  }
+  if (nearest == 1e30f) return {};
+  glm::vec2 reach = glm::vec2(passReachMm) * sssUvPerMm(p, aspect) / nearest * size + 2.0f;
+  glm::vec2 p0 = glm::clamp(glm::floor(lo - reach), glm::vec2(0.0f), size);
+  glm::vec2 p1 = glm::clamp(glm::ceil(hi + reach), glm::vec2(0.0f), size);
+  if (p1.x <= p0.x || p1.y <= p0.y) return {};
+  return {int32_t(p0.x), int32_t(p0.y), uint32_t(p1.x - p0.x), uint32_t(p1.y - p0.y)};
+}
+
 glm::mat4 headModelMatrix(glm::vec3 bmin, glm::vec3 bmax) {
   glm::vec3 centre = 0.5f * (bmin + bmax);
   centre.y = bmax.y - kHeadCentreBelowCrown;

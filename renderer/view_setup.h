@@ -10,6 +10,7 @@
 // +-2w/3 (1 cm at the default w = 0.015); w = 0.003 is physical scale.
 #pragma once
 
+#include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -60,6 +61,27 @@ float followSurfaceRejectPerMetre(const SssParams& sss);
 
 // UV offset of one profile millimetre at linear depth 1, along x and y.
 glm::vec2 sssUvPerMm(const RenderParams& params, float aspect);
+
+// A rectangle of pixels, origin top-left. Empty when width or height is 0.
+struct PixelRect {
+  int32_t x = 0, y = 0;
+  uint32_t width = 0, height = 0;
+  bool empty() const { return width == 0 || height == 0; }
+  bool contains(int32_t px, int32_t py) const {
+    return px >= x && py >= y && px < x + int32_t(width) && py < y + int32_t(height);
+  }
+};
+
+// The pixels the SSS passes must cover on a width x height target: the union of the skin
+// mesh's triangles (world positions + triangle list) clipped to the screen, grown by the
+// farthest a single blur pass reads (`passReachMm` profile millimetres at the nearest on-screen
+// skin depth) plus two pixels for bilinear taps; clamped to the screen. Outside it no pixel is
+// skin and no skin pixel reads, so the passes can skip it (on a CPU device a full-screen pass
+// costs the same for every pixel, skin or not). The whole screen when a triangle reaches the
+// near plane; empty when the skin is off screen. A few thousand triangles: ~0.1 ms.
+PixelRect sssPixelRect(const RenderParams& params, uint32_t width, uint32_t height,
+                       std::span<const glm::vec3> skinPositions, std::span<const uint32_t> skinTriangles,
+                       float passReachMm);
 
 // Model matrices of the scene objects (the head's centre at the origin, facing +Z).
 glm::mat4 headModelMatrix(glm::vec3 meshBoundsMin, glm::vec3 meshBoundsMax);

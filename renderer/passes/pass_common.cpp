@@ -23,7 +23,8 @@ void beginRendering(const vk::raii::CommandBuffer& cmd, std::initializer_list<Co
   vk::Extent2D extent = colors.begin()->image->extent;
   for (const auto& c : colors) {
     bool keep = c.load == ColorAttachment::Load::Keep;
-    c.image->transition(cmd, vk::ImageLayout::eColorAttachmentOptimal, !keep);
+    // A partial render area leaves the rest of the image as it was: never discard it then.
+    c.image->transition(cmd, vk::ImageLayout::eColorAttachmentOptimal, !keep && !area);
     vk::AttachmentLoadOp op = c.load == ColorAttachment::Load::Clear ? vk::AttachmentLoadOp::eClear
                               : keep                                 ? vk::AttachmentLoadOp::eLoad
                                                                      : vk::AttachmentLoadOp::eDontCare;

@@ -34,10 +34,13 @@ SssSeparablePass::SssSeparablePass(const vkx::Context& ctx)
 
 void SssSeparablePass::blur(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& src,
                             vkx::Image& dst, const gpu::SeparablePush& push, const vk::raii::Pipeline& pipeline,
-                            const char* name) const {
+                            const PixelRect& rect, const char* name) const {
   const auto& cmd = rec.cmd();
   readAsTextures(cmd, {&src, &t.linearDepth, &t.matte});
-  beginRendering(cmd, {{&dst}});
+  // Keep: outside `rect` the destination must hold what the G-buffer wrote (diffuse) or is
+  // never read (sssA).
+  beginRendering(cmd, {{&dst, ColorAttachment::Load::Keep}}, nullptr, DepthLoad::Clear,
+                 vk::Rect2D{{rect.x, rect.y}, {rect.width, rect.height}});
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline);
   vk::DescriptorImageInfo color = sampled(s.linearClamp, src), depth = sampled(s.nearestClamp, t.linearDepth),
                           matte = sampled(s.nearestClamp, t.matte);
@@ -52,14 +55,15 @@ void SssSeparablePass::blur(FrameRecorder& rec, RenderTarget::Impl& t, const Sam
   rec.endPass(name);
 }
 
-vkx::Image& SssSeparablePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, glm::vec2 uvPerMm,
-                                     int taps, float rejectPerMetre) const {
+void SssSeparablePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, glm::vec2 uvPerMm, int taps,
+                              float rejectPerMetre, const PixelRect& rect) const {
   size_t variant = std::find(std::begin(kTapCounts), std::end(kTapCounts), taps) - std::begin(kTapCounts);
   if (variant == std::size(kTapCounts)) throw std::invalid_argument("unsupported SSS kernel size " + std::to_string(taps));
   const auto& pipeline = pipelines_[variant][rejectPerMetre > 0.0f ? 1 : 0];
-  blur(rec, t, s, t.diffuse, t.sssA, {{uvPerMm.x, 0.0f}, rejectPerMetre}, pipeline, "sss_h");
-  blur(rec, t, s, t.sssA, t.sssB, {{0.0f, uvPerMm.y}, rejectPerMetre}, pipeline, "sss_v");
-  return t.sssB;
+  blur(rec, t, s, t.diffuse, t.sssA, {{uvPerMm.x, 0.0f}, rejectPerMetre}, pipeline, rect, "sss_h");
+  // The vertical pass writes straight back into diffuse: no copy, and bloom and composite read
+  // one image whatever the SSS mode.
+  blur(rec, t, s, t.sssA, t.diffuse, {{0.0f, uvPerMm.y}, rejectPerMetre}, pipeline, rect, "sss_v");
 }
 
 }  // namespace sss

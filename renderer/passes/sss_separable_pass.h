@@ -11,6 +11,7 @@
 
 #include "passes/pass_common.h"
 #include "render_target.h"
+#include "view_setup.h"
 
 namespace sss {
 
@@ -20,15 +21,17 @@ class SssSeparablePass {
 
   explicit SssSeparablePass(const vkx::Context& ctx);
 
-  // Reads target.diffuse, writes target.sssB (via sssA) using the kernel in target.kernel with
-  // `taps` taps. `uvPerMm` is the UV offset of one profile millimetre at depth 1 along x
-  // (horizontal pass) and y (vertical pass); rejectPerMetre > 0 follows the surface.
-  vkx::Image& record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers, glm::vec2 uvPerMm,
-                     int taps, float rejectPerMetre) const;
+  // Blurs target.diffuse in place (via sssA) within `rect` (view_setup.h: sssPixelRect) using
+  // the kernel in target.kernel with `taps` taps. `uvPerMm` is the UV offset of one profile
+  // millimetre at depth 1 along x (horizontal pass) and y (vertical pass); rejectPerMetre > 0
+  // follows the surface. Pixels outside `rect` are not skin and keep their G-buffer value.
+  void record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers, glm::vec2 uvPerMm, int taps,
+              float rejectPerMetre, const PixelRect& rect) const;
 
  private:
   void blur(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& src, vkx::Image& dst,
-            const gpu::SeparablePush& push, const vk::raii::Pipeline& pipeline, const char* name) const;
+            const gpu::SeparablePush& push, const vk::raii::Pipeline& pipeline, const PixelRect& rect,
+            const char* name) const;
   vk::raii::DescriptorSetLayout setLayout_;
   vk::raii::PipelineLayout layout_;
   // [tap-count index][follow surface]

@@ -1,7 +1,9 @@
 // Six-Gaussian SSS (see sss_six_gaussian_pass.h).
 #include "passes/sss_six_gaussian_pass.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "gpu_types.h"
@@ -40,9 +42,21 @@ SssSixGaussianPass::SssSixGaussianPass(const vkx::Context& ctx)
       verticalAccumulate_{makePipeline(ctx.device(), layout_, true, false),
                           makePipeline(ctx.device(), layout_, true, true)} {}
 
-vkx::Image& SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s,
-                                       glm::vec2 uvPerMm, float rejectPerMetre) const {
+float SssSixGaussianPass::passReachMm() {
+  float reach = 0.0f, previous = 0.0f;
+  for (const GaussianTerm& g : sixGaussianProfile()) {
+    reach = std::max(reach, 3.0f * std::sqrt(std::max(g.variance - previous, 0.0f)));
+    previous = g.variance;
+  }
+  return reach;
+}
+
+void SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, glm::vec2 uvPerMm,
+                                float rejectPerMetre, const PixelRect& rect) const {
   const int follow = rejectPerMetre > 0.0f ? 1 : 0;
+  const vk::Rect2D area{{rect.x, rect.y}, {rect.width, rect.height}};
+  if (!*t.sssB.image) throw std::logic_error("six-Gaussian SSS needs the target's sssB (RenderTarget::Impl::sixGaussianScratch)");
+  vkx::Image& scratch = t.sssB;
   const auto& cmd = rec.cmd();
   using L = ColorAttachment::Load;
   const auto stages = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment;
@@ -68,26 +82,27 @@ vkx::Image& SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t
 
     // Horizontal: src -> sssA.
     readAsTextures(cmd, {src, &t.linearDepth, &t.matte});
-    beginRendering(cmd, {{&t.sssA}});
+    beginRendering(cmd, {{&t.sssA, L::Keep}}, nullptr, DepthLoad::Clear, area);
     cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *horizontal_[follow]);
     bind(*src);
     drawFullscreenTriangle(cmd);
     cmd.endRendering();
     rec.endPass("sss_g" + std::to_string(step) + "_h");
 
-    // Vertical: sssA -> sssB, and accumulate weight * result (the first step clears).
+    // Vertical: sssA -> scratch, and accumulate weight * result into diffuse (the first step
+    // clears it within `rect`, after the first horizontal pass has read it).
     push.uvPerMmAtUnitDepth = {0.0f, uvPerMm.y};
     readAsTextures(cmd, {&t.sssA});
-    beginRendering(cmd, {{&t.sssB}, {&t.sssAccum, step == 0 ? L::Clear : L::Keep, {std::array<float, 4>{0, 0, 0, 0}}}});
+    beginRendering(cmd, {{&scratch, L::Keep}, {&t.diffuse, step == 0 ? L::Clear : L::Keep, {std::array<float, 4>{0, 0, 0, 0}}}},
+                   nullptr, DepthLoad::Clear, area);
     cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *verticalAccumulate_[follow]);
     bind(t.sssA);
     drawFullscreenTriangle(cmd);
     cmd.endRendering();
     rec.endPass("sss_g" + std::to_string(step) + "_v");
-    src = &t.sssB;
+    src = &scratch;
     ++step;
   }
-  return t.sssAccum;
 }
 
 }  // namespace sss
