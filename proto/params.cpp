@@ -287,6 +287,10 @@ RenderParams fromValidatedJson(const json& j) {
   p.debug.view = enumFromString(j.at("debug").at("view"), kDebugViews);
   p.post.tonemap = enumFromString(j.at("post").at("tonemap"), kTonemaps);
   p.post.exposure = j.at("post").at("exposure").get<double>();
+  const json& stream = j.at("stream");
+  p.stream.interactiveScale = stream.at("interactive_scale").get<double>();
+  p.stream.interactiveQuality = stream.at("interactive_quality").get<int>();
+  p.stream.stillAfterMs = stream.at("still_after_ms").get<int>();
   p.time = j.at("time").get<double>();
   return p;
 }
@@ -490,6 +494,10 @@ nlohmann::json toJson(const RenderParams& p) {
       {"scene", {{"sphere", p.scene.sphere}, {"teapot", p.scene.teapot}}},
       {"debug", {{"view", toString(p.debug.view)}}},
       {"post", {{"tonemap", toString(p.post.tonemap)}, {"exposure", p.post.exposure}}},
+      {"stream",
+       {{"interactive_scale", p.stream.interactiveScale},
+        {"interactive_quality", p.stream.interactiveQuality},
+        {"still_after_ms", p.stream.stillAfterMs}}},
       {"time", p.time},
   };
 }

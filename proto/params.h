@@ -101,6 +101,15 @@ struct PostParams {
   bool operator==(const PostParams&) const = default;
 };
 
+// WebSocket streaming (not used by the renderer): reduced frames while the user interacts,
+// then one full-size still.
+struct StreamParams {
+  double interactiveScale = 0.5;
+  int interactiveQuality = 50;
+  int stillAfterMs = 150;
+  bool operator==(const StreamParams&) const = default;
+};
+
 // The default fill and rim lights that complete the key light (`light`) to a three-point rig.
 std::vector<PointLight> defaultExtraLights();
 
@@ -121,6 +130,7 @@ struct RenderParams {
   SceneParams scene;
   DebugParams debug;
   PostParams post;
+  StreamParams stream;
   double time = 0.0;  // seconds; drives the light animation deterministically
 
   bool operator==(const RenderParams&) const = default;

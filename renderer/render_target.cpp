@@ -23,7 +23,8 @@ RenderTarget::Impl::Impl(const vkx::Context& ctx, uint32_t width, uint32_t heigh
   bloomB = vkx::createImage(ctx, {halfExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_b"});
   output = vkx::createImage(ctx, {extent, fmt::kOutput, U::eColorAttachment | U::eTransferSrc, 1,
                                   vk::ImageAspectFlagBits::eColor, "output"});
-  readback = vkx::createBuffer(ctx, vk::DeviceSize(width) * height * 4, vk::BufferUsageFlagBits::eTransferDst, true);
+  for (auto& buffer : readback)
+    buffer = vkx::createBuffer(ctx, vk::DeviceSize(width) * height * 4, vk::BufferUsageFlagBits::eTransferDst, true);
   frameUniforms = vkx::createBuffer(ctx, sizeof(gpu::FrameUniforms), vk::BufferUsageFlagBits::eUniformBuffer, true);
   kernel = vkx::createBuffer(ctx, sizeof(gpu::SeparableKernel), vk::BufferUsageFlagBits::eUniformBuffer, true);
 
@@ -57,7 +58,7 @@ uint64_t RenderTarget::Impl::memoryBytes() const {
                                 &bloomA, &bloomB, &output})
     total += img->bytes;
   for (const vkx::Image& map : shadowMaps) total += map.bytes;
-  for (const vkx::Buffer* buf : {&readback, &frameUniforms, &kernel}) total += buf->bytes;
+  for (const vkx::Buffer* buf : {&readback[0], &readback[1], &frameUniforms, &kernel}) total += buf->bytes;
   return total;
 }
 

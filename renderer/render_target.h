@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "renderer.h"
 #include "vk/resources.h"
 
@@ -41,9 +43,11 @@ struct RenderTarget::Impl {
   // Bloom ping-pong at half resolution.
   vkx::Image bloomA;
   vkx::Image bloomB;
-  // Tone-mapped sRGB output and its host-visible copy.
+  // Tone-mapped sRGB output and its host-visible copies: two, used in turn, so that a frame can
+  // be encoded from one while the next frame is rendered into the other.
   vkx::Image output;
-  vkx::Buffer readback;
+  std::array<vkx::Buffer, 2> readback;
+  uint32_t nextReadback = 0;
   vkx::Buffer frameUniforms;  // gpu::FrameUniforms, host-visible
   vkx::Buffer kernel;         // gpu::SeparableKernel, host-visible
   // The SSS parameters `kernel` was computed for: it is recomputed only when they change.
@@ -53,6 +57,19 @@ struct RenderTarget::Impl {
   // when the requested size changes.
   std::array<vkx::Image, 3> shadowMaps;
   vkx::Image& shadowMap(const vkx::Context& ctx, size_t light, uint32_t size);
+
+  // What the images hold, to skip work whose inputs did not change. Set only once a frame has
+  // completed, cleared before recording work that overwrites them.
+  struct ShadowKey {
+    glm::mat4 viewProj;
+    bool sphere = false, teapot = false;
+    uint32_t size = 0;
+    bool operator==(const ShadowKey&) const = default;
+  };
+  std::array<std::optional<ShadowKey>, 3> shadowKeys;
+  // The parameters (less post-processing: sceneKeyOf in renderer.cpp) that the G-buffer and
+  // the SSS result in `diffuse` were rendered with.
+  std::optional<RenderParams> sceneKey;
 
   vk::raii::CommandPool pool{nullptr};
   vk::raii::CommandBuffer cmd{nullptr};

@@ -130,6 +130,18 @@ std::vector<glm::vec3> worldPositions(const MeshData& mesh, const glm::mat4& mod
   return out;
 }
 
+// The parameters that the G-buffer and SSS depend on: all but post-processing, and the clock
+// only while it moves the light.
+RenderParams sceneKeyOf(const RenderParams& p) {
+  RenderParams key = p;
+  key.bloom = {};
+  key.debug = {};
+  key.post = {};
+  key.stream = {};
+  if (!key.light.animate) key.time = 0.0;
+  return key;
+}
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -252,34 +264,50 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params) {
       casters.push_back({&r.teapot, teapotModelMatrix()});
     }
 
+    // Invalid until this frame has completed: a failed frame leaves nothing to reuse.
+    RenderParams sceneKey = sceneKeyOf(params);
+    const bool reuseScene = t.sceneKey && *t.sceneKey == sceneKey;
+    t.sceneKey.reset();
+    std::array<std::optional<RenderTarget::Impl::ShadowKey>, gpu::kMaxLights> shadowKeys;
+    uint32_t shadowMapsRendered = 0;
+
     const auto& cmd = t.cmd;
     cmd.reset();
     cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
     FrameRecorder rec(cmd, *t.queries, RenderTarget::Impl::kMaxTimestamps);
     Samplers samplers = r.samplers();
-    std::array<vkx::Image*, gpu::kMaxLights> shadowMaps{&r.noShadow, &r.noShadow, &r.noShadow};
-    auto lights = rigLights(params);
-    for (size_t i = 0; i < lights.size(); ++i) {
-      if (!lights[i].shadow) continue;
-      shadowMaps[i] = &t.shadowMap(r.ctx, i, uint32_t(params.shadows.mapSize));
-      r.shadows.record(rec, *shadowMaps[i], uniforms.lights[i].shadowViewProj, casters, "shadow_" + std::to_string(i));
-    }
-    r.gbuffer.record(rec, t, samplers, draws, kBackgroundColor, shadowMaps);
-
-    // SSS blurs diffuse in place, only within the rectangle around the skin.
     vkx::Image* diffuse = &t.diffuse;
-    if (params.sss.enabled && params.sss.width > 0.0) {
-      glm::vec2 uvPerMm = sssUvPerMm(params, aspect);
-      float reject = params.sss.followSurface ? followSurfaceRejectPerMetre(params.sss) : 0.0f;
-      const bool separable = params.sss.mode == SssMode::Separable;
-      PixelRect rect = sssPixelRect(params, t.extent.width, t.extent.height, r.headPositions, r.headTriangles,
-                                    separable ? t.kernelReachMm : SssSixGaussianPass::passReachMm());
-      if (!rect.empty()) {
-        if (separable) {
-          r.sssSeparable.record(rec, t, samplers, uvPerMm, params.sss.samples, reject, rect);
-        } else {
-          t.sixGaussianScratch(r.ctx);
-          r.sssSixGaussian.record(rec, t, samplers, uvPerMm, reject, rect);
+    if (!reuseScene) {
+      std::array<vkx::Image*, gpu::kMaxLights> shadowMaps{&r.noShadow, &r.noShadow, &r.noShadow};
+      auto lights = rigLights(params);
+      for (size_t i = 0; i < lights.size(); ++i) {
+        if (!lights[i].shadow) continue;
+        shadowMaps[i] = &t.shadowMap(r.ctx, i, uint32_t(params.shadows.mapSize));
+        // A camera drag moves no light: the map from the last frame is still right.
+        RenderTarget::Impl::ShadowKey key{uniforms.lights[i].shadowViewProj, params.scene.sphere, params.scene.teapot,
+                                          uint32_t(params.shadows.mapSize)};
+        shadowKeys[i] = key;
+        if (t.shadowKeys[i] == key) continue;
+        t.shadowKeys[i].reset();
+        r.shadows.record(rec, *shadowMaps[i], key.viewProj, casters, "shadow_" + std::to_string(i));
+        ++shadowMapsRendered;
+      }
+      r.gbuffer.record(rec, t, samplers, draws, kBackgroundColor, shadowMaps);
+
+      // SSS blurs diffuse in place, only within the rectangle around the skin.
+      if (params.sss.enabled && params.sss.width > 0.0) {
+        glm::vec2 uvPerMm = sssUvPerMm(params, aspect);
+        float reject = params.sss.followSurface ? followSurfaceRejectPerMetre(params.sss) : 0.0f;
+        const bool separable = params.sss.mode == SssMode::Separable;
+        PixelRect rect = sssPixelRect(params, t.extent.width, t.extent.height, r.headPositions, r.headTriangles,
+                                      separable ? t.kernelReachMm : SssSixGaussianPass::passReachMm());
+        if (!rect.empty()) {
+          if (separable) {
+            r.sssSeparable.record(rec, t, samplers, uvPerMm, params.sss.samples, reject, rect);
+          } else {
+            t.sixGaussianScratch(r.ctx);
+            r.sssSixGaussian.record(rec, t, samplers, uvPerMm, reject, rect);
+          }
         }
       }
     }
@@ -289,7 +317,8 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params) {
                             : r.bloom.recordCleared(rec, t);
     r.composite.record(rec, t, samplers, *diffuse, bloom, params.debug.view,
                        params.bloom.enabled ? float(params.bloom.intensity) : 0.0f, params.post);
-    recordReadback(rec, t);
+    const vkx::Buffer& readback = t.readback[t.nextReadback];
+    recordReadback(rec, t, readback);
     cmd.end();
 
     auto submitted = std::chrono::steady_clock::now();
@@ -304,12 +333,19 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params) {
     auto [result, stamps] = t.queries.getResults<uint64_t>(0, count, count * sizeof(uint64_t), sizeof(uint64_t),
                                                            vk::QueryResultFlagBits::e64 | vk::QueryResultFlagBits::eWait);
     (void)result;
-    t.readback.invalidate(r.ctx.device());
+    readback.invalidate(r.ctx.device());
+    t.nextReadback ^= 1u;
+    // Completed: what the images now hold may be reused by the next frame.
+    t.sceneKey = sceneKey;
+    for (size_t i = 0; i < shadowKeys.size(); ++i)
+      if (shadowKeys[i]) t.shadowKeys[i] = shadowKeys[i];
 
     Frame frame;
     frame.width = t.extent.width;
     frame.height = t.extent.height;
-    frame.rgba = static_cast<const uint8_t*>(t.readback.mapped);
+    frame.rgba = static_cast<const uint8_t*>(readback.mapped);
+    frame.sceneReused = reuseScene;
+    frame.shadowMapsRendered = shadowMapsRendered;
     frame.submitToFenceMs = std::chrono::duration<double, std::milli>(signalled - submitted).count();
     const double msPerTick = r.ctx.timestampPeriodNs() * 1e-6;
     for (uint32_t i = 0; i + 1 < count; ++i) {

@@ -43,9 +43,10 @@ struct PassTiming {
   double gpuMs = 0.0;
 };
 
-// One rendered frame. `rgba` points into the target's mapped readback memory: valid until the
-// next render on the same target or its destruction. Rows are tightly packed, top row first,
-// sRGB-encoded RGBA8 (alpha 255).
+// One rendered frame. `rgba` points into one of the target's two mapped readback buffers, used
+// in turn: valid until the render after next on the same target (so the next frame can be
+// rendered while this one is encoded) or the target's destruction. Rows are tightly packed, top
+// row first, sRGB-encoded RGBA8 (alpha 255).
 struct Frame {
   uint32_t width = 0;
   uint32_t height = 0;
@@ -54,6 +55,10 @@ struct Frame {
   double gpuMs = 0.0;       // sum of the passes' GPU time (timestamps)
   double readbackMs = 0.0;  // GPU time of the copy to host-visible memory
   double submitToFenceMs = 0.0;  // CPU wall time from submit to fence signalled
+  // The G-buffer and SSS result of the previous frame were reused: only post-processing
+  // parameters (bloom, debug view, tone mapping, exposure) changed.
+  bool sceneReused = false;
+  uint32_t shadowMapsRendered = 0;  // shadow maps re-rendered (0 when the lights did not move)
   size_t sizeBytes() const { return size_t(width) * height * 4; }
 };
 
@@ -93,6 +98,8 @@ class Renderer {
   std::unique_ptr<RenderTarget> createTarget(uint32_t width, uint32_t height);
 
   // Renders `params` into `target` and reads the result back (blocking until the GPU is done).
+  // Work whose inputs are unchanged since the target's last frame is skipped: shadow maps when
+  // the lights and casters did not move, the G-buffer and SSS when only post-processing changed.
   Frame render(RenderTarget& target, const RenderParams& params);
 
   std::string deviceName() const;

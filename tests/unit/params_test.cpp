@@ -65,6 +65,7 @@ RenderParams nonDefaultParams() {
             .specularMap = false,
             .specular = 2.0};
   p.post = {.tonemap = Tonemap::Filmic, .exposure = 2.0};
+  p.stream = {.interactiveScale = 0.25, .interactiveQuality = 30, .stillAfterMs = 400};
   p.scene = {.sphere = true, .teapot = true};
   p.debug = {.view = DebugView::Depth};
   p.time = 12.75;
@@ -191,7 +192,7 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
     }
   };
   check(paramsSchema(), "");
-  EXPECT_EQ(leaves, 37);
+  EXPECT_EQ(leaves, 40);
 }
 
 TEST(ParamsSchema, RangesAreTheAgreedOnes) {
@@ -388,7 +389,7 @@ TEST(ParamsReject, UnknownTopLevelField) {
   expectRejection({{"zoom", 2}}, "unknown_field", "zoom");
   EXPECT_EQ(rejected({{"zoom", 2}}).message,
             "zoom: unknown field (known: camera, sss, bloom, light, lights, shadows, skin, scene, debug, "
-            "post, time)");
+            "post, stream, time)");
 }
 
 TEST(ParamsReject, UnknownNestedField) {

@@ -1,0 +1,82 @@
+// No redundant work (issue 7): a target skips the shadow maps when no light moved and the
+// G-buffer + SSS when only post-processing changed. Skipping must never change the image: each
+// reused frame is compared with a fresh target's render of the same parameters.
+#include "render_fixture.h"
+
+namespace sss::test {
+namespace {
+
+Image copyOf(const Frame& f) { return {f.width, f.height, std::vector<uint8_t>(f.rgba, f.rgba + f.sizeBytes())}; }
+
+bool hasPass(const Frame& f, const std::string& name) {
+  for (const auto& p : f.passes)
+    if (p.name == name) return true;
+  return false;
+}
+
+constexpr uint32_t kW = 192, kH = 108;
+
+TEST_F(RenderTest, PostProcessingChangesReuseTheGBufferAndSss) {
+  auto target = renderer().createTarget(kW, kH);
+  Frame first = renderer().render(*target, paramsFrom("{}"));
+  EXPECT_FALSE(first.sceneReused);
+  EXPECT_TRUE(hasPass(first, "gbuffer"));
+  for (const char* patch : {R"({"bloom":{"intensity":0.9,"threshold":0.5}})", R"({"post":{"tonemap":"filmic","exposure":1.7}})",
+                            R"({"debug":{"view":"diffuse"}})", R"({"bloom":{"enabled":false}})",
+                            R"({"stream":{"interactive_scale":0.3}})"}) {
+    SCOPED_TRACE(patch);
+    Frame f = renderer().render(*target, paramsFrom(patch));
+    EXPECT_TRUE(f.sceneReused);
+    EXPECT_FALSE(hasPass(f, "gbuffer"));
+    EXPECT_FALSE(hasPass(f, "sss_h"));
+    EXPECT_TRUE(hasPass(f, "composite"));
+    EXPECT_EQ(copyOf(f), render(patch, kW, kH)) << "the reused frame differs from a fresh render";
+  }
+}
+
+TEST_F(RenderTest, SceneChangesRenderTheGBufferAgain) {
+  auto target = renderer().createTarget(kW, kH);
+  (void)renderer().render(*target, paramsFrom("{}"));
+  for (const char* patch : {R"({"camera":{"yaw":20}})", R"({"sss":{"width":0.02}})", R"({"skin":{"fitzpatrick":5}})",
+                            R"({"sss":{"mode":"six_gaussian"}})", R"({"scene":{"sphere":true}})"}) {
+    SCOPED_TRACE(patch);
+    Frame f = renderer().render(*target, paramsFrom(patch));
+    EXPECT_FALSE(f.sceneReused);
+    EXPECT_TRUE(hasPass(f, "gbuffer"));
+    EXPECT_EQ(copyOf(f), render(patch, kW, kH));
+  }
+}
+
+TEST_F(RenderTest, ShadowMapsAreRenderedOnlyWhenALightOrCasterChanges) {
+  auto target = renderer().createTarget(kW, kH);
+  Frame first = renderer().render(*target, paramsFrom("{}"));
+  EXPECT_EQ(first.shadowMapsRendered, 2u);  // key and rim cast shadows by default
+  // A camera drag moves no light.
+  const char* orbit = R"({"camera":{"yaw":30,"pitch":10}})";
+  Frame orbited = renderer().render(*target, paramsFrom(orbit));
+  EXPECT_EQ(orbited.shadowMapsRendered, 0u);
+  EXPECT_EQ(copyOf(orbited), render(orbit, kW, kH));
+  // Moving the key light re-renders its map only.
+  const char* moved = R"({"camera":{"yaw":30,"pitch":10},"light":{"position":[0.2,0.5,0.4]}})";
+  Frame lit = renderer().render(*target, paramsFrom(moved));
+  EXPECT_EQ(lit.shadowMapsRendered, 1u);
+  EXPECT_EQ(copyOf(lit), render(moved, kW, kH));
+  // A new caster changes every map.
+  const char* sphere = R"({"camera":{"yaw":30,"pitch":10},"light":{"position":[0.2,0.5,0.4]},"scene":{"sphere":true}})";
+  EXPECT_EQ(renderer().render(*target, paramsFrom(sphere)).shadowMapsRendered, 2u);
+}
+
+TEST_F(RenderTest, ConsecutiveFramesUseAlternateReadbackBuffers) {
+  auto target = renderer().createTarget(kW, kH);
+  Frame a = renderer().render(*target, paramsFrom("{}"));
+  Image kept = copyOf(a);
+  Frame b = renderer().render(*target, paramsFrom(R"({"camera":{"yaw":40}})"));
+  EXPECT_NE(a.rgba, b.rgba);
+  // Frame a's pixels survive the next render (it may still be being encoded).
+  EXPECT_EQ(Image({kW, kH, std::vector<uint8_t>(a.rgba, a.rgba + a.sizeBytes())}), kept);
+  Frame c = renderer().render(*target, paramsFrom("{}"));
+  EXPECT_EQ(c.rgba, a.rgba);
+}
+
+}  // namespace
+}  // namespace sss::test
