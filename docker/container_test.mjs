@@ -200,7 +200,8 @@ class Ws {
         continue;
       }
       const f = decodeFrame(m.data);
-      if (f.seq >= minSeq) return f;
+      // Reduced frames stream while updates arrive in a burst; the full-size still follows.
+      if (f.seq >= minSeq && !f.interactive) return f;
     }
   }
   close() {
@@ -209,7 +210,7 @@ class Ws {
   }
 }
 
-// The 40-byte frame header of proto/protocol.md.
+// The frame header of proto/protocol.md (40 bytes, or 52 with flags and view size).
 function decodeFrame(buf) {
   check(buf.length >= 40, `frame of ${buf.length} bytes`);
   eq(buf.subarray(0, 4).toString("latin1"), "SSSF", "frame magic");
@@ -221,6 +222,7 @@ function decodeFrame(buf) {
     width: buf.readUInt32LE(16), height: buf.readUInt32LE(20),
     renderMs: buf.readFloatLE(24), jpegBytes: buf.readUInt32LE(36),
     jpeg: buf.subarray(headerBytes),
+    interactive: headerBytes >= 52 && (buf.readUInt32LE(40) & 1) === 1,
   };
   eq(f.jpegBytes, f.jpeg.length, "JPEG size in the header");
   const size = jpegSize(f.jpeg);

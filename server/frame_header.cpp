@@ -46,6 +46,9 @@ std::vector<uint8_t> encodeFrameMessage(FrameHeader h, std::span<const uint8_t> 
   putF32(p + 28, h.encodeMs);
   putF32(p + 32, h.queueMs);
   putU32(p + 36, h.payloadBytes);
+  putU32(p + 40, h.flags);
+  putU32(p + 44, h.viewWidth ? h.viewWidth : h.width);
+  putU32(p + 48, h.viewHeight ? h.viewHeight : h.height);
   if (!payload.empty()) std::memcpy(p + FrameHeader::kSize, payload.data(), payload.size());
   return out;
 }
@@ -55,12 +58,12 @@ std::optional<FrameHeader> decodeFrameHeader(std::span<const uint8_t> m, std::st
     if (error) *error = why;
     return std::nullopt;
   };
-  if (m.size() < FrameHeader::kSize) return fail("message shorter than the 40-byte header");
+  if (m.size() < FrameHeader::kMinSize) return fail("message shorter than the 40-byte header");
   const uint8_t* p = m.data();
   if (std::memcmp(p, FrameHeader::kMagic, 4) != 0) return fail("bad magic (expected \"SSSF\")");
   if (getU16(p + 4) != FrameHeader::kVersion) return fail("unsupported frame header version");
   const uint16_t headerBytes = getU16(p + 6);
-  if (headerBytes < FrameHeader::kSize || headerBytes > m.size())
+  if (headerBytes < FrameHeader::kMinSize || headerBytes > m.size())
     return fail("header size field out of range");
   FrameHeader h;
   h.frame = getU32(p + 8);
@@ -71,6 +74,13 @@ std::optional<FrameHeader> decodeFrameHeader(std::span<const uint8_t> m, std::st
   h.encodeMs = getF32(p + 28);
   h.queueMs = getF32(p + 32);
   h.payloadBytes = getU32(p + 36);
+  h.viewWidth = h.width;
+  h.viewHeight = h.height;
+  if (headerBytes >= FrameHeader::kSize) {
+    h.flags = getU32(p + 40);
+    h.viewWidth = getU32(p + 44);
+    h.viewHeight = getU32(p + 48);
+  }
   if (size_t(headerBytes) + h.payloadBytes != m.size())
     return fail("payload size field does not match the message length");
   return h;

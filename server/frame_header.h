@@ -1,10 +1,14 @@
-// The binary frame message: a fixed 40-byte little-endian header, then the JPEG bytes.
+// The binary frame message: a little-endian header, then the JPEG bytes.
 // Layout (proto/protocol.md, "Frames"):
-//   0  char[4] magic "SSSF"     4  u16 version (1)      6  u16 header bytes (40)
+//   0  char[4] magic "SSSF"     4  u16 version (1)      6  u16 header bytes (52)
 //   8  u32 frame number        12  u32 seq of the last client message applied
-//  16  u32 width               20  u32 height
+//  16  u32 width               20  u32 height           (of the JPEG)
 //  24  f32 render ms           28  f32 encode ms
 //  32  f32 queue ms            36  u32 payload bytes (the JPEG that follows)
+//  40  u32 flags (bit 0: interactive, a reduced frame; a full-size still follows)
+//  44  u32 view width          48  u32 view height      (the size the frame is shown at)
+// Fields from byte 40 on were appended within version 1: a reader takes the JPEG from the
+// header-bytes field, and a 40-byte header means flags 0 and a view size equal to the JPEG's.
 // Shared by sssd, sss-load and the tests; no dependencies beyond the standard library.
 #pragma once
 
@@ -20,7 +24,9 @@ namespace sss::server {
 struct FrameHeader {
   static constexpr char kMagic[4] = {'S', 'S', 'S', 'F'};
   static constexpr uint16_t kVersion = 1;
-  static constexpr size_t kSize = 40;
+  static constexpr size_t kSize = 52;
+  static constexpr size_t kMinSize = 40;  // the header before flags and view size
+  static constexpr uint32_t kInteractive = 1u;
 
   uint32_t frame = 0;
   uint32_t seq = 0;
@@ -30,6 +36,10 @@ struct FrameHeader {
   float encodeMs = 0;
   float queueMs = 0;
   uint32_t payloadBytes = 0;
+  uint32_t flags = 0;
+  uint32_t viewWidth = 0;
+  uint32_t viewHeight = 0;
+  bool interactive() const { return (flags & kInteractive) != 0; }
 };
 
 // Header followed by `payload`, ready to send as one binary WebSocket message.

@@ -109,7 +109,8 @@ int main(int argc, char** argv) {
   };
   ctx.http.metricsText = [&] {
     return metrics.prometheusText(
-        {render->validationMessages(), static_cast<int64_t>(render->queueDepth())});
+        {render->validationMessages(), static_cast<int64_t>(render->queueDepth()),
+         render->renderTargetBytes()});
   };
   ctx.protocol.minSize = Renderer::kMinSize;
   ctx.protocol.maxWidth = opts.maxWidth;

@@ -56,18 +56,41 @@ double Histogram::sum() const { return sumMicros_.load(std::memory_order_relaxed
 
 void Histogram::write(std::string& out, const std::string& name, const std::string& help) const {
   out += "# HELP " + name + " " + help + "\n# TYPE " + name + " histogram\n";
+  writeSeries(out, name, "");
+}
+
+void Histogram::writeSeries(std::string& out, const std::string& name, const std::string& labels) const {
+  const std::string sep = labels.empty() ? "" : labels + ",";
+  const std::string braces = labels.empty() ? "" : "{" + labels + "}";
   uint64_t cumulative = 0;
   for (size_t i = 0; i < bounds_.size(); ++i) {
     cumulative += buckets_[i].load(std::memory_order_relaxed);
-    out += name + "_bucket{le=\"" + fmt(bounds_[i]) + "\"} " + std::to_string(cumulative) + "\n";
+    out += name + "_bucket{" + sep + "le=\"" + fmt(bounds_[i]) + "\"} " + std::to_string(cumulative) + "\n";
   }
   const uint64_t n = count();
-  out += name + "_bucket{le=\"+Inf\"} " + std::to_string(n) + "\n";
-  out += name + "_sum " + fmt(sum()) + "\n";
-  out += name + "_count " + std::to_string(n) + "\n";
+  out += name + "_bucket{" + sep + "le=\"+Inf\"} " + std::to_string(n) + "\n";
+  out += name + "_sum" + braces + " " + fmt(sum()) + "\n";
+  out += name + "_count" + braces + " " + std::to_string(n) + "\n";
 }
 
-Metrics::Metrics() : renderSeconds(secondsBuckets()), encodeSeconds(secondsBuckets()) {}
+Metrics::Metrics()
+    : renderSeconds(secondsBuckets()),
+      encodeSeconds(secondsBuckets()),
+      queueSeconds(secondsBuckets()),
+      sendSeconds(secondsBuckets()) {}
+
+void Metrics::observePass(const std::string& pass, double seconds) {
+  std::lock_guard lock(passMutex_);
+  auto& h = passes_[pass];
+  if (!h) h = std::make_unique<Histogram>(secondsBuckets());
+  h->observe(seconds);
+}
+
+uint64_t Metrics::passCount(const std::string& pass) const {
+  std::lock_guard lock(passMutex_);
+  auto it = passes_.find(pass);
+  return it == passes_.end() ? 0 : it->second->count();
+}
 
 void Metrics::countHttp(const std::string& route, unsigned status) {
   std::lock_guard lock(httpMutex_);
@@ -104,6 +127,20 @@ std::string Metrics::prometheusText(const MetricsExtras& extras) const {
   writeScalar(out, "sssd_updates_coalesced_total", "counter",
               "Client updates merged into a newer state before they got a frame of their own.",
               u(updatesCoalesced.value()));
+  writeScalar(out, "sssd_renders_skipped_total", "counter",
+              "Session states equal to the session's last frame, so not rendered.",
+              u(rendersSkipped.value()));
+  writeScalar(out, "sssd_frames_interactive_total", "counter",
+              "Reduced frames sent while a client kept updating (stream.interactive_scale).",
+              u(framesInteractive.value()));
+  writeScalar(out, "sssd_frames_still_total", "counter", "Full-size frames sent to WebSocket clients.",
+              u(framesStill.value()));
+  writeScalar(out, "sssd_scenes_reused_total", "counter",
+              "Frames that reused the previous G-buffer and SSS (only post-processing changed).",
+              u(scenesReused.value()));
+  writeScalar(out, "sssd_render_target_bytes", "gauge",
+              "Device memory held by the render targets of all clients (images and buffers).",
+              u(extras.renderTargetBytes));
   writeScalar(out, "sssd_render_errors_total", "counter", "Renders that failed.",
               u(renderErrors.value()));
   writeScalar(out, "sssd_protocol_errors_total", "counter",
@@ -119,6 +156,15 @@ std::string Metrics::prometheusText(const MetricsExtras& extras) const {
               u(extras.validationMessages));
   renderSeconds.write(out, "sssd_render_seconds", "Time in Renderer::render per frame.");
   encodeSeconds.write(out, "sssd_encode_seconds", "Time encoding one frame (JPEG or PNG).");
+  queueSeconds.write(out, "sssd_queue_seconds", "Time a render job waited for the render thread.");
+  sendSeconds.write(out, "sssd_send_seconds",
+                    "Time from a WebSocket frame being queued to its write completing.");
+  {
+    out += "# HELP sssd_pass_gpu_seconds GPU time of each render pass (timestamp queries).\n"
+           "# TYPE sssd_pass_gpu_seconds histogram\n";
+    std::lock_guard lock(passMutex_);
+    for (const auto& [pass, h] : passes_) h->writeSeries(out, "sssd_pass_gpu_seconds", "pass=\"" + pass + "\"");
+  }
 
   out += "# HELP sssd_http_requests_total HTTP requests by route and status.\n"
          "# TYPE sssd_http_requests_total counter\n";

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -40,6 +41,8 @@ class Histogram {
   double sum() const;
   // Appends `name_bucket{le=...}`, `name_sum`, `name_count` lines.
   void write(std::string& out, const std::string& name, const std::string& help) const;
+  // The series only (no HELP/TYPE), with `labels` (e.g. `pass="gbuffer"`) on every line.
+  void writeSeries(std::string& out, const std::string& name, const std::string& labels) const;
 
  private:
   std::vector<double> bounds_;
@@ -51,6 +54,7 @@ class Histogram {
 struct MetricsExtras {
   uint64_t validationMessages = 0;
   int64_t renderQueueDepth = 0;
+  uint64_t renderTargetBytes = 0;
 };
 
 class Metrics {
@@ -65,12 +69,22 @@ class Metrics {
   Counter framesSent;
   Counter framesDropped;      // rendered but never sent (session gone or closing)
   Counter updatesCoalesced;   // client updates merged into a newer state without own frame
+  Counter rendersSkipped;     // a session's new state equalled its last frame's: no render
+  Counter framesInteractive;  // reduced frames sent while the client kept updating
+  Counter framesStill;        // full-size frames sent (after an interaction, or without one)
   Counter renderErrors;
   Counter protocolErrors;     // schema errors answered with {"type":"error"}
   Counter wsBytesSent;
   Counter httpBytesSent;
+  Counter scenesReused;       // frames that reused the G-buffer and SSS (post-only change)
   Histogram renderSeconds;
   Histogram encodeSeconds;
+  Histogram queueSeconds;
+  Histogram sendSeconds;
+
+  // GPU time of one pass of one frame ("gbuffer", "sss_h", ..., "readback").
+  void observePass(const std::string& pass, double seconds);
+  uint64_t passCount(const std::string& pass) const;
 
   void countHttp(const std::string& route, unsigned status);
   uint64_t httpCount(const std::string& route, unsigned status) const;
@@ -78,6 +92,8 @@ class Metrics {
   std::string prometheusText(const MetricsExtras& extras) const;
 
  private:
+  mutable std::mutex passMutex_;
+  std::map<std::string, std::unique_ptr<Histogram>> passes_;
   mutable std::mutex httpMutex_;
   std::map<std::pair<std::string, unsigned>, uint64_t> http_;
 };

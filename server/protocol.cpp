@@ -145,6 +145,10 @@ std::string pongMessage(uint32_t seq, double serverTimeMs) {
   return nlohmann::json{{"type", "pong"}, {"seq", seq}, {"server_time_ms", serverTimeMs}}.dump();
 }
 
+std::string unchangedMessage(uint32_t seq) {
+  return nlohmann::json{{"type", "unchanged"}, {"seq", seq}}.dump();
+}
+
 std::string closeReason(std::string_view text) {
   constexpr size_t kMax = 123;
   if (text.size() <= kMax) return std::string(text);

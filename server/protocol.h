@@ -61,6 +61,8 @@ std::string helloMessage(uint64_t session, const RenderParams& params, uint32_t 
                          uint32_t height, int quality, const ProtocolLimits& limits);
 std::string errorMessage(std::optional<uint32_t> seq, const ParamError& error);
 std::string pongMessage(uint32_t seq, double serverTimeMs);
+// {"type":"unchanged","seq":N}: message N changed nothing, so it gets no frame of its own.
+std::string unchangedMessage(uint32_t seq);
 
 // "params.camera.fovy" from a params error on "camera.fovy": errors name the message field.
 ParamError prefixField(ParamError error, std::string_view prefix);

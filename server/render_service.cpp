@@ -121,6 +121,11 @@ void RenderService::renderLoop(const RendererConfig& config, std::promise<void>&
       if (!job && release.empty() && stopping_ && scheduler_.idle()) break;
     }
     for (ClientId key : release) targets_.erase(key);
+    if (!release.empty()) {
+      uint64_t targetBytes = 0;
+      for (const auto& [id, t] : targets_) targetBytes += t ? t->deviceMemoryBytes() : 0;
+      targetBytes_ = targetBytes;
+    }
     if (job) renderOne(job->first, std::move(job->second));
   }
   // Targets before their Renderer (renderer.h's destruction order).
@@ -156,6 +161,12 @@ void RenderService::renderOne(ClientId key, Pending job) {
   validationMessages_ = renderer_->validationMessageCount();
   metrics_.framesRendered.inc();
   metrics_.renderSeconds.observe(result.renderMs / 1000.0);
+  metrics_.queueSeconds.observe(result.queueMs / 1000.0);
+  if (frame.sceneReused) metrics_.scenesReused.inc();
+  for (const auto& pass : frame.passes) metrics_.observePass(pass.name, pass.gpuMs / 1000.0);
+  uint64_t targetBytes = 0;
+  for (const auto& [id, t] : targets_) targetBytes += t ? t->deviceMemoryBytes() : 0;
+  targetBytes_ = targetBytes;
   result.width = frame.width;
   result.height = frame.height;
 

@@ -67,6 +67,8 @@ class RenderService {
   size_t queueDepth() const;
   const std::string& deviceName() const { return deviceName_; }
   uint64_t validationMessages() const { return validationMessages_.load(); }
+  // Device memory of every client's render target (updated by the render thread).
+  uint64_t renderTargetBytes() const { return targetBytes_.load(); }
 
  private:
   struct Pending {
@@ -83,6 +85,7 @@ class RenderService {
   Metrics& metrics_;
   std::string deviceName_;
   std::atomic<uint64_t> validationMessages_{0};
+  std::atomic<uint64_t> targetBytes_{0};
   std::atomic<uint64_t> nextId_{1};
 
   mutable std::mutex mutex_;

@@ -25,6 +25,7 @@ WebSocketSession::WebSocketSession(tcp::socket&& socket, ServerContext& ctx,
       client_(ctx.render.openClient()),
       stallTimer_(ws_.get_executor()),
       paceTimer_(ws_.get_executor()),
+      stillTimer_(ws_.get_executor()),
       width_(std::min(kDefaultWidth, ctx.protocol.maxWidth)),
       height_(std::min(kDefaultHeight, ctx.protocol.maxHeight)) {}
 
@@ -93,6 +94,7 @@ void WebSocketSession::on_read(beast::error_code ec, std::size_t) {
       log(LogLevel::Debug, "session ", ticket_.id(), " read: ", ec.message());
     open_ = false;
     paceTimer_.cancel();
+    stillTimer_.cancel();
     return;
   }
   if (closeRequested_) return;  // the close handshake reads the rest
@@ -123,12 +125,14 @@ void WebSocketSession::handleText(std::string_view text) {
             // applyPatch is atomic: on error params_ is untouched and the session goes on.
             if (auto e = applyPatch(params_, m.patch)) return reject(m.seq, prefixField(*e, "params"));
             lastSeq_ = m.seq;
+            noteInteraction();
             markDirty();
           },
           [&](ResizeMessage& m) {
             width_ = m.width;
             height_ = m.height;
             lastSeq_ = m.seq;
+            noteInteraction();
             markDirty();
           },
           [&](QualityMessage& m) {
@@ -154,8 +158,57 @@ void WebSocketSession::markDirty() {
   maybe_render();
 }
 
+void WebSocketSession::noteInteraction() {
+  // An interaction is a run of updates less than still_after_ms apart (a drag, a slider). A
+  // lone update (a click, a checkbox) renders full size at once: no reduced frame and second
+  // render for it.
+  const auto quiet = std::chrono::milliseconds(params_.stream.stillAfterMs);
+  const auto now = std::chrono::steady_clock::now();
+  const bool burst = lastUpdate_ != std::chrono::steady_clock::time_point{} && now - lastUpdate_ < quiet;
+  lastUpdate_ = now;
+  if (quiet.count() == 0) {
+    interacting_ = false;
+    return;
+  }
+  if (burst) interacting_ = true;
+  if (!interacting_) return;
+  stillTimer_.expires_at(now + quiet);
+  stillTimer_.async_wait(beast::bind_front_handler(&WebSocketSession::on_still, shared_from_this()));
+}
+
+void WebSocketSession::on_still(beast::error_code ec) {
+  // Cancelled (re-armed by a newer update, or the session ended).
+  if (ec || !interacting_) return;
+  interacting_ = false;
+  // The full-size state differs from the last (reduced) frame's: maybe_render sends the still.
+  // If the last frame already was full size (scale 1), it is equal and nothing renders.
+  dirty_ = true;
+  maybe_render();
+}
+
 void WebSocketSession::maybe_render() {
   if (!open_ || closeRequested_ || renderInFlight_ || !dirty_) return;
+  // Interactive frames: reduced size and quality (at least the renderer's minimum size).
+  FrameState state{params_, width_, height_, quality_};
+  const bool interactive = interacting_ && params_.stream.interactiveScale < 1.0;
+  if (interactive) {
+    const double scale = params_.stream.interactiveScale;
+    state.width = std::max<uint32_t>(Renderer::kMinSize, uint32_t(std::lround(width_ * scale)));
+    state.height = std::max<uint32_t>(Renderer::kMinSize, uint32_t(std::lround(height_ * scale)));
+    state.quality = params_.stream.interactiveQuality;
+  }
+  if (params_.light.animate) {
+    state.params.time = ctx_.clockSeconds();
+  } else if (lastSubmitted_ && *lastSubmitted_ == state) {
+    dirty_ = false;  // the client already has (or is about to get) exactly this frame
+    ctx_.metrics.rendersSkipped.inc();
+    if (lastSeq_ != lastAnsweredSeq_) {
+      lastAnsweredSeq_ = lastSeq_;
+      sendText(unchangedMessage(lastSeq_));
+    }
+    return;
+  }
+
   // Backpressure: render only if nothing waits behind the frame being written (if any).
   const bool frameWaiting =
       framesQueued_ > 1 || (framesQueued_ == 1 && !(writing_ && queue_.front().binary));
@@ -179,26 +232,30 @@ void WebSocketSession::maybe_render() {
   lastRenderStart_ = now;
   dirty_ = false;
   renderInFlight_ = true;
-  RenderRequest request{params_, width_, height_, ImageFormat::Jpeg, quality_};
-  if (params_.light.animate) request.params.time = ctx_.clockSeconds();
+  lastSubmitted_ = state;
+  lastAnsweredSeq_ = lastSeq_;
+  RenderRequest request{state.params, state.width, state.height, ImageFormat::Jpeg, state.quality};
   ctx_.render.submit(client_, std::move(request),
-                     [self = shared_from_this(), seq = lastSeq_](RenderResult result) {
+                     [self = shared_from_this(), seq = lastSeq_, interactive,
+                      view = std::pair(width_, height_)](RenderResult result) {
                        // Encoder thread: hop onto our strand before touching anything.
                        auto ex = self->ws_.get_executor();
-                       net::post(ex, [self = std::move(self), seq,
+                       net::post(ex, [self = std::move(self), seq, interactive, view,
                                       result = std::move(result)]() mutable {
-                         self->on_frame(std::move(result), seq);
+                         self->on_frame(std::move(result), seq, interactive, view);
                        });
                      });
 }
 
-void WebSocketSession::on_frame(RenderResult result, uint32_t seq) {
+void WebSocketSession::on_frame(RenderResult result, uint32_t seq, bool interactive,
+                                std::pair<uint32_t, uint32_t> view) {
   renderInFlight_ = false;
   if (!open_ || closeStarted_) {
     if (result.ok) ctx_.metrics.framesDropped.inc();
     return;
   }
   if (!result.ok) {
+    lastSubmitted_.reset();  // nothing was shown: the same state may be tried again
     sendText(errorMessage(seq, ParamError{"render_failed", "", result.error}));
   } else {
     FrameHeader h;
@@ -209,6 +266,10 @@ void WebSocketSession::on_frame(RenderResult result, uint32_t seq) {
     h.renderMs = static_cast<float>(result.renderMs);
     h.encodeMs = static_cast<float>(result.encodeMs);
     h.queueMs = static_cast<float>(result.queueMs);
+    h.flags = interactive ? FrameHeader::kInteractive : 0;
+    h.viewWidth = view.first;
+    h.viewHeight = view.second;
+    (interactive ? ctx_.metrics.framesInteractive : ctx_.metrics.framesStill).inc();
     enqueue({std::make_shared<const std::vector<uint8_t>>(encodeFrameMessage(h, result.image)),
              true});
   }
@@ -267,6 +328,8 @@ void WebSocketSession::on_write(beast::error_code ec, std::size_t bytes) {
   if (queue_.front().binary) {
     --framesQueued_;
     ctx_.metrics.framesSent.inc();
+    ctx_.metrics.sendSeconds.observe(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - queue_.front().queued).count());
   }
   queue_.pop_front();
   if (!queue_.empty()) do_write();
@@ -291,6 +354,7 @@ void WebSocketSession::beginClose(websocket::close_code code, std::string reason
   closeReason_ = websocket::close_reason(code, closeReason(reason));
   dirty_ = false;
   paceTimer_.cancel();
+  stillTimer_.cancel();
   log(LogLevel::Debug, "session ", ticket_.id(), " closing: ", static_cast<int>(code), " ",
       reason);
   maybe_close();
@@ -315,6 +379,7 @@ void WebSocketSession::abort() {
   open_ = false;
   closeStarted_ = true;
   paceTimer_.cancel();
+  stillTimer_.cancel();
   beast::get_lowest_layer(ws_).close();  // pending reads and writes complete with an error
 }
 

@@ -14,11 +14,19 @@
 // - Stall timeout. A write that has not completed for --stall-timeout closes the socket.
 // - Pacing. Renders start at most --max-fps times a second; with light.animate on, the
 //   session keeps rendering on the server clock (params.time) at that rate.
+// - Nothing changed, nothing rendered. A state equal to the last frame's (a patch that sets
+//   what is already set) renders no frame.
+// - Interactive, then still. While params/resize messages keep arriving less than
+//   stream.still_after_ms apart, frames are rendered at stream.interactive_scale and
+//   stream.interactive_quality and flagged interactive; when the updates stop for that long,
+//   one full-size frame at the session's JPEG quality follows (vtk.js / trame do the same).
+//   A lone update is rendered full size straight away.
 #pragma once
 
 #include <chrono>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -56,6 +64,7 @@ class WebSocketSession : public Closable,
   struct Outgoing {
     std::shared_ptr<const std::vector<uint8_t>> bytes;
     bool binary = false;
+    std::chrono::steady_clock::time_point queued = std::chrono::steady_clock::now();
   };
 
   void on_accept(beast::error_code ec);
@@ -64,8 +73,11 @@ class WebSocketSession : public Closable,
   void handleText(std::string_view text);
 
   void markDirty();
+  void noteInteraction();  // a state-changing update arrived: interactive until still_after_ms
+  void on_still(beast::error_code ec);
   void maybe_render();
-  void on_frame(RenderResult result, uint32_t seq);
+  // `view`: the session's full size, which an interactive (reduced) frame is shown at.
+  void on_frame(RenderResult result, uint32_t seq, bool interactive, std::pair<uint32_t, uint32_t> view);
 
   void sendText(std::string text);
   void enqueue(Outgoing out);
@@ -86,6 +98,7 @@ class WebSocketSession : public Closable,
   const RenderService::ClientId client_;
   net::steady_timer stallTimer_;
   net::steady_timer paceTimer_;
+  net::steady_timer stillTimer_;
 
   // Session state: what the next frame shows.
   RenderParams params_;
@@ -93,6 +106,18 @@ class WebSocketSession : public Closable,
   uint32_t height_ = kDefaultHeight;
   int quality_ = kDefaultQuality;
   uint32_t lastSeq_ = 0;  // seq of the last state-changing message applied
+
+  // What a submitted frame shows: equal states give equal frames.
+  struct FrameState {
+    RenderParams params;
+    uint32_t width = 0, height = 0;
+    int quality = 0;
+    bool operator==(const FrameState&) const = default;
+  };
+  std::optional<FrameState> lastSubmitted_;
+  uint32_t lastAnsweredSeq_ = 0;  // newest seq answered by a frame or an "unchanged" message
+  std::chrono::steady_clock::time_point lastUpdate_{};  // last state-changing message
+  bool interacting_ = false;  // updates within still_after_ms: render reduced frames
 
   bool open_ = false;            // handshake done, not yet closing
   bool dirty_ = true;            // state differs from the last frame submitted

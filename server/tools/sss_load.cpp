@@ -3,7 +3,11 @@
 // session, update-to-frame latency from the frame header's seq, and bytes per second.
 //
 //   sss-load --url ws://127.0.0.1:8080/ws --sessions 4 --seconds 10 [--width W --height H]
-//            [--json]
+//            [--interactive-scale S] [--json]
+//
+// --interactive-scale sets the sessions' stream.interactive_scale (1 = every frame full size:
+// the still-quality limit); the server default applies otherwise. The report adds the render
+// and encode times the frame headers carry, so fps can be compared with 1 / (render time).
 //
 // A benchmark, not a test: it never fails on slow numbers. It only connects to loopback
 // addresses, and it always ends: after --seconds it closes every session (and gives up on
@@ -43,13 +47,15 @@ struct Options {
   int sessions = 1;
   double seconds = 10;
   unsigned width = 1280, height = 720;
+  std::optional<double> interactiveScale;
   bool json = false;
 };
 
 struct Stats {
   uint64_t frames = 0;
   uint64_t bytes = 0;
-  std::vector<double> latencyMs;
+  uint64_t interactive = 0;
+  std::vector<double> latencyMs, renderMs, encodeMs;
   bool connected = false;
   std::string error;
 };
@@ -69,6 +75,11 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
                                       if (ec2) return self->fail("handshake", ec2);
                                       self->stats_.connected = true;
                                       self->do_read();
+                                      if (self->opts_.interactiveScale)
+                                        self->pendingStream_ = json{
+                                            {"type", "params"},
+                                            {"seq", 0},
+                                            {"params", {{"stream", {{"interactive_scale", *self->opts_.interactiveScale}}}}}};
                                       self->send(json{{"type", "resize"},
                                                       {"seq", ++self->seq_},
                                                       {"width", self->opts_.width},
@@ -103,7 +114,10 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   void tick() {
     if (stopping_) return;
     const double t = std::chrono::duration<double>(Clock::now() - start_).count();
-    if (!writing_) {
+    if (!writing_ && pendingStream_) {
+      send(*pendingStream_);
+      pendingStream_.reset();
+    } else if (!writing_) {
       send(json{{"type", "params"},
                 {"seq", ++seq_},
                 {"params", {{"camera", {{"yaw", std::fmod(40.0 * t + 17.0 * index_, 360.0) - 180.0},
@@ -146,6 +160,9 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
         if (now < end_) {
           ++stats_.frames;
           stats_.bytes += bytes.size();
+          if (h->interactive()) ++stats_.interactive;
+          stats_.renderMs.push_back(h->renderMs);
+          stats_.encodeMs.push_back(h->encodeMs);
           if (h->seq > lastMeasuredSeq_) {
             // The first frame showing update `seq`: its latency is what the user feels.
             auto it = sent_.find(h->seq);
@@ -173,6 +190,7 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   bool writing_ = false, stopping_ = false, closing_ = false;
   uint32_t seq_ = 0, lastMeasuredSeq_ = 0;
   std::unordered_map<uint32_t, Clock::time_point> sent_;
+  std::optional<json> pendingStream_;  // the --interactive-scale patch, sent after the resize
   Clock::time_point start_ = Clock::now(), next_ = Clock::now(), end_;
   Stats stats_;
 };
@@ -189,7 +207,7 @@ double percentile(std::vector<double> v, double p) {
 int usage(const char* why) {
   if (why) std::cerr << "sss-load: " << why << "\n";
   std::cerr << "usage: sss-load --url ws://HOST:PORT/ws [--sessions N] [--seconds T]\n"
-               "                [--width W --height H] [--json]\n";
+               "                [--width W --height H] [--interactive-scale S] [--json]\n";
   return 2;
 }
 
@@ -211,6 +229,7 @@ int main(int argc, char** argv) {
       else if (a == "--width") o.width = static_cast<unsigned>(std::stoul(value().value()));
       else if (a == "--height") o.height = static_cast<unsigned>(std::stoul(value().value()));
       else if (a == "--json") o.json = true;
+      else if (a == "--interactive-scale") o.interactiveScale = std::stod(value().value());
       else if (a == "--help" || a == "-h") return usage(nullptr), 0;
       else return usage(("unknown option " + a).c_str());
     } catch (const std::exception&) {
@@ -263,8 +282,8 @@ int main(int argc, char** argv) {
   ioc.run_for(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds)) +
               std::chrono::seconds(5));
 
-  std::vector<double> fps, latency;
-  double totalFps = 0, bytes = 0;
+  std::vector<double> fps, latency, render, encode;
+  double totalFps = 0, bytes = 0, interactive = 0, frames = 0;
   std::vector<std::string> errors;
   for (auto& s : sessions) {
     const auto& st = s->stats();
@@ -272,6 +291,10 @@ int main(int argc, char** argv) {
     totalFps += fps.back();
     bytes += static_cast<double>(st.bytes);
     latency.insert(latency.end(), st.latencyMs.begin(), st.latencyMs.end());
+    render.insert(render.end(), st.renderMs.begin(), st.renderMs.end());
+    encode.insert(encode.end(), st.encodeMs.begin(), st.encodeMs.end());
+    interactive += double(st.interactive);
+    frames += double(st.frames);
     if (!st.error.empty()) errors.push_back(st.error);
   }
   const double p50 = percentile(latency, 50), p95 = percentile(latency, 95),
@@ -285,6 +308,9 @@ int main(int argc, char** argv) {
               {"per_session_fps", fps},
               {"latency_ms", {{"p50", p50}, {"p95", p95}, {"p99", p99}}},
               {"bytes_per_s", bytes / o.seconds},
+              {"interactive_fraction", frames > 0 ? interactive / frames : 0.0},
+              {"render_ms", {{"p50", percentile(render, 50)}, {"p95", percentile(render, 95)}}},
+              {"encode_ms", {{"p50", percentile(encode, 50)}, {"p95", percentile(encode, 95)}}},
               {"errors", errors}};
     std::cout << j.dump() << "\n";
   } else {
@@ -293,6 +319,10 @@ int main(int argc, char** argv) {
     std::printf("aggregate %.1f fps; update-to-frame latency p50 %.0f ms, p95 %.0f ms, "
                 "p99 %.0f ms; %.0f KB/s\n",
                 totalFps, p50, p95, p99, bytes / o.seconds / 1024.0);
+    std::printf("frames: %.0f%% interactive; render p50 %.1f ms (p95 %.1f), encode p50 %.1f ms; "
+                "fps x render p50 = %.2f\n",
+                frames > 0 ? 100.0 * interactive / frames : 0.0, percentile(render, 50), percentile(render, 95),
+                percentile(encode, 50), totalFps * percentile(render, 50) / 1000.0);
     for (auto& e : errors) std::printf("  error: %s\n", e.c_str());
   }
   return errors.empty() ? 0 : 1;

@@ -146,9 +146,17 @@ describe("web client in Chromium", { concurrency: false }, () => {
     for (const { msg } of params)
       if (msg.params.camera)
         assert.deepEqual(Object.keys(msg.params.camera).sort(), Object.keys(schema.properties.camera.properties).sort());
-    // JPEG quality drops while dragging and comes back for the still frame.
-    const q = sent.filter((s) => s.msg.type === "quality").map((s) => s.msg.jpeg);
-    assert.ok(q.length >= 2 && q[q.length - 1] > Math.min(...q), `quality messages: ${q}`);
+    // While dragging the server sent reduced frames, drawn scaled up into the full-size canvas;
+    // the drag ends on a full-size still frame.
+    const view = await page.evaluate(() => ({
+      interactive: window.sss.view.interactiveDrawn,
+      canvas: [window.sss.view.canvas.width, window.sss.view.canvas.height],
+      last: window.sss.lastFrame,
+    }));
+    assert.ok(view.interactive > 0, "no reduced (interactive) frame was drawn during the drag");
+    assert.equal(view.last.interactive, false);
+    assert.deepEqual([view.last.width, view.last.height], view.canvas);
+    assert.deepEqual(view.canvas, [view.last.viewWidth, view.last.viewHeight]);
     // The frame on screen answers the last update (pings change nothing, so they do not count).
     const lastUpdate = sent.filter((s) => s.msg.type !== "ping").pop().msg.seq;
     const shown = await page.evaluate(() => window.sss.lastFrame.seq);

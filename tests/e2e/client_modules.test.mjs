@@ -41,8 +41,17 @@ test("frame header: fields, JPEG from the declared header size, bad frames refus
   );
   assert.deepEqual([...new Uint8Array(await f.jpeg.arrayBuffer())], [0xff, 0xd8, 0xff, 0xd9]);
   // A later version's longer header: the JPEG still starts at header-size bytes.
-  const g = decodeFrame(frameMessage({ headerBytes: 48 }));
+  const g = decodeFrame(frameMessage({ headerBytes: 60 }));
   assert.deepEqual([...new Uint8Array(await g.jpeg.arrayBuffer())], [0xff, 0xd8, 0xff, 0xd9]);
+  // A 40-byte header is a still shown at its own size.
+  assert.deepEqual([f.interactive, f.viewWidth, f.viewHeight], [false, 480, 270]);
+  // The 52-byte header: flags and the view size a reduced frame is shown at.
+  const i = frameMessage({ headerBytes: 52 });
+  new DataView(i).setUint32(40, 1, true);
+  new DataView(i).setUint32(44, 960, true);
+  new DataView(i).setUint32(48, 540, true);
+  const h = decodeFrame(i);
+  assert.deepEqual([h.interactive, h.viewWidth, h.viewHeight], [true, 960, 540]);
   const bad = frameMessage();
   new DataView(bad).setUint8(0, 0x58);
   assert.throws(() => decodeFrame(bad), /magic/);

@@ -80,9 +80,11 @@ class Sssd : public ::testing::Test {
 
   static unsigned short port() { return server_->port(); }
 
-  // Connects, checks the hello, resizes to w x h and waits for that first frame.
+  // Connects, checks the hello, resizes to w x h and waits for that first frame. Unless
+  // `interactive`, the session streams full-size frames only (stream.still_after_ms = 0), so
+  // that every frame has the requested size; the interactive tests opt in.
   static std::optional<json> open(WsClient& c, int w = 160, int h = 90,
-                                  std::optional<Frame>* first = nullptr) {
+                                  std::optional<Frame>* first = nullptr, bool interactive = false) {
     if (!c.connect()) {
       ADD_FAILURE() << c.error();
       return std::nullopt;
@@ -92,6 +94,7 @@ class Sssd : public ::testing::Test {
       ADD_FAILURE() << "no hello: " << c.error();
       return std::nullopt;
     }
+    if (!interactive && !c.sendJson(paramsMsg(0, {{"stream", {{"still_after_ms", 0}}}}))) return std::nullopt;
     if (!c.sendJson(resizeMsg(1, w, h))) return std::nullopt;
     auto f = c.readFrameWithSeq(1);
     if (!f) {
@@ -621,4 +624,111 @@ TEST_F(SssdShutdownWithHttpRenders, SigtermFinishesQueuedRendersFirst) {
   auto code = server_->waitExit(15s);
   ASSERT_TRUE(code) << "sssd did not exit: " << server_->error();
   EXPECT_EQ(*code, 0);
+}
+
+// ---- Streaming policy (issue 7) --------------------------------------------------------------
+
+TEST_F(Sssd, DragStreamsReducedFramesThenOneFullSizeStill) {
+  WsClient c(port());
+  ASSERT_TRUE(open(c, 320, 180, nullptr, /*interactive=*/true));
+  ASSERT_TRUE(c.sendJson(paramsMsg(2, {{"stream", {{"interactive_scale", 0.5}, {"interactive_quality", 40},
+                                                   {"still_after_ms", 300}}}})));
+  ASSERT_TRUE(c.readFrameWithSeq(2));
+  // A drag: 25 camera updates at 60 Hz.
+  const uint32_t first = 10, count = 25;
+  for (uint32_t i = 0; i < count; ++i) {
+    ASSERT_TRUE(c.sendJson(paramsMsg(first + i, {{"camera", {{"yaw", 1.0 * i}}}})));
+    std::this_thread::sleep_for(16ms);
+  }
+  const uint32_t last = first + count - 1;
+  // Frames during the drag are reduced and flagged; they are shown at the full view size.
+  int interactive = 0;
+  std::optional<Frame> still;
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (!still && std::chrono::steady_clock::now() < deadline) {
+    auto f = c.readFrameWithSeq(first, 10s);
+    ASSERT_TRUE(f) << c.error();
+    EXPECT_EQ(f->header.viewWidth, 320u);
+    EXPECT_EQ(f->header.viewHeight, 180u);
+    if (f->header.interactive()) {
+      ++interactive;
+      EXPECT_EQ(f->header.width, 160u);
+      EXPECT_EQ(f->header.height, 90u);
+      auto size = jpegSize(f->jpeg.data(), f->jpeg.size());
+      ASSERT_TRUE(size);
+      EXPECT_EQ(*size, std::pair(160, 90));
+    } else {
+      still = f;
+    }
+  }
+  EXPECT_GT(interactive, 0) << "no reduced frame while the camera was being dragged";
+  ASSERT_TRUE(still) << "no full-size frame after the drag";
+  EXPECT_EQ(still->header.seq, last) << "the still frame must show the final state";
+  EXPECT_EQ(still->header.width, 320u);
+  EXPECT_EQ(still->header.height, 180u);
+  // ...and nothing more once it is there.
+  auto extra = c.read(1500ms);
+  EXPECT_FALSE(extra && extra->binary) << "a frame followed the still without any update";
+  EXPECT_GT(metricValue(metrics(), "sssd_frames_interactive_total"), 0);
+
+  // The still shows the final state: the same image as a one-shot render of it.
+  auto ref = postRender(port(), {{"params", {{"camera", {{"yaw", 1.0 * (count - 1)}}}}},
+                                 {"width", 320}, {"height", 180}, {"format", "jpeg"}, {"quality", 80}});
+  ASSERT_EQ(ref.status(), 200u) << ref.response.body();
+  auto a = frameImage(*still);
+  auto b = decodeJpeg(ref.response.body());
+  ASSERT_TRUE(a && b);
+  EXPECT_LT(meanAbsDiff(*a, *b), 1.5);
+}
+
+TEST_F(Sssd, ALoneUpdateRendersFullSizeAtOnce) {
+  WsClient c(port());
+  ASSERT_TRUE(open(c, 320, 180, nullptr, /*interactive=*/true));
+  std::this_thread::sleep_for(400ms);  // well past still_after_ms (150) since the resize
+  ASSERT_TRUE(c.sendJson(paramsMsg(2, {{"camera", {{"yaw", 12}}}})));
+  auto f = c.readFrameWithSeq(2);
+  ASSERT_TRUE(f) << c.error();
+  EXPECT_FALSE(f->header.interactive());
+  EXPECT_EQ(f->header.width, 320u);
+  auto extra = c.read(1000ms);
+  EXPECT_FALSE(extra && extra->binary) << "a lone update got a second frame";
+}
+
+TEST_F(Sssd, NothingIsRenderedWhenNothingChanged) {
+  WsClient c(port());
+  ASSERT_TRUE(open(c, 160, 90));
+  ASSERT_TRUE(c.sendJson(paramsMsg(2, {{"camera", {{"yaw", 30}}}})));
+  ASSERT_TRUE(c.readFrameWithSeq(2));
+  const double rendered = metricValue(metrics(), "sssd_frames_rendered_total");
+  const double skipped = metricValue(metrics(), "sssd_renders_skipped_total");
+  // The same value again, the same size again, and an empty patch: no state changes. Each is
+  // answered by an "unchanged" message instead of a frame.
+  int seq = 3;
+  for (const json& m : {paramsMsg(3, {{"camera", {{"yaw", 30}}}}), resizeMsg(4, 160, 90), paramsMsg(5, json::object())}) {
+    ASSERT_TRUE(c.sendJson(m));
+    auto reply = c.read(10s);
+    ASSERT_TRUE(reply) << c.error();
+    ASSERT_FALSE(reply->binary) << "a frame was rendered for an unchanged state (seq " << seq << ")";
+    EXPECT_EQ(reply->json()["type"], "unchanged");
+    EXPECT_EQ(reply->json()["seq"], seq++);
+  }
+  EXPECT_EQ(metricValue(metrics(), "sssd_frames_rendered_total"), rendered);
+  EXPECT_GE(metricValue(metrics(), "sssd_renders_skipped_total"), skipped + 3);
+  // A real change renders again.
+  ASSERT_TRUE(c.sendJson(paramsMsg(6, {{"camera", {{"yaw", 31}}}})));
+  ASSERT_TRUE(c.readFrameWithSeq(6));
+}
+
+TEST_F(Sssd, MetricsReportPerPassTimesAndTargetMemory) {
+  WsClient c(port());
+  ASSERT_TRUE(open(c, 160, 90));
+  ASSERT_TRUE(c.sendJson(paramsMsg(2, {{"bloom", {{"intensity", 0.7}}}})));  // post only
+  ASSERT_TRUE(c.readFrameWithSeq(2));
+  const std::string m = metrics();
+  for (const char* pass : {"gbuffer", "sss_h", "sss_v", "composite", "readback"})
+    EXPECT_GT(metricValue(m, std::string("sssd_pass_gpu_seconds_count{pass=\"") + pass + "\"}"), 0) << pass;
+  EXPECT_GT(metricValue(m, "sssd_scenes_reused_total"), 0) << "a bloom-only change re-rendered the G-buffer";
+  EXPECT_GT(metricValue(m, "sssd_render_target_bytes"), 160 * 90 * 8);
+  EXPECT_GT(metricValue(m, "sssd_send_seconds_count"), 0);
+  EXPECT_GT(metricValue(m, "sssd_queue_seconds_count"), 0);
 }

@@ -15,6 +15,9 @@ TEST(FrameHeader, RoundTrip) {
   h.renderMs = 12.5f;
   h.encodeMs = 1.25f;
   h.queueMs = 0.5f;
+  h.flags = FrameHeader::kInteractive;
+  h.viewWidth = 640;
+  h.viewHeight = 360;
   const std::vector<uint8_t> jpeg = {0xFF, 0xD8, 0xFF, 0xD9};
   auto msg = encodeFrameMessage(h, jpeg);
   ASSERT_EQ(msg.size(), FrameHeader::kSize + jpeg.size());
@@ -29,8 +32,29 @@ TEST(FrameHeader, RoundTrip) {
   EXPECT_FLOAT_EQ(d->encodeMs, 1.25f);
   EXPECT_FLOAT_EQ(d->queueMs, 0.5f);
   EXPECT_EQ(d->payloadBytes, 4u);
-  EXPECT_EQ(msg[40], 0xFF);
-  EXPECT_EQ(msg[41], 0xD8);
+  EXPECT_TRUE(d->interactive());
+  EXPECT_EQ(d->viewWidth, 640u);
+  EXPECT_EQ(d->viewHeight, 360u);
+  EXPECT_EQ(msg[52], 0xFF);
+  EXPECT_EQ(msg[53], 0xD8);
+}
+
+TEST(FrameHeader, AFortyByteHeaderReadsAsAStillAtItsOwnSize) {
+  FrameHeader h;
+  h.width = 320;
+  h.height = 180;
+  h.flags = FrameHeader::kInteractive;
+  auto m = encodeFrameMessage(h, std::vector<uint8_t>{1, 2, 3});
+  // The first version's layout: the same 40 bytes, then the payload.
+  std::vector<uint8_t> old(m.begin(), m.begin() + 40);
+  old[6] = 40;
+  old.insert(old.end(), {1, 2, 3});
+  auto d = decodeFrameHeader(old);
+  ASSERT_TRUE(d);
+  EXPECT_FALSE(d->interactive());
+  EXPECT_EQ(d->viewWidth, 320u);
+  EXPECT_EQ(d->viewHeight, 180u);
+  EXPECT_EQ(d->payloadBytes, 3u);
 }
 
 TEST(FrameHeader, LittleEndianLayoutIsTheDocumentedOne) {
@@ -44,7 +68,7 @@ TEST(FrameHeader, LittleEndianLayoutIsTheDocumentedOne) {
   EXPECT_EQ(std::string(m.begin(), m.begin() + 4), "SSSF");
   EXPECT_EQ(m[4], 1);  // version
   EXPECT_EQ(m[5], 0);
-  EXPECT_EQ(m[6], 40);  // header bytes
+  EXPECT_EQ(m[6], 52);  // header bytes
   EXPECT_EQ(m[7], 0);
   EXPECT_EQ(m[8], 0x04);  // frame, least significant byte first
   EXPECT_EQ(m[11], 0x01);
@@ -55,6 +79,9 @@ TEST(FrameHeader, LittleEndianLayoutIsTheDocumentedOne) {
   EXPECT_EQ(m[24], 0x00);  // render ms 1.0f
   EXPECT_EQ(m[27], 0x3F);
   EXPECT_EQ(m[36], 0);  // payload bytes
+  EXPECT_EQ(m[40], 0);  // flags: a still
+  EXPECT_EQ(m[44], 0x40);  // view width defaults to the width
+  EXPECT_EQ(m[48], 0xB4);
 }
 
 TEST(FrameHeader, RejectsMalformedMessages) {

@@ -162,6 +162,10 @@ export class Connection extends EventTarget {
           detail: { seq: msg.seq, rttMs: this.rttMs, serverTimeMs: msg.server_time_ms },
         }),
       );
+    } else if (msg.type === "unchanged") {
+      // The message changed nothing: the frame on screen already answers it.
+      for (const s of this.sentAt.keys()) if (s <= msg.seq) this.sentAt.delete(s);
+      this.dispatchEvent(new CustomEvent("unchanged", { detail: msg }));
     } else if (msg.type === "error") {
       this.dispatchEvent(new CustomEvent("error", { detail: msg }));
     }

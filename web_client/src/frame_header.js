@@ -5,7 +5,14 @@ export const FRAME_MAGIC = "SSSF";
 export const FRAME_VERSION = 1;
 export const FRAME_HEADER_MIN = 40;
 
-/** { number, seq, width, height, renderMs, encodeMs, queueMs, jpeg: Blob, bytes } or throws. */
+export const FRAME_HEADER_V1_EXTENDED = 52; // + flags, view width, view height
+export const FLAG_INTERACTIVE = 1;
+
+/**
+ * { number, seq, width, height, viewWidth, viewHeight, interactive, renderMs, encodeMs,
+ *   queueMs, jpeg: Blob, bytes } or throws. `interactive` frames are reduced (the server
+ * renders them smaller while updates keep arriving) and are shown at viewWidth x viewHeight.
+ */
 export function decodeFrame(buf) {
   if (!(buf instanceof ArrayBuffer) || buf.byteLength < FRAME_HEADER_MIN)
     throw new Error(`frame of ${buf?.byteLength ?? 0} bytes is shorter than its header`);
@@ -21,11 +28,17 @@ export function decodeFrame(buf) {
   const payload = v.getUint32(36, true);
   if (payload !== buf.byteLength - headerBytes)
     throw new Error(`frame says ${payload} JPEG bytes but carries ${buf.byteLength - headerBytes}`);
+  const width = v.getUint32(16, true);
+  const height = v.getUint32(20, true);
+  const extended = headerBytes >= FRAME_HEADER_V1_EXTENDED;
   return {
     number: v.getUint32(8, true),
     seq: v.getUint32(12, true),
-    width: v.getUint32(16, true),
-    height: v.getUint32(20, true),
+    width,
+    height,
+    interactive: extended ? (v.getUint32(40, true) & FLAG_INTERACTIVE) !== 0 : false,
+    viewWidth: extended ? v.getUint32(44, true) : width,
+    viewHeight: extended ? v.getUint32(48, true) : height,
     renderMs: v.getFloat32(24, true),
     encodeMs: v.getFloat32(28, true),
     queueMs: v.getFloat32(32, true),

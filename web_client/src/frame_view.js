@@ -14,6 +14,7 @@ export class FrameView extends EventTarget {
     this.next = null; // the newest frame waiting for the decoder
     this.lastDrawn = null; // header of the frame on screen
     this.framesDrawn = 0;
+    this.interactiveDrawn = 0; // reduced frames drawn scaled up (the server's interactive mode)
     this.minSeq = 0; // frames older than this seq belong to a state we no longer show
   }
 
@@ -44,16 +45,23 @@ export class FrameView extends EventTarget {
       }
       try {
         if (frame.seq < this.minSeq) continue;
-        if (this.canvas.width !== bitmap.width || this.canvas.height !== bitmap.height) {
-          this.canvas.width = bitmap.width;
-          this.canvas.height = bitmap.height;
+        // The backing store keeps the view size; a reduced (interactive) frame is scaled up
+        // into it, so the picture does not jump in size while the user drags.
+        const w = frame.viewWidth || bitmap.width;
+        const h = frame.viewHeight || bitmap.height;
+        if (this.canvas.width !== w || this.canvas.height !== h) {
+          this.canvas.width = w;
+          this.canvas.height = h;
         }
-        this.ctx.drawImage(bitmap, 0, 0);
+        this.ctx.imageSmoothingEnabled = true;
+        this.ctx.imageSmoothingQuality = "high";
+        this.ctx.drawImage(bitmap, 0, 0, w, h);
       } finally {
         bitmap.close();
       }
       this.lastDrawn = frame;
       this.framesDrawn += 1;
+      if (frame.interactive) this.interactiveDrawn += 1;
       // The Blob is referenced by `frame` only; dropping `jpeg` lets it go with the next frame.
       this.dispatchEvent(new CustomEvent("drawn", { detail: frame }));
     }

@@ -17,11 +17,11 @@ import { Stats } from "./stats.js";
 import { StatusLine, Toast } from "./status.js";
 import { UrlState } from "./url_state.js";
 
-// JPEG quality while the view moves and once it rests (vtk.js' interactive/still quality): a
-// drag wants fast, small frames; the frame it ends on should be sharp.
-const QUALITY_MOVING = 60;
+// JPEG quality of still frames. While the view moves the server itself renders reduced,
+// lower-quality frames (params stream.interactive_scale / interactive_quality, like vtk.js'
+// interactiveRatio) and sends a sharp full-size frame when the updates stop, so the client
+// needs no interaction logic of its own beyond drawing reduced frames scaled up.
 const QUALITY_STILL = 85;
-const STILL_AFTER_MS = 200;
 const RESIZE_THROTTLE_MS = 250;
 
 const $ = (id) => document.getElementById(id);
@@ -83,6 +83,7 @@ async function boot() {
   let sentSize = null;
   let lastStateSeq = 0; // seq of the newest params/resize/quality message
   let lastErrorSeq = -1;
+  let lastUnchangedSeq = -1; // newest seq the server answered with "unchanged" (no new frame)
 
   const flush = () => {
     flushScheduled = false;
@@ -124,27 +125,6 @@ async function boot() {
     );
   watchDpr();
 
-  let stillTimer = 0; // non-zero while the sharp still frame is yet to be asked for
-  const moving = () => {
-    clearTimeout(stillTimer);
-    stillTimer = 0;
-    quality.wanted = QUALITY_MOVING;
-    scheduleFlush();
-  };
-  const resting = () => {
-    clearTimeout(stillTimer);
-    stillTimer = setTimeout(() => {
-      stillTimer = 0;
-      quality.wanted = QUALITY_STILL;
-      scheduleFlush();
-    }, STILL_AFTER_MS);
-  };
-  controls.addEventListener("start", moving);
-  controls.addEventListener("end", resting);
-  controls.addEventListener("wheel", () => {
-    moving();
-    resting();
-  });
 
   // ---- receiving ----------------------------------------------------------------------------
   conn.addEventListener("state", (e) => status.show(e.detail));
@@ -164,6 +144,9 @@ async function boot() {
   conn.addEventListener("frame", (e) => {
     stats.onFrame(e.detail);
     view.show(e.detail);
+  });
+  conn.addEventListener("unchanged", (e) => {
+    lastUnchangedSeq = e.detail.seq;
   });
   conn.addEventListener("error", (e) => {
     const { seq, error } = e.detail;
@@ -280,10 +263,10 @@ async function boot() {
         conn.isOpen &&
         !store.pending &&
         !flushScheduled &&
-        stillTimer === 0 &&
         !controls.interacting &&
         f !== null &&
-        (f.seq >= lastStateSeq || lastErrorSeq === lastStateSeq)
+        !f.interactive &&
+        (f.seq >= lastStateSeq || lastUnchangedSeq >= lastStateSeq || lastErrorSeq === lastStateSeq)
       );
     },
     /** What settled() looks at, for a test's failure message. */
@@ -297,7 +280,8 @@ async function boot() {
         sentSeq: conn.seq,
         pending: store.pending,
         flushScheduled,
-        stillPending: stillTimer !== 0,
+        lastUnchangedSeq,
+        lastFrameInteractive: view.lastDrawn?.interactive ?? null,
         frame: view.lastDrawn && { number: view.lastDrawn.number, seq: view.lastDrawn.seq },
         framesDrawn: view.framesDrawn,
       };

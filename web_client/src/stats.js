@@ -68,6 +68,7 @@ export class Stats {
       frameBytes: f?.bytes ?? 0,
       width: f?.width ?? 0,
       height: f?.height ?? 0,
+      interactive: f?.interactive ?? false,
       renderMs: f?.renderMs ?? NaN,
       encodeMs: f?.encodeMs ?? NaN,
       queueMs: f?.queueMs ?? NaN,
@@ -85,7 +86,7 @@ export class Stats {
     const rows = [
       ["fps", s.fps.toFixed(1)],
       ["latency", `${ms(s.latencyMs)} (p50 ${ms(s.latencyP50Ms)})`],
-      ["frame", `${s.width}×${s.height}, ${(s.frameBytes / 1024).toFixed(1)} KiB`],
+      ["frame", `${s.width}×${s.height}${s.interactive ? " (interactive)" : ""}, ${(s.frameBytes / 1024).toFixed(1)} KiB`],
       ["bandwidth", `${(s.kbps / 1000).toFixed(2)} Mbit/s`],
       ["render", ms(s.renderMs)],
       ["encode", ms(s.encodeMs)],
