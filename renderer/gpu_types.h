@@ -71,9 +71,11 @@ static_assert(sizeof(GaussianPush) == 36);
 
 // shaders/bloom_bright.frag and bloom_blur.frag: Push.
 struct BloomBrightPush {
+  glm::vec2 srcTexel;  // one full-resolution texel in UV
   float threshold;
+  float pad = 0.0f;
 };
-static_assert(sizeof(BloomBrightPush) == 4);
+static_assert(sizeof(BloomBrightPush) == 16);
 struct BloomBlurPush {
   glm::vec2 uvPerSigma;
 };

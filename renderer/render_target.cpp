@@ -12,15 +12,15 @@ constexpr vk::ImageUsageFlags kColorTarget = U::eColorAttachment | U::eSampled;
 }  // namespace
 
 RenderTarget::Impl::Impl(const vkx::Context& ctx, uint32_t width, uint32_t height)
-    : extent{width, height}, halfExtent{std::max(1u, (width + 1) / 2), std::max(1u, (height + 1) / 2)} {
+    : extent{width, height}, bloomExtent{std::max(1u, (width + 3) / 4), std::max(1u, (height + 3) / 4)} {
   diffuse = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "diffuse"});
   specular = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "specular"});
   linearDepth = vkx::createImage(ctx, {extent, fmt::kLinearDepth, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "linear_depth"});
   matte = vkx::createImage(ctx, {extent, fmt::kMatte, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "matte"});
   depth = vkx::createImage(ctx, {extent, fmt::kDepth, U::eDepthStencilAttachment, 1, vk::ImageAspectFlagBits::eDepth, "depth"});
   sssA = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_a"});
-  bloomA = vkx::createImage(ctx, {halfExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_a"});
-  bloomB = vkx::createImage(ctx, {halfExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_b"});
+  bloomA = vkx::createImage(ctx, {bloomExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_a"});
+  bloomB = vkx::createImage(ctx, {bloomExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_b"});
   output = vkx::createImage(ctx, {extent, fmt::kOutput, U::eColorAttachment | U::eTransferSrc, 1,
                                   vk::ImageAspectFlagBits::eColor, "output"});
   for (auto& buffer : readback)

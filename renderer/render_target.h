@@ -27,7 +27,7 @@ struct RenderTarget::Impl {
   Impl(const vkx::Context& ctx, uint32_t width, uint32_t height);
 
   vk::Extent2D extent;
-  vk::Extent2D halfExtent;
+  vk::Extent2D bloomExtent;  // a quarter of `extent` per side (bloom is a wide, soft glow)
 
   // G-buffer (MRT of the G-buffer pass) and its depth attachment.
   vkx::Image diffuse;      // RGBA16F: albedo x diffuse irradiance
@@ -40,7 +40,7 @@ struct RenderTarget::Impl {
   // The six-Gaussian cascade's second intermediate, created when that mode is first used.
   vkx::Image sssB;
   void sixGaussianScratch(const vkx::Context& ctx);
-  // Bloom ping-pong at half resolution.
+  // Bloom ping-pong at quarter resolution.
   vkx::Image bloomA;
   vkx::Image bloomB;
   // Tone-mapped sRGB output and its host-visible copies: two, used in turn, so that a frame can

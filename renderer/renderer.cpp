@@ -60,6 +60,16 @@ float meanNormalisation(const ImageData& image) {
   return mean > 1e-3 ? float(1.0 / mean) : 1.0f;
 }
 
+// `rgb` with the red channel of `alpha` as its alpha (both maps are data, mipmapped linearly).
+ImageData withAlphaFrom(ImageData rgb, const ImageData& alpha) {
+  if (rgb.width != alpha.width || rgb.height != alpha.height)
+    throw AssetError("the specular map (" + std::to_string(alpha.width) + "x" + std::to_string(alpha.height) +
+                     ") must match the normal map's size (" + std::to_string(rgb.width) + "x" +
+                     std::to_string(rgb.height) + ")");
+  for (size_t i = 0; i < rgb.rgba.size(); i += 4) rgb.rgba[i + 3] = alpha.rgba[i];
+  return rgb;
+}
+
 // A 1x1 depth image cleared to the far plane, bound for lights that cast no shadow.
 vkx::Image makeNoShadowMap(const vkx::Context& ctx, const vk::raii::CommandPool& pool) {
   using U = vk::ImageUsageFlagBits;
@@ -99,7 +109,7 @@ vk::raii::Sampler makeSampler(const vk::raii::Device& device, vk::Filter filter,
   return vk::raii::Sampler(device, vk::SamplerCreateInfo{
                                        .magFilter = filter,
                                        .minFilter = filter,
-                                       .mipmapMode = mipmaps ? vk::SamplerMipmapMode::eLinear : vk::SamplerMipmapMode::eNearest,
+                                       .mipmapMode = mipmaps ? vk::SamplerMipmapMode::eNearest : vk::SamplerMipmapMode::eNearest,
                                        .addressModeU = mode,
                                        .addressModeV = mode,
                                        .addressModeW = mode,
@@ -157,7 +167,8 @@ struct Renderer::Impl {
   // The head on the CPU (world positions, triangles): where SSS must run (sssPixelRect).
   std::vector<glm::vec3> headPositions;
   std::vector<uint32_t> headTriangles;
-  vkx::Image albedo, normalMap, specularMap, white, flatNormal, noShadow;
+  // normalMap carries the specular map in its alpha: one texture fetch fewer per pixel.
+  vkx::Image albedo, normalMap, white, flatNormal, noShadow;
   float specularMapScale;
   ShadowPass shadows;
   GBufferPass gbuffer;
@@ -183,8 +194,7 @@ struct Renderer::Impl {
         headPositions(worldPositions(headMesh, headModel)),
         headTriangles(headMesh.indices),
         albedo(uploadTexture(ctx, uploadPool, albedoImage, true, "albedo")),
-        normalMap(uploadTexture(ctx, uploadPool, normalImage, false, "normal_map")),
-        specularMap(uploadTexture(ctx, uploadPool, specularImage, false, "specular_map")),
+        normalMap(uploadTexture(ctx, uploadPool, withAlphaFrom(normalImage, specularImage), false, "normal_specular_map")),
         white(uploadTexture(ctx, uploadPool, ImageData{1, 1, {255, 255, 255, 255}}, true, "white")),
         flatNormal(uploadTexture(ctx, uploadPool, ImageData{1, 1, {128, 128, 255, 255}}, false, "flat_normal")),
         noShadow(makeNoShadowMap(ctx, uploadPool)),
@@ -251,16 +261,16 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params) {
     std::vector<GBufferPass::Draw> draws;
     std::vector<ShadowPass::Caster> casters;
     draws.push_back({&r.head, {r.headModel, glm::vec4(1.0f), glm::vec4(1.0f, 1.0f, 0.0f, 0.0f)}, &r.albedo,
-                     &r.normalMap, &r.specularMap});
+                     &r.normalMap});
     casters.push_back({&r.head, r.headModel});
     if (params.scene.sphere) {
       draws.push_back({&r.sphere, {sphereModelMatrix(), glm::vec4(kSphereColor, 1.0f), glm::vec4(0.0f)}, &r.white,
-                       &r.flatNormal, &r.white});
+                       &r.flatNormal});
       casters.push_back({&r.sphere, sphereModelMatrix()});
     }
     if (params.scene.teapot) {
       draws.push_back({&r.teapot, {teapotModelMatrix(), glm::vec4(kTeapotColor, 1.0f), glm::vec4(0.0f)}, &r.white,
-                       &r.flatNormal, &r.white});
+                       &r.flatNormal});
       casters.push_back({&r.teapot, teapotModelMatrix()});
     }
 

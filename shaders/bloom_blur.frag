@@ -1,5 +1,5 @@
 #version 450
-// Bloom, step 2: one direction of a separable Gaussian at half resolution, 13 bilinear taps
+// Bloom, step 2: one direction of a separable Gaussian at quarter resolution, 13 bilinear taps
 // over +-3 sigma (constant weights, unrolled).
 const int HALF_TAPS = 6;
 

@@ -10,7 +10,7 @@ layout(constant_id = 0) const int VIEW = 0;  // 0 final, 1 diffuse, 2 specular, 
 
 layout(set = 0, binding = 0) uniform sampler2D diffuse;
 layout(set = 0, binding = 1) uniform sampler2D specular;
-layout(set = 0, binding = 2) uniform sampler2D bloom;  // half resolution, bilinear
+layout(set = 0, binding = 2) uniform sampler2D bloom;  // quarter resolution, bilinear
 layout(set = 0, binding = 3) uniform sampler2D linearDepth;
 layout(set = 0, binding = 4) uniform sampler2D matte;
 

@@ -9,8 +9,9 @@
 #include "brdf.glsl"
 
 layout(set = 0, binding = 1) uniform sampler2D albedoTex;    // sRGB format: reads are linear
-layout(set = 0, binding = 2) uniform sampler2D normalTex;    // tangent space, OpenGL (green up)
-layout(set = 0, binding = 3) uniform sampler2D specularTex;  // specular intensity (one channel)
+// rgb: tangent-space normal, OpenGL (green up); a: specular intensity (the specular map, packed
+// at load: one fetch for both).
+layout(set = 0, binding = 2) uniform sampler2D normalTex;
 // One binding per light (no sampler arrays: lavapipe cannot index them dynamically).
 layout(set = 0, binding = 4) uniform sampler2DShadow shadowCompare0;  // comparison, for PCF
 layout(set = 0, binding = 5) uniform sampler2DShadow shadowCompare1;
@@ -125,9 +126,11 @@ void main() {
   if (!gl_FrontFacing) geomN = -geomN;  // the head scan is open at the neck
   bool head = object.material.y > 0.5;
   vec3 N = geomN;
+  // Normal (rgb) and specular (a) maps in one fetch; uniform control flow (per draw / frame).
+  vec4 maps = head && (frame.maps.x > 0.0 || frame.maps.y > 0.5) ? texture(normalTex, inUv) : vec4(0.5, 0.5, 1.0, 1.0);
   if (head && frame.maps.x > 0.0) {
     mat3 tbn = cotangentFrame(geomN, inWorld, inUv);
-    vec3 n = texture(normalTex, inUv).xyz * 2.0 - 1.0;
+    vec3 n = maps.xyz * 2.0 - 1.0;
     n.xy *= frame.maps.x;
     N = normalize(tbn * vec3(n.xy, max(n.z, 1e-3)));
   }
@@ -140,7 +143,7 @@ void main() {
   if (head && frame.maps.y > 0.5) {
     // One grey channel: normalised to mean 1 it redistributes specular over the face; where it
     // is dark (creases, eyelids) it also occludes some of the ambient light.
-    float s = texture(specularTex, inUv).r * frame.maps.z;
+    float s = maps.a * frame.maps.z;
     specularScale *= s;
     ambientOcclusion = clamp(s, 0.35, 1.0);
   }

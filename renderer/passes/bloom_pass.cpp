@@ -36,14 +36,16 @@ vkx::Image& BloomPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const S
     vk::DescriptorImageInfo d = sampled(s.linearClamp, diffuse), sp = sampled(s.linearClamp, t.specular);
     vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, d), vkx::sampledImageWrite(1, sp)};
     cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *brightLayout_, 0, writes);
-    cmd.pushConstants<gpu::BloomBrightPush>(*brightLayout_, kStages, 0, gpu::BloomBrightPush{threshold});
+    gpu::BloomBrightPush push{.srcTexel = {1.0f / float(t.extent.width), 1.0f / float(t.extent.height)},
+                              .threshold = threshold};
+    cmd.pushConstants<gpu::BloomBrightPush>(*brightLayout_, kStages, 0, push);
   }
   drawFullscreenTriangle(cmd);
   cmd.endRendering();
   rec.endPass("bloom_bright");
 
-  // Sigma in half-resolution pixels, as UV.
-  float sigmaHalf = sigmaPixels * 0.5f;
+  // Sigma in bloom-resolution pixels, as UV.
+  float sigmaLow = sigmaPixels * float(t.bloomExtent.height) / float(t.extent.height);
   auto blur = [&](vkx::Image& src, vkx::Image& dst, glm::vec2 uvPerSigma, const char* name) {
     readAsTextures(cmd, {&src});
     beginRendering(cmd, {{&dst}});
@@ -56,8 +58,8 @@ vkx::Image& BloomPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const S
     cmd.endRendering();
     rec.endPass(name);
   };
-  blur(t.bloomA, t.bloomB, {sigmaHalf / float(t.halfExtent.width), 0.0f}, "bloom_h");
-  blur(t.bloomB, t.bloomA, {0.0f, sigmaHalf / float(t.halfExtent.height)}, "bloom_v");
+  blur(t.bloomA, t.bloomB, {sigmaLow / float(t.bloomExtent.width), 0.0f}, "bloom_h");
+  blur(t.bloomB, t.bloomA, {0.0f, sigmaLow / float(t.bloomExtent.height)}, "bloom_v");
   return t.bloomA;
 }
 

@@ -1,4 +1,4 @@
-// Bloom at half resolution: bright pass (luminance above a threshold), then a separable Gaussian
+// Bloom at quarter resolution: bright pass (luminance above a threshold), then a separable Gaussian
 // of the requested radius, in linear HDR before tone mapping.
 #pragma once
 

@@ -12,7 +12,6 @@ namespace {
 const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eUniformBuffer},
                                   {1, vk::DescriptorType::eCombinedImageSampler},
                                   {2, vk::DescriptorType::eCombinedImageSampler},
-                                  {3, vk::DescriptorType::eCombinedImageSampler},
                                   {4, vk::DescriptorType::eCombinedImageSampler},
                                   {5, vk::DescriptorType::eCombinedImageSampler},
                                   {6, vk::DescriptorType::eCombinedImageSampler},
@@ -92,10 +91,9 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline_);
   for (const auto& draw : draws) {
     vk::DescriptorImageInfo albedo = sampled(samplers.texture, *draw.albedo),
-                            normal = sampled(samplers.texture, *draw.normalMap),
-                            specular = sampled(samplers.texture, *draw.specularMap);
+                            normal = sampled(samplers.texture, *draw.normalMap);
     vk::WriteDescriptorSet writes[] = {vkx::uniformBufferWrite(0, ubo), vkx::sampledImageWrite(1, albedo),
-                                       vkx::sampledImageWrite(2, normal), vkx::sampledImageWrite(3, specular),
+                                       vkx::sampledImageWrite(2, normal),
                                        // Separate bindings, not arrays: lavapipe has no dynamic
                                        // indexing of sampler arrays.
                                        vkx::sampledImageWrite(4, compare[0]), vkx::sampledImageWrite(5, compare[1]),

@@ -21,8 +21,7 @@ class GBufferPass {
     const GpuMesh* mesh;
     gpu::ObjectConstants constants;
     const vkx::Image* albedo;
-    const vkx::Image* normalMap;
-    const vkx::Image* specularMap;
+    const vkx::Image* normalMap;  // rgb tangent-space normal, a specular intensity
   };
   // `shadowMaps` holds one image per light slot, in SHADER_READ_ONLY layout (a 1x1 stand-in
   // for lights without a shadow).

@@ -6,6 +6,11 @@
 //
 // --set changes the base parameters of every mode (e.g. --set camera.distance=1.2), so one
 // command measures a variant side by side with nothing else changed.
+//
+// Each frame turns the camera by a thousandth of a degree, as a drag does: the renderer skips
+// work whose inputs did not change, so repeating identical frames would time only the
+// post-processing. Shadow maps then come from the first frame (no light moves); --cold moves
+// the key light a little every frame too, so they are re-rendered each time.
 #include <time.h>
 
 #include <algorithm>
@@ -62,7 +67,7 @@ bool parseInt(const std::string& text, long lo, long hi, long& out) {
 
 int main(int argc, char** argv) {
   long width = 1280, height = 720, frames = 20, quality = 80;
-  bool json = false, withFeatures = true;
+  bool json = false, withFeatures = true, cold = false;
   std::string device;
   std::vector<std::string> sets;
   std::string modeList = "off,separable,six_gaussian";
@@ -78,9 +83,10 @@ int main(int argc, char** argv) {
     else if (a == "--set") sets.push_back(next());
     else if (a == "--modes") modeList = next();
     else if (a == "--no-features") withFeatures = false;
+    else if (a == "--cold") cold = true;
     else if (a == "-h" || a == "--help") {
       std::cout << "usage: sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]\n"
-                   "                 [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features]\n";
+                   "                 [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features] [--cold]\n";
       return 0;
     } else return fail("unknown argument \"" + a + "\"");
   }
@@ -114,7 +120,11 @@ int main(int argc, char** argv) {
       std::vector<double> render, readback, encode, wall, cpu;
       std::map<std::string, std::vector<double>> passes;
       std::vector<std::string> order;
+      const double yaw0 = params.camera.yaw;
+      const double light0 = params.light.position[0];
       for (long f = -2; f < frames; ++f) {  // two warm-up frames
+        params.camera.yaw = yaw0 + 1e-3 * double(f + 3);
+        if (cold) params.light.position[0] = light0 + 1e-4 * double(f + 3);
         auto t0 = std::chrono::steady_clock::now();
         double c0 = processCpuMs();
         sss::Frame frame = renderer->render(*target, params);
@@ -170,7 +180,9 @@ int main(int argc, char** argv) {
       sss::RenderParams params;
       if (auto err = paramsFor(patch, params)) return fail(std::string(name) + ": " + *err);
       std::vector<double> render;
+      const double yaw0 = params.camera.yaw;
       for (long f = -1; f < featureFrames; ++f) {
+        params.camera.yaw = yaw0 + 1e-3 * double(f + 2);
         sss::Frame frame = renderer->render(*target, params);
         if (f >= 0) render.push_back(frame.gpuMs);
       }
