@@ -191,7 +191,12 @@ std::unique_ptr<Renderer> Renderer::create(const RendererConfig& config) {
 
 Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Renderer::~Renderer() {
-  if (impl_) impl_->ctx.device().waitIdle();
+  // A lost device makes waitIdle throw; a destructor must not (it would terminate the process
+  // that is trying to exit cleanly).
+  try {
+    if (impl_) impl_->ctx.device().waitIdle();
+  } catch (const vk::SystemError&) {
+  }
 }
 
 std::unique_ptr<RenderTarget> Renderer::createTarget(uint32_t width, uint32_t height) {

@@ -5,8 +5,15 @@
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 
+# Fault injection (server/fault_injection.h): ON by default and in CI; with nothing armed in
+# SSS_FAULTS each call site is one relaxed atomic load. OFF compiles the call sites away.
+option(SSS_FAULT_INJECTION "Compile the SSS_FAULTS fault-injection hooks into sssd" ON)
+
 add_library(sss_server_core STATIC
+  access_control.cpp
+  connection_limiter.cpp
   fair_scheduler.h
+  fault_injection.cpp
   frame_encoder.cpp
   frame_header.cpp
   http_session.cpp
@@ -23,6 +30,7 @@ add_library(sss_server_core STATIC
 target_include_directories(sss_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sss_server_core
   PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW BOOST_ASIO_NO_DEPRECATED
+         SSS_FAULT_INJECTION=$<BOOL:${SSS_FAULT_INJECTION}>
   PRIVATE SSS_DEFAULT_WEB_ROOT="${CMAKE_SOURCE_DIR}/web_client")
 target_link_libraries(sss_server_core
   PUBLIC Boost::boost Threads::Threads sss_proto sss_renderer nlohmann_json::nlohmann_json)

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <exception>
+#include <stdexcept>
 
+#include "fault_injection.h"
 #include "image_codec.h"
 
 namespace sss::server {
@@ -36,6 +38,7 @@ void FrameEncoder::run(EncodeTask& task) {
   std::vector<uint8_t> bytes;
   std::string error;
   try {
+    if (faults::fire(faults::Fault::Encode)) throw std::runtime_error("injected fault");
     bytes = task.format == ImageFormat::Png
                 ? encodePng(task.rgba, task.width, task.height)
                 : encodeJpeg(task.rgba, task.width, task.height, task.quality);

@@ -8,29 +8,81 @@
 
 namespace sss::server {
 
-HttpSession::HttpSession(tcp::socket&& socket, ServerContext& ctx)
-    : stream_(std::move(socket)), ctx_(ctx) {}
+HttpSession::HttpSession(tcp::socket&& socket, ServerContext& ctx, ConnectionLimiter::Slot slot,
+                         bool admitted)
+    : stream_(std::move(socket)),
+      ctx_(ctx),
+      slot_(std::move(slot)),
+      admitted_(admitted),
+      requestTimer_(stream_.get_executor()) {}
 
 HttpSession::~HttpSession() { endRequest(); }
 
 void HttpSession::run() {
   // Start on the connection's strand: everything below runs there.
-  net::dispatch(stream_.get_executor(),
-                beast::bind_front_handler(&HttpSession::do_read, shared_from_this()));
+  net::dispatch(stream_.get_executor(), [self = shared_from_this()] {
+    if (self->admitted_) return self->do_read();
+    self->inRequest_ = true;
+    ++self->ctx_.httpInFlight;
+    auto res = errorResponse(
+        http::status::too_many_requests, "too_many_connections",
+        "this client address already has " +
+            std::to_string(self->ctx_.connections ? self->ctx_.connections->perAddress() : 0) +
+            " open connections (server limit --max-connections-per-ip)",
+        "", 11, false);
+    res.set(http::field::retry_after, "1");
+    self->send(std::move(res), "other");
+  });
 }
 
 void HttpSession::do_read() {
   endRequest();
   if (ctx_.stopping) return do_close();  // keep-alive ends with the server
   parser_.emplace();
-  parser_->header_limit(kHeaderLimit);
+  parser_->header_limit(static_cast<uint32_t>(ctx_.options.maxHeaderBytes));
   parser_->body_limit(ctx_.http.maxBodyBytes);
-  stream_.expires_after(kTimeout);  // slowloris: a request must arrive in full in time
+  if (buffer_.size() > 0) return read_request();  // the next request is already here
+  // Keep-alive idle (or a connection that never speaks): closed without an answer.
+  stream_.expires_after(ctx_.options.keepAliveTimeout);
+  stream_.async_read_some(
+      buffer_.prepare(kFirstRead), [self = shared_from_this()](beast::error_code ec, size_t n) {
+        self->buffer_.commit(n);
+        if (ec) return self->do_close();
+        self->read_request();
+      });
+}
+
+void HttpSession::read_request() {
+  // Slow-loris: from its first byte, a request must arrive in full within --request-timeout.
+  // Our own timer rather than the stream's expiry, which would close the socket before we
+  // could answer 408.
+  stream_.expires_never();
+  reading_ = true;
+  requestTimedOut_ = false;
+  requestTimer_.expires_after(ctx_.options.requestTimeout);
+  requestTimer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+    if (ec || !self->reading_) return;  // cancelled, or the read won the race
+    self->requestTimedOut_ = true;
+    self->stream_.cancel();
+  });
   http::async_read(stream_, buffer_, *parser_,
                    beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
 }
 
 void HttpSession::on_read(beast::error_code ec, std::size_t) {
+  reading_ = false;
+  requestTimer_.cancel();
+  if (ec && requestTimedOut_) {
+    inRequest_ = true;
+    ++ctx_.httpInFlight;
+    const auto route = parser_->is_header_done() ? routeLabel(parser_->get().target()) : "other";
+    return send(errorResponse(http::status::request_timeout, "request_timeout",
+                              "the request did not arrive in full within " +
+                                  std::to_string(ctx_.options.requestTimeout.count()) +
+                                  " ms (server limit --request-timeout)",
+                              "", 11, false),
+                route);
+  }
   if (ec == http::error::end_of_stream || ec == net::error::operation_aborted ||
       ec == beast::error::timeout || ec == net::error::connection_reset || ec == net::error::eof)
     return do_close();
@@ -43,14 +95,16 @@ void HttpSession::on_read(beast::error_code ec, std::size_t) {
     if (ec == http::error::body_limit)
       return send(errorResponse(http::status::payload_too_large, "body_too_large",
                                 "request body exceeds " +
-                                    std::to_string(ctx_.http.maxBodyBytes) + " bytes",
+                                    std::to_string(ctx_.http.maxBodyBytes) +
+                                    " bytes (server limit --max-body-bytes)",
                                 "", 11, false),
                   route);
     if (ec == http::error::header_limit)
       return send(errorResponse(http::status::request_header_fields_too_large,
                                 "header_too_large",
-                                "request header exceeds " + std::to_string(kHeaderLimit) +
-                                    " bytes",
+                                "request header exceeds " +
+                                    std::to_string(ctx_.options.maxHeaderBytes) +
+                                    " bytes (server limit --max-header-bytes)",
                                 "", 11, false),
                   route);
     return send(errorResponse(http::status::bad_request, "bad_request",
@@ -66,6 +120,7 @@ void HttpSession::on_read(beast::error_code ec, std::size_t) {
       return send(errorResponse(req, http::status::not_found, "not_found",
                                 "WebSocket upgrades are served at /ws only"),
                   routeLabel(req.target()));
+    if (auto deny = checkUpgrade(req, ctx_.http.access)) return send(std::move(*deny), "/ws");
     return do_upgrade(std::move(req));
   }
 
@@ -88,6 +143,7 @@ void HttpSession::do_upgrade(Request req) {
     return send(std::move(res), "/ws");
   }
   ctx_.metrics.countHttp("/ws", 101);
+  ticket->hold(std::move(slot_));  // the connection slot goes with the socket
   endRequest();
   // The WebSocket session takes over the socket (still on this strand) and the request,
   // whose handshake it answers; this HttpSession ends when the last handler returns.
@@ -120,9 +176,11 @@ void HttpSession::do_render(Request req, RenderRequest render, std::string route
 void HttpSession::send(Response res, const std::string& route) {
   ctx_.metrics.countHttp(route, res.result_int());
   ctx_.metrics.httpBytesSent.inc(res.body().size());
+  if (res.result() == http::status::unauthorized || res.result() == http::status::forbidden)
+    ctx_.metrics.accessDenied.inc();
   if (ctx_.stopping) res.keep_alive(false);
   res_ = std::make_shared<Response>(std::move(res));
-  stream_.expires_after(kTimeout);
+  stream_.expires_after(ctx_.options.stallTimeout);  // a client that does not read our answer
   http::async_write(stream_, *res_,
                     beast::bind_front_handler(&HttpSession::on_write, shared_from_this(),
                                               res_->need_eof()));

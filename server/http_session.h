@@ -2,15 +2,21 @@
 // through the pure request handler, or hands the socket to a WebSocketSession on an upgrade
 // of /ws. One request at a time (no pipelining queue): a render request simply holds the
 // connection until its image is ready, which bounds what one client can make us hold.
+//
+// Timeouts (server_options.h): between requests the connection may idle for
+// --keepalive-timeout, then it is closed; once a request's first byte is in, the whole request
+// must arrive within --request-timeout (slow-loris), else it is answered 408 and closed.
 #pragma once
 
 #include <array>
 #include <memory>
 #include <optional>
 
+#include <boost/asio/steady_timer.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 
+#include "connection_limiter.h"
 #include "server_context.h"
 
 namespace sss::server {
@@ -21,17 +27,20 @@ using tcp = net::ip::tcp;
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  static constexpr size_t kHeaderLimit = 8 * 1024;
-  static constexpr std::chrono::seconds kTimeout{30};
   static constexpr std::chrono::seconds kLinger{2};
   static constexpr size_t kMaxDrainBytes = 1 << 20;
+  static constexpr size_t kFirstRead = 4096;
 
-  HttpSession(tcp::socket&& socket, ServerContext& ctx);
+  // `slot` is the connection's place under --max-connections-per-ip; `admitted` false means
+  // its address is over that limit: the session answers 429 and closes.
+  HttpSession(tcp::socket&& socket, ServerContext& ctx, ConnectionLimiter::Slot slot,
+              bool admitted = true);
   ~HttpSession();
   void run();
 
  private:
   void do_read();
+  void read_request();
   void on_read(beast::error_code ec, std::size_t bytes);
   void do_upgrade(Request req);
   void do_render(Request req, RenderRequest render, std::string route);
@@ -44,6 +53,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
   ServerContext& ctx_;
+  ConnectionLimiter::Slot slot_;
+  const bool admitted_;
+  net::steady_timer requestTimer_;  // --request-timeout: cancels the read, then 408
+  bool requestTimedOut_ = false;
+  bool reading_ = false;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<Response> res_;  // alive until its write completes
   bool inRequest_ = false;         // counted in ctx_.httpInFlight

@@ -55,7 +55,22 @@ void Listener::on_accept(beast::error_code ec, tcp::socket socket) {
     beast::error_code nodelayError;
     socket.set_option(tcp::no_delay(true), nodelayError);
     if (nodelayError) log(LogLevel::Warn, "TCP_NODELAY: ", nodelayError.message());
-    std::make_shared<HttpSession>(std::move(socket), ctx_)->run();
+    // --max-connections-per-ip: the slot lives as long as the connection (HTTP, then
+    // WebSocket); an address over the limit gets a 429 on this connection and nothing more.
+    ConnectionLimiter::Slot slot;
+    bool admitted = true;
+    if (ctx_.connections) {
+      beast::error_code epError;
+      const auto remote = socket.remote_endpoint(epError);
+      slot = ctx_.connections->acquire(epError ? std::string("?") : remote.address().to_string());
+      admitted = slot != nullptr;
+      if (!admitted) {
+        ctx_.metrics.connectionsRejected.inc();
+        log(LogLevel::Debug, "connection from ", remote.address().to_string(),
+            " refused: --max-connections-per-ip");
+      }
+    }
+    std::make_shared<HttpSession>(std::move(socket), ctx_, std::move(slot), admitted)->run();
   }
   do_accept();
 }

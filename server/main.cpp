@@ -6,7 +6,10 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <functional>
+#include <mutex>
 #include <iostream>
 #include <thread>
 #include <vector>
@@ -15,6 +18,8 @@
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
 
+#include "connection_limiter.h"
+#include "fault_injection.h"
 #include "listener.h"
 #include "log.h"
 #include "scene/assets.h"
@@ -59,8 +64,19 @@ int main(int argc, char** argv) {
     std::cerr << "sssd: " << err->message << "\n";
     return 2;
   }
-  const ServerOptions opts = std::get<ServerOptions>(parsed);
+  ServerOptions opts = std::get<ServerOptions>(parsed);
   setLogLevel(opts.logLevel);
+  if (const char* envToken = std::getenv("SSS_TOKEN"); envToken && opts.token.empty()) {
+    if (auto problem = tokenProblem(envToken); !problem.empty()) {
+      std::cerr << "sssd: SSS_TOKEN " << problem << "\n";
+      return 2;
+    }
+    opts.token = envToken;
+  }
+  if (auto problem = faults::armFromEnvironment(); !problem.empty()) {
+    std::cerr << "sssd: " << problem << "\n";
+    return 2;
+  }
 
   // A client vanishing mid-write must not kill the process.
   std::signal(SIGPIPE, SIG_IGN);
@@ -84,6 +100,12 @@ int main(int argc, char** argv) {
   SessionRegistry registry(opts.maxSessions);
   registry.onChange([&metrics](size_t n) { metrics.sessions.set(static_cast<int64_t>(n)); });
 
+  // Set once the renderer reports a lost device (render thread); main then shuts down.
+  std::function<void()> deviceLost;
+  std::mutex deviceLostMutex;
+  std::string deviceLostWhat;
+  std::atomic<bool> deviceWasLost{false};
+
   std::unique_ptr<RenderService> render;
   try {
     RenderService::Config rc;
@@ -91,6 +113,15 @@ int main(int argc, char** argv) {
     rc.renderer.device = opts.device;
     rc.encodeThreads = opts.encodeThreads;
     rc.maxQueuedOneShot = opts.httpQueue;
+    rc.onDeviceLost = [&](std::string what) {
+      {
+        std::lock_guard lock(deviceLostMutex);
+        deviceLostWhat = std::move(what);
+      }
+      deviceWasLost = true;
+      std::lock_guard lock(deviceLostMutex);
+      if (deviceLost) deviceLost();
+    };
     render = std::make_unique<RenderService>(rc, metrics);
   } catch (const std::exception& e) {
     std::cerr << "sssd: cannot start the renderer: " << e.what() << "\n";
@@ -98,8 +129,14 @@ int main(int argc, char** argv) {
   }
   log(LogLevel::Info, "renderer on ", render->deviceName());
 
+  ConnectionLimiter connections(opts.maxConnectionsPerIp);
   ServerContext ctx{opts, metrics, registry, *render, {}, {}};
+  ctx.connections = &connections;
   ctx.http.webRoot = webRoot;
+  ctx.http.maxBodyBytes = opts.maxBodyBytes;
+  ctx.http.maxPixels = opts.maxPixels;
+  ctx.http.access.token = opts.token;
+  ctx.http.access.allowOrigins = opts.allowOrigins;
   ctx.http.minSize = Renderer::kMinSize;
   ctx.http.maxWidth = opts.maxWidth;
   ctx.http.maxHeight = opts.maxHeight;
@@ -109,12 +146,17 @@ int main(int argc, char** argv) {
   };
   ctx.http.metricsText = [&] {
     return metrics.prometheusText(
-        {render->validationMessages(), static_cast<int64_t>(render->queueDepth())});
+        {render->validationMessages(), static_cast<int64_t>(render->queueDepth()),
+         static_cast<int64_t>(connections.total())});
   };
   ctx.protocol.minSize = Renderer::kMinSize;
   ctx.protocol.maxWidth = opts.maxWidth;
   ctx.protocol.maxHeight = opts.maxHeight;
   ctx.protocol.maxFps = opts.maxFps;
+  ctx.protocol.maxPixels = opts.maxPixels;
+  if (opts.token.empty() && !address.is_loopback())
+    log(LogLevel::Warn, "listening on ", opts.host,
+        " without --token: anyone who can reach this port can render and stream");
 
   int exitCode = 0;
   {
@@ -127,16 +169,34 @@ int main(int argc, char** argv) {
     }
     listener->run();
 
-    net::signal_set signals(ioc, SIGINT, SIGTERM);
-    signals.async_wait([&](beast::error_code sigEc, int sig) {
-      if (sigEc) return;
-      log(LogLevel::Info, "signal ", sig, ": stopping");
-      ctx.stopping = true;
+    auto beginShutdown = [&] {
+      if (ctx.stopping.exchange(true)) return;
       listener->stop();
       registry.closeAll();
       drainThenStop(ioc, ctx, std::make_shared<net::steady_timer>(ioc),
                     std::chrono::steady_clock::now() + std::chrono::seconds(10));
+    };
+    net::signal_set signals(ioc, SIGINT, SIGTERM);
+    signals.async_wait([&](beast::error_code sigEc, int sig) {
+      if (sigEc) return;
+      log(LogLevel::Info, "signal ", sig, ": stopping");
+      beginShutdown();
     });
+    // A lost device cannot render again: tell every client, stop like on SIGTERM, exit 3.
+    // (Re-creating the renderer in-process is not attempted: a device that was lost once is
+    // best left to a restart by the supervisor, which also re-checks the assets.)
+    {
+      std::lock_guard lock(deviceLostMutex);
+      deviceLost = [&] {
+        net::post(ioc, [&] {
+          exitCode = 3;
+          log(LogLevel::Error, "the Vulkan device was lost (", deviceLostWhat,
+              "); closing every session and exiting with code 3");
+          beginShutdown();
+        });
+      };
+      if (deviceWasLost) deviceLost();
+    }
 
     const auto ep = listener->localEndpoint();
     const std::string host =
@@ -152,9 +212,19 @@ int main(int argc, char** argv) {
     // Drain the renderer while the io_context still exists: late results are posted to it
     // (and destroyed with it) instead of to a dead executor.
     render->stop();
+    {
+      std::lock_guard lock(deviceLostMutex);
+      deviceLost = nullptr;  // refers to the io_context that ends here
+    }
     // ~io_context destroys every remaining handler, and with them the sessions.
   }
-  log(LogLevel::Info, "stopped; ", metrics.framesRendered.value(), " frames rendered, ",
-      render->validationMessages(), " validation messages");
+  // Every connection and session must be gone with the io_context: anything left is a leak.
+  const size_t leftConnections = connections.total();
+  const size_t leftSessions = registry.size();
+  log(leftConnections || leftSessions ? LogLevel::Error : LogLevel::Info, "stopped; ",
+      metrics.framesRendered.value(), " frames rendered, ", render->validationMessages(),
+      " validation messages, ", leftConnections, " connections and ", leftSessions,
+      " sessions left");
+  if ((leftConnections || leftSessions) && exitCode == 0) exitCode = 4;
   return exitCode;
 }

@@ -109,6 +109,14 @@ std::string Metrics::prometheusText(const MetricsExtras& extras) const {
   writeScalar(out, "sssd_protocol_errors_total", "counter",
               "Client messages rejected with a {\"type\":\"error\"} reply.",
               u(protocolErrors.value()));
+  writeScalar(out, "sssd_connections", "gauge", "Open TCP connections (HTTP and WebSocket).",
+              std::to_string(extras.openConnections));
+  writeScalar(out, "sssd_connections_rejected_total", "counter",
+              "Connections refused because their address was at --max-connections-per-ip.",
+              u(connectionsRejected.value()));
+  writeScalar(out, "sssd_access_denied_total", "counter",
+              "Requests refused for a missing or wrong token (401) or a foreign Origin (403).",
+              u(accessDenied.value()));
   writeScalar(out, "sssd_bytes_sent_total", "counter",
               "Payload bytes sent (WebSocket frames and messages, HTTP bodies).",
               u(wsBytesSent.value() + httpBytesSent.value()));

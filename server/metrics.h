@@ -51,6 +51,7 @@ class Histogram {
 struct MetricsExtras {
   uint64_t validationMessages = 0;
   int64_t renderQueueDepth = 0;
+  int64_t openConnections = 0;
 };
 
 class Metrics {
@@ -67,6 +68,8 @@ class Metrics {
   Counter updatesCoalesced;   // client updates merged into a newer state without own frame
   Counter renderErrors;
   Counter protocolErrors;     // schema errors answered with {"type":"error"}
+  Counter connectionsRejected;  // over --max-connections-per-ip
+  Counter accessDenied;         // 401 (token) and 403 (Origin)
   Counter wsBytesSent;
   Counter httpBytesSent;
   Histogram renderSeconds;

@@ -93,6 +93,13 @@ ClientMessage parseClientMessage(std::string_view text, const ProtocolLimits& li
       return MessageError{useq, *e};
     if (auto e = readInt(j, "height", limits.minSize, limits.maxHeight, h))
       return MessageError{useq, *e};
+    if (uint64_t(w) * uint64_t(h) > limits.maxPixels)
+      return MessageError{
+          useq, err("too_many_pixels", "width",
+                    std::to_string(w) + "x" + std::to_string(h) + " is " +
+                        std::to_string(uint64_t(w) * uint64_t(h)) +
+                        " pixels, above the pixel budget of " + std::to_string(limits.maxPixels) +
+                        " (limits.max_pixels, server limit --max-pixels)")};
     return ResizeMessage{useq, static_cast<uint32_t>(w), static_cast<uint32_t>(h)};
   }
   if (t == "quality") {
@@ -126,6 +133,7 @@ std::string helloMessage(uint64_t session, const RenderParams& params, uint32_t 
         {"max_width", limits.maxWidth},
         {"max_height", limits.maxHeight},
         {"max_fps", limits.maxFps},
+        {"max_pixels", limits.maxPixels},
         {"max_message_bytes", limits.maxMessageBytes},
         {"frames_in_flight", limits.framesInFlight},
         {"jpeg_quality", {1, 100}}}},
@@ -138,14 +146,35 @@ std::string errorMessage(std::optional<uint32_t> seq, const ParamError& error) {
                       {"error",
                        {{"code", error.code}, {"message", error.message}, {"field", error.field}}}};
   j["seq"] = seq ? nlohmann::json(*seq) : nlohmann::json(nullptr);
-  return j.dump();
+  // The message may quote the client's bytes: invalid UTF-8 becomes U+FFFD instead of throwing.
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::string pongMessage(uint32_t seq, double serverTimeMs) {
   return nlohmann::json{{"type", "pong"}, {"seq", seq}, {"server_time_ms", serverTimeMs}}.dump();
 }
 
-std::string closeReason(std::string_view text) {
+namespace {
+// Length of the valid UTF-8 sequence at text[i], or 0 when it is not one.
+size_t utf8SequenceLength(std::string_view text, size_t i) {
+  const auto b = static_cast<unsigned char>(text[i]);
+  size_t n = b < 0x80 ? 1 : (b >> 5) == 0x6 ? 2 : (b >> 4) == 0xE ? 3 : (b >> 3) == 0x1E ? 4 : 0;
+  if (n == 0 || (n == 2 && b < 0xC2) || i + n > text.size()) return 0;
+  for (size_t k = 1; k < n; ++k)
+    if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) return 0;
+  return n;
+}
+}  // namespace
+
+std::string closeReason(std::string_view input) {
+  // A close reason must be valid UTF-8 (RFC 6455 7.4), and it may quote the client's bytes.
+  std::string clean;
+  for (size_t i = 0; i < input.size();) {
+    const size_t n = utf8SequenceLength(input, i);
+    clean += n ? input.substr(i, n) : std::string_view("?");
+    i += n ? n : 1;
+  }
+  std::string_view text = clean;
   constexpr size_t kMax = 123;
   if (text.size() <= kMax) return std::string(text);
   size_t n = kMax;

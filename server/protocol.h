@@ -20,6 +20,7 @@ struct ProtocolLimits {
   uint32_t maxWidth = 1920;
   uint32_t maxHeight = 1080;
   unsigned maxFps = 60;
+  uint64_t maxPixels = 1920ull * 1080;  // width x height of one frame (--max-pixels)
   size_t maxMessageBytes = 64 * 1024;
   int framesInFlight = 2;
 };

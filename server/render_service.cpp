@@ -1,7 +1,9 @@
 #include "render_service.h"
 
 #include <exception>
+#include <utility>
 
+#include "fault_injection.h"
 #include "log.h"
 
 namespace sss::server {
@@ -15,6 +17,7 @@ double msSince(Clock::time_point t) {
 RenderService::RenderService(const Config& config, Metrics& metrics) : metrics_(metrics) {
   encoder_ = std::make_unique<FrameEncoder>(config.encodeThreads);
   maxQueuedOneShot_ = config.maxQueuedOneShot;
+  onDeviceLost_ = config.onDeviceLost;
   // Shared: the render thread may still be inside set_value() when get() returns here.
   auto ready = std::make_shared<std::promise<void>>();
   auto readyFuture = ready->get_future();
@@ -135,12 +138,14 @@ void RenderService::renderOne(ClientId key, Pending job) {
   const RenderRequest& req = job.request;
   Frame frame;
   try {
+    if (deviceLost_) throw RendererError("the Vulkan device was lost earlier: ErrorDeviceLost");
     auto& target = targets_[key];
     if (!target || target->width() != req.width || target->height() != req.height) {
       target.reset();  // free the old size first: peak memory stays one target
       target = renderer_->createTarget(req.width, req.height);
     }
     const auto start = Clock::now();
+    faults::beforeRender();
     frame = renderer_->render(*target, req.params);
     result.renderMs = msSince(start);
   } catch (const std::exception& e) {
@@ -149,6 +154,9 @@ void RenderService::renderOne(ClientId key, Pending job) {
     metrics_.renderErrors.inc();
     log(LogLevel::Error, "render failed (", req.width, "x", req.height, "): ", e.what());
     result.error = std::string("render failed: ") + e.what();
+    result.errorCode = faults::classifyRenderError(e);
+    if (result.errorCode == "device_lost" && !std::exchange(deviceLost_, true) && onDeviceLost_)
+      onDeviceLost_(e.what());
     finished(key);
     job.done(std::move(result));
     return;
@@ -174,6 +182,7 @@ void RenderService::renderOne(ClientId key, Pending job) {
       result.image = std::move(bytes);
     } else {
       result.error = std::move(error);
+      result.errorCode = "encode_failed";
     }
     // The pixels are no longer needed: let the key render again before we hand over.
     finished(key);

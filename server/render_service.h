@@ -14,6 +14,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <future>
 #include <mutex>
@@ -39,6 +40,9 @@ class RenderService {
     RendererConfig renderer;
     unsigned encodeThreads = 0;     // 0 = one per core
     unsigned maxQueuedOneShot = 8;  // HTTP renders allowed to wait; beyond: 503
+    // Called once, on the render thread, when the device is lost; every later render fails
+    // with device_lost at once (sssd exits: see main.cpp).
+    std::function<void(std::string)> onDeviceLost;
   };
 
   // Starts the render thread and creates the Renderer on it; rethrows its AssetError or
@@ -94,6 +98,8 @@ class RenderService {
   size_t oneShotPending_ = 0;
   size_t maxQueuedOneShot_ = 8;
   bool stopping_ = false;
+  std::function<void(std::string)> onDeviceLost_;
+  bool deviceLost_ = false;  // render thread only
 
   // Render-thread only.
   std::unique_ptr<Renderer> renderer_;

@@ -24,6 +24,8 @@ struct RenderRequest {
 struct RenderResult {
   bool ok = false;
   std::string error;          // when !ok: what failed
+  std::string errorCode;      // when !ok: render_failed (default when empty), encode_failed,
+                              // out_of_memory, device_lost
   std::vector<uint8_t> image;  // encoded bytes
   uint32_t width = 0;
   uint32_t height = 0;

@@ -21,7 +21,8 @@ Response jsonResponse(const Request& req, http::status status, const json& body)
   res.set(http::field::content_type, "application/json");
   res.set(http::field::cache_control, "no-store");
   res.keep_alive(req.keep_alive());
-  res.body() = body.dump();
+  addSecurityHeaders(res, false, {});
+  res.body() = body.dump(-1, ' ', false, json::error_handler_t::replace);
   res.prepare_payload();
   return res;
 }
@@ -32,6 +33,7 @@ Response textResponse(const Request& req, std::string_view contentType, std::str
   res.set(http::field::content_type, contentType);
   res.set(http::field::cache_control, "no-store");
   res.keep_alive(req.keep_alive());
+  addSecurityHeaders(res, false, {});
   res.body() = std::move(body);
   res.prepare_payload();
   return res;
@@ -118,7 +120,11 @@ Response errorResponse(http::status status, std::string_view code, std::string_v
   res.set(http::field::content_type, "application/json");
   res.set(http::field::cache_control, "no-store");
   res.keep_alive(keepAlive);
-  res.body() = json{{"error", {{"code", code}, {"message", message}, {"field", field}}}}.dump();
+  addSecurityHeaders(res, false, {});
+  // Messages may quote the client's bytes (a JSON parse error does): never let invalid UTF-8
+  // in them make dump() throw; it becomes U+FFFD.
+  res.body() = json{{"error", {{"code", code}, {"message", message}, {"field", field}}}}.dump(
+      -1, ' ', false, json::error_handler_t::replace);
   res.prepare_payload();
   return res;
 }
@@ -155,6 +161,12 @@ std::variant<RenderRequest, ParamError> parseRenderBody(std::string_view body,
   if (auto e = readSize(j, "height", env.minSize, env.maxHeight, r.height)) return *e;
   r.width = std::min(r.width, env.maxWidth);
   r.height = std::min(r.height, env.maxHeight);
+  if (uint64_t(r.width) * r.height > env.maxPixels)
+    return perr("too_many_pixels", "width",
+                std::to_string(r.width) + "x" + std::to_string(r.height) + " is " +
+                    std::to_string(uint64_t(r.width) * r.height) +
+                    " pixels, above the pixel budget of " + std::to_string(env.maxPixels) +
+                    " (server limit --max-pixels)");
   if (auto f = j.find("format"); f != j.end()) {
     if (!f->is_string()) return perr("wrong_type", "format", "'format' must be \"jpeg\" or \"png\"");
     const auto s = f->get<std::string>();
@@ -176,7 +188,19 @@ std::variant<RenderRequest, ParamError> parseRenderBody(std::string_view body,
   return r;
 }
 
+namespace {
+HandlerResult route(const Request& req, const HandlerEnv& env);
+}  // namespace
+
 HandlerResult handleRequest(const Request& req, const HandlerEnv& env) {
+  if (routeNeedsToken(routeLabel(req.target())))
+    if (auto deny = checkToken(req, env.access, false))
+      return HandlerResult{routeLabel(req.target()), std::move(*deny), std::nullopt};
+  return route(req, env);
+}
+
+namespace {
+HandlerResult route(const Request& req, const HandlerEnv& env) {
   HandlerResult out;
   out.route = routeLabel(req.target());
   const std::string_view path = targetPath(req.target());
@@ -257,18 +281,23 @@ HandlerResult handleRequest(const Request& req, const HandlerEnv& env) {
   res.set(http::field::server, "sssd");
   res.set(http::field::content_type, file->contentType);
   res.set(http::field::cache_control, "no-cache");
-  res.set("X-Content-Type-Options", "nosniff");
+  addSecurityHeaders(res, true, req[http::field::host]);
   res.keep_alive(req.keep_alive());
   res.body() = std::move(file->body);
   res.prepare_payload();
   out.response = forMethod(req, std::move(res));
   return out;
 }
+}  // namespace
 
 Response imageResponse(const Request& req, const RenderRequest& render,
                        const RenderResult& result) {
+  if (!result.ok && result.errorCode == "out_of_memory")
+    return busyResponse(req, "out_of_memory", result.error, 1);  // transient: retry later
   if (!result.ok)
-    return errorResponse(req, http::status::internal_server_error, "render_failed", result.error);
+    return errorResponse(req, http::status::internal_server_error,
+                         result.errorCode.empty() ? "render_failed" : result.errorCode,
+                         result.error);
   Response res{http::status::ok, req.version()};
   res.set(http::field::server, "sssd");
   res.set(http::field::content_type,
@@ -277,6 +306,7 @@ Response imageResponse(const Request& req, const RenderRequest& render,
   res.set("X-Render-Ms", std::to_string(result.renderMs));
   res.set("X-Encode-Ms", std::to_string(result.encodeMs));
   res.set("X-Queue-Ms", std::to_string(result.queueMs));
+  addSecurityHeaders(res, false, {});
   res.keep_alive(req.keep_alive());
   res.body().assign(reinterpret_cast<const char*>(result.image.data()), result.image.size());
   res.prepare_payload();

@@ -2,6 +2,9 @@
 // the caller runs and turns into a response with imageResponse). No sockets, no renderer: the
 // unit tests call it directly.
 //
+// Access (access_control.h) is checked here too: with --token, /api/* and /metrics answer 401
+// without the bearer token; every response carries the security headers.
+//
 // Routes: GET / and static files below --web-root; GET /healthz; GET /api/params;
 // GET /api/params/schema; POST /api/render; GET /metrics. /ws is the WebSocket upgrade (the
 // session layer handles it; a plain GET there gets 426). Every error body is
@@ -18,6 +21,7 @@
 
 #include <boost/beast/http.hpp>
 
+#include "access_control.h"
 #include "params.h"
 #include "render_types.h"
 
@@ -39,6 +43,8 @@ struct HandlerEnv {
   uint32_t maxWidth = 1920;
   uint32_t maxHeight = 1080;
   size_t maxBodyBytes = 64 * 1024;
+  uint64_t maxPixels = 1920ull * 1080;  // width x height budget of one frame (--max-pixels)
+  AccessPolicy access;                  // --token (checked here) and --allow-origin (on /ws)
   std::function<HealthSnapshot()> health;
   std::function<std::string()> metricsText;
 };

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 
+#include "connection_limiter.h"
 #include "metrics.h"
 #include "protocol.h"
 #include "render_service.h"
@@ -25,6 +26,7 @@ struct ServerContext {
   // HTTP requests between "read" and "response written": shutdown waits for them.
   std::atomic<int> httpInFlight{0};
   std::atomic<bool> stopping{false};
+  ConnectionLimiter* connections = nullptr;  // --max-connections-per-ip; null = no limit
 
   // Seconds on the server clock: drives params.time for the animated light.
   double clockSeconds() const {

@@ -1,8 +1,10 @@
 #include "server_options.h"
 
+#include <cctype>
 #include <charconv>
 #include <functional>
 #include <map>
+#include <type_traits>
 
 #include "renderer.h"
 
@@ -19,6 +21,14 @@ std::optional<T> parseUnsigned(const std::string& text, T min, T max) {
 }
 
 }  // namespace
+
+std::string tokenProblem(const std::string& token) {
+  if (token.size() < 8 || token.size() > 256) return "must be 8..256 characters long";
+  for (unsigned char c : token)
+    if (!(std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~'))
+      return "may contain only A-Z a-z 0-9 - . _ ~";
+  return {};
+}
 
 std::optional<std::pair<uint32_t, uint32_t>> parseResolution(const std::string& text) {
   auto x = text.find('x');
@@ -45,7 +55,21 @@ std::string serverUsage() {
          "                         (default 262144)\n"
          "  --http-queue N         HTTP renders allowed to wait before 503 (default 8)\n"
          "  --io-threads N         network threads (default 2)\n"
-         "  --encode-threads N     JPEG/PNG encoder threads, 0 = one per core (default 0)\n";
+         "  --encode-threads N     JPEG/PNG encoder threads, 0 = one per core (default 0)\n"
+         "limits and timeouts:\n"
+         "  --max-header-bytes N   request line + headers, else 431 (default 8192)\n"
+         "  --max-body-bytes N     request body, else 413 (default 65536)\n"
+         "  --request-timeout SEC  a request must arrive in full in SEC s, else 408 (default 10)\n"
+         "  --keepalive-timeout SEC  close HTTP connections idle for SEC s (default 15)\n"
+         "  --ws-handshake-timeout SEC  WebSocket handshake / close handshake (default 10)\n"
+         "  --ws-idle-timeout SEC  close a WebSocket peer silent for SEC s (default 30)\n"
+         "  --max-connections-per-ip N  open connections per client address (default 32)\n"
+         "  --max-pixels N         largest width x height of a frame (default 2073600)\n"
+         "access:\n"
+         "  --token TOKEN          require 'Authorization: Bearer TOKEN' on /api/* and /metrics\n"
+         "                         and the token on /ws (default $SSS_TOKEN; empty = open)\n"
+         "  --allow-origin ORIGIN  a browser Origin allowed to open /ws (repeatable; '*' = any;\n"
+         "                         default: the Host itself, localhost and 127.0.0.1)\n";
 }
 
 OptionsResult parseServerOptions(const std::vector<std::string>& args) {
@@ -57,6 +81,25 @@ OptionsResult parseServerOptions(const std::vector<std::string>& args) {
       if (!n)
         return "must be an integer in " + std::to_string(min) + ".." + std::to_string(max);
       out = *n;
+      return std::nullopt;
+    };
+  };
+  auto secondsOpt = [](std::chrono::milliseconds& out, double min, double max) -> Setter {
+    return [&out, min, max](const std::string& v) -> std::optional<std::string> {
+      char* end = nullptr;
+      double s = std::strtod(v.c_str(), &end);
+      if (v.empty() || end != v.c_str() + v.size() || !(s >= min && s <= max))
+        return "must be a number of seconds in " + std::to_string(min).substr(0, 3) + ".." +
+               std::to_string(static_cast<int>(max));
+      out = std::chrono::milliseconds(static_cast<int64_t>(s * 1000));
+      return std::nullopt;
+    };
+  };
+  auto sizeOpt = [](auto& out, uint64_t min, uint64_t max) -> Setter {
+    return [&out, min, max](const std::string& v) -> std::optional<std::string> {
+      auto n = parseUnsigned<uint64_t>(v, min, max);
+      if (!n) return "must be an integer in " + std::to_string(min) + ".." + std::to_string(max);
+      out = static_cast<std::remove_reference_t<decltype(out)>>(*n);
       return std::nullopt;
     };
   };
@@ -102,12 +145,26 @@ OptionsResult parseServerOptions(const std::vector<std::string>& args) {
          o.logLevel = *l;
          return std::nullopt;
        }},
-      {"--stall-timeout", [&](const std::string& v) -> std::optional<std::string> {
-         char* end = nullptr;
-         double s = std::strtod(v.c_str(), &end);
-         if (v.empty() || end != v.c_str() + v.size() || !(s >= 0.1 && s <= 3600))
-           return "must be a number of seconds in 0.1..3600";
-         o.stallTimeout = std::chrono::milliseconds(static_cast<int64_t>(s * 1000));
+      {"--stall-timeout", secondsOpt(o.stallTimeout, 0.1, 3600)},
+      {"--request-timeout", secondsOpt(o.requestTimeout, 0.1, 3600)},
+      {"--keepalive-timeout", secondsOpt(o.keepAliveTimeout, 0.1, 3600)},
+      {"--ws-handshake-timeout", secondsOpt(o.wsHandshakeTimeout, 0.1, 3600)},
+      {"--ws-idle-timeout", secondsOpt(o.wsIdleTimeout, 0.1, 3600)},
+      {"--max-header-bytes", sizeOpt(o.maxHeaderBytes, 1024, 1u << 20)},
+      {"--max-body-bytes", sizeOpt(o.maxBodyBytes, 1024, 64u << 20)},
+      {"--max-connections-per-ip", unsignedOpt(o.maxConnectionsPerIp, 1, 100000)},
+      {"--max-pixels", sizeOpt(o.maxPixels, 640ull * 360, 4096ull * 4096)},
+      {"--token", [&](const std::string& v) -> std::optional<std::string> {
+         if (auto problem = tokenProblem(v); !problem.empty()) return problem;
+         o.token = v;
+         return std::nullopt;
+       }},
+      {"--allow-origin", [&](const std::string& v) -> std::optional<std::string> {
+         if (v != "*" && v.find("://") == std::string::npos)
+           return "must be '*' or an origin such as https://example.com:8443";
+         std::string origin = v;
+         while (origin.size() > 1 && origin.back() == '/') origin.pop_back();
+         o.allowOrigins.push_back(origin);
          return std::nullopt;
        }},
       {"--http-queue", unsignedOpt(o.httpQueue, 1, 1024)},

@@ -33,6 +33,24 @@ struct ServerOptions {
   unsigned httpQueue = 8;   // HTTP renders waiting for the renderer before 503
   unsigned ioThreads = 2;   // threads running the io_context
   unsigned encodeThreads = 0;  // 0 = one per core, at least 1
+
+  // Limits and timeouts (README "Reliability and security").
+  size_t maxHeaderBytes = 8 * 1024;   // request line + header fields
+  size_t maxBodyBytes = 64 * 1024;    // POST bodies
+  // A request must arrive in full this long after its first byte (slow-loris): then 408.
+  std::chrono::milliseconds requestTimeout{10000};
+  // A connection idle between requests (or silent after connecting) is closed.
+  std::chrono::milliseconds keepAliveTimeout{15000};
+  // The WebSocket handshake response and the close handshake must complete in this time.
+  std::chrono::milliseconds wsHandshakeTimeout{10000};
+  // A WebSocket peer that sends nothing (not even a pong to our pings) for this long is gone.
+  std::chrono::milliseconds wsIdleTimeout{30000};
+  unsigned maxConnectionsPerIp = 32;  // open TCP connections from one client address
+  uint64_t maxPixels = 1920ull * 1080;  // width x height of one frame (pixel budget)
+
+  // Access model.
+  std::string token;                     // non-empty: API and /ws need it (also $SSS_TOKEN)
+  std::vector<std::string> allowOrigins;  // --allow-origin; "*" = any
 };
 
 struct OptionsHelp {
@@ -46,6 +64,10 @@ using OptionsResult = std::variant<ServerOptions, OptionsHelp, OptionsError>;
 
 OptionsResult parseServerOptions(const std::vector<std::string>& args);
 std::string serverUsage();
+
+// Empty when `token` may be used as a bearer token (8..256 characters of A-Z a-z 0-9 - . _ ~,
+// so it fits a query parameter and a WebSocket subprotocol unescaped); otherwise the rule.
+std::string tokenProblem(const std::string& token);
 
 // "1920x1080" -> {1920, 1080}; nullopt when malformed.
 std::optional<std::pair<uint32_t, uint32_t>> parseResolution(const std::string& text);

@@ -10,6 +10,7 @@ SessionTicket& SessionTicket::operator=(SessionTicket&& other) noexcept {
     if (registry_) registry_->release(id_);
     registry_ = std::exchange(other.registry_, nullptr);
     id_ = std::exchange(other.id_, 0);
+    held_ = std::move(other.held_);
   }
   return *this;
 }

@@ -28,6 +28,8 @@ class SessionTicket {
   SessionTicket& operator=(SessionTicket&& other) noexcept;
   ~SessionTicket();
   uint64_t id() const { return id_; }
+  // Something the session keeps until it ends (its connection slot, connection_limiter.h).
+  void hold(std::shared_ptr<void> resource) { held_ = std::move(resource); }
   explicit operator bool() const { return registry_ != nullptr; }
 
  private:
@@ -35,6 +37,7 @@ class SessionTicket {
   SessionTicket(SessionRegistry* r, uint64_t id) : registry_(r), id_(id) {}
   SessionRegistry* registry_ = nullptr;
   uint64_t id_ = 0;
+  std::shared_ptr<void> held_;
 };
 
 class SessionRegistry {

@@ -40,13 +40,16 @@ void WebSocketSession::run(Request upgrade) {
         net::socket_base::send_buffer_size(static_cast<int>(ctx_.options.wsSendBuffer)), ec);
   }
   websocket::stream_base::timeout timeouts;
-  timeouts.handshake_timeout = std::chrono::seconds(10);  // also bounds the close handshake
+  timeouts.handshake_timeout = ctx_.options.wsHandshakeTimeout;  // also bounds the close
   // A peer that sends nothing (not even a pong to our pings) for this long is gone.
-  timeouts.idle_timeout = ctx_.options.stallTimeout;
+  timeouts.idle_timeout = ctx_.options.wsIdleTimeout;
   timeouts.keep_alive_pings = true;
   ws_.set_option(timeouts);
   ws_.set_option(websocket::stream_base::decorator(
-      [](websocket::response_type& res) { res.set(http::field::server, "sssd"); }));
+      [protocol = selectSubprotocol(upgrade)](websocket::response_type& res) {
+        res.set(http::field::server, "sssd");
+        if (!protocol.empty()) res.set(http::field::sec_websocket_protocol, protocol);
+      }));
   // A backstop only: we read in chunks and close at maxMessageBytes ourselves, with a reason.
   ws_.read_message_max(1024 * 1024);
   ws_.async_accept(upgrade,
@@ -199,7 +202,9 @@ void WebSocketSession::on_frame(RenderResult result, uint32_t seq) {
     return;
   }
   if (!result.ok) {
-    sendText(errorMessage(seq, ParamError{"render_failed", "", result.error}));
+    sendText(errorMessage(
+        seq, ParamError{result.errorCode.empty() ? "render_failed" : result.errorCode, "",
+                        result.error}));
   } else {
     FrameHeader h;
     h.frame = ++frameNumber_;

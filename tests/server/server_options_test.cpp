@@ -83,3 +83,54 @@ TEST(ServerOptions, Resolution) {
   EXPECT_FALSE(parseResolution("1920x"));
   EXPECT_FALSE(parseResolution("-1x5"));
 }
+
+TEST(ServerOptions, LimitsAndAccessHaveDefaultsAndFlags) {
+  auto d = std::get<ServerOptions>(parse({}));
+  EXPECT_EQ(d.maxHeaderBytes, 8192u);
+  EXPECT_EQ(d.maxBodyBytes, 65536u);
+  EXPECT_EQ(d.requestTimeout, std::chrono::seconds(10));
+  EXPECT_EQ(d.keepAliveTimeout, std::chrono::seconds(15));
+  EXPECT_EQ(d.wsHandshakeTimeout, std::chrono::seconds(10));
+  EXPECT_EQ(d.wsIdleTimeout, std::chrono::seconds(30));
+  EXPECT_EQ(d.maxConnectionsPerIp, 32u);
+  EXPECT_EQ(d.maxPixels, 1920u * 1080u);
+  EXPECT_TRUE(d.token.empty());
+  EXPECT_TRUE(d.allowOrigins.empty());
+
+  auto r = parse({"--max-header-bytes", "4096", "--max-body-bytes", "2048", "--request-timeout",
+                  "2", "--keepalive-timeout", "1.5", "--ws-handshake-timeout", "3",
+                  "--ws-idle-timeout", "4", "--max-connections-per-ip", "5", "--max-pixels",
+                  "500000", "--token", "abcdefgh-123", "--allow-origin", "https://a.example/",
+                  "--allow-origin", "*"});
+  ASSERT_TRUE(std::holds_alternative<ServerOptions>(r)) << std::get<OptionsError>(r).message;
+  const auto& o = std::get<ServerOptions>(r);
+  EXPECT_EQ(o.maxHeaderBytes, 4096u);
+  EXPECT_EQ(o.maxBodyBytes, 2048u);
+  EXPECT_EQ(o.requestTimeout, std::chrono::seconds(2));
+  EXPECT_EQ(o.keepAliveTimeout, std::chrono::milliseconds(1500));
+  EXPECT_EQ(o.wsHandshakeTimeout, std::chrono::seconds(3));
+  EXPECT_EQ(o.wsIdleTimeout, std::chrono::seconds(4));
+  EXPECT_EQ(o.maxConnectionsPerIp, 5u);
+  EXPECT_EQ(o.maxPixels, 500000u);
+  EXPECT_EQ(o.token, "abcdefgh-123");
+  EXPECT_EQ(o.allowOrigins, (std::vector<std::string>{"https://a.example", "*"}));
+}
+
+TEST(ServerOptions, LimitAndAccessErrorsNameTheOption) {
+  const std::vector<std::vector<std::string>> bad = {
+      {"--max-header-bytes", "10"},   {"--max-body-bytes", "x"},
+      {"--request-timeout", "0"},     {"--keepalive-timeout", "-3"},
+      {"--ws-idle-timeout", "abc"},   {"--max-connections-per-ip", "0"},
+      {"--max-pixels", "100"},        {"--max-pixels", "99999999999"},
+      {"--token", "short"},           {"--token", "has space in it"},
+      {"--allow-origin", "example.com"}};
+  for (const auto& args : bad) {
+    auto r = parse(args);
+    ASSERT_TRUE(std::holds_alternative<OptionsError>(r)) << args[0] << " " << args[1];
+    EXPECT_NE(std::get<OptionsError>(r).message.find(args[0]), std::string::npos)
+        << std::get<OptionsError>(r).message;
+  }
+  EXPECT_EQ(tokenProblem("abcdefgh"), "");
+  EXPECT_NE(tokenProblem("abc"), "");
+  EXPECT_NE(tokenProblem("abcdefgh,x"), "") << "a comma would split the subprotocol list";
+}

@@ -68,11 +68,14 @@ export class FrameView extends EventTarget {
     let w = Math.max(1, rect.width * dpr);
     let h = Math.max(1, rect.height * dpr);
     if (limits) {
-      const scale = Math.min(1, limits.max_width / w, limits.max_height / h);
+      // max_pixels (the server's pixel budget) is newer than the per-side limits.
+      const budget = limits.max_pixels ? Math.sqrt(limits.max_pixels / (w * h)) : Infinity;
+      const scale = Math.min(1, limits.max_width / w, limits.max_height / h, budget);
       w *= scale;
       h *= scale;
       w = Math.max(limits.min_width, Math.round(w));
       h = Math.max(limits.min_height, Math.round(h));
+      while (limits.max_pixels && w * h > limits.max_pixels && w > limits.min_width) w -= 1;
     }
     return { width: Math.round(w), height: Math.round(h) };
   }
