@@ -8,7 +8,8 @@ add_executable(integration_tests ${SSS_INTEGRATION_TESTS} sssd_process.cpp clien
 target_include_directories(integration_tests PRIVATE ${CMAKE_SOURCE_DIR}/server
                            ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(integration_tests PRIVATE SSSD_PATH="$<TARGET_FILE:sssd>"
-                           BOOST_BEAST_USE_STD_STRING_VIEW)
+                           BOOST_BEAST_USE_STD_STRING_VIEW
+                           SSS_FAULT_INJECTION=$<BOOL:${SSS_FAULT_INJECTION}>)
 target_link_libraries(integration_tests PRIVATE GTest::gtest_main Boost::boost Threads::Threads
                       nlohmann_json::nlohmann_json PkgConfig::TURBOJPEG PkgConfig::STB)
 add_dependencies(integration_tests sssd)

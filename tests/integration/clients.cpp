@@ -4,6 +4,12 @@
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/read.hpp>
 #include <boost/asio/write.hpp>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <sstream>
 
 namespace sss::test {
@@ -50,15 +56,26 @@ bool WsClient::connect(std::string path, int receiveBuffer) {
     return false;
   }
   http::response<http::string_body> res;
+  ws_->set_option(websocket::stream_base::decorator(
+      [headers = handshakeHeaders](websocket::request_type& req) {
+        for (const auto& [name, value] : headers) req.set(name, value);
+      }));
   ec = run([&](auto h) {
     ws_->async_handshake(res, "127.0.0.1:" + std::to_string(port_), path, h);
   }, 10s);
+  subprotocol_ = std::string(res[http::field::sec_websocket_protocol]);
   if (ec) {
     error_ = "handshake: " + ec.message();
     if (ec == websocket::error::upgrade_declined) rejected_ = std::move(res);
     return false;
   }
   return true;
+}
+
+bool WsClient::ping(std::chrono::milliseconds timeout) {
+  auto ec = run([&](auto h) { ws_->async_ping({}, h); }, timeout);
+  if (ec) error_ = "ping: " + ec.message();
+  return !ec;
 }
 
 bool WsClient::sendText(const std::string& text, std::chrono::milliseconds timeout) {
@@ -215,6 +232,98 @@ std::string rawHttp(unsigned short port, const std::string& request,
   });
   ioc.run();
   return response;
+}
+
+RawClient::RawClient(unsigned short port) {
+  fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(port);
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (fd_ >= 0 && ::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) close();
+}
+
+RawClient::~RawClient() { close(); }
+
+bool RawClient::send(const std::string& bytes) {
+  size_t off = 0;
+  while (fd_ >= 0 && off < bytes.size()) {
+    pollfd p{fd_, POLLOUT, 0};
+    if (::poll(&p, 1, 5000) <= 0) return false;
+    ssize_t n = ::send(fd_, bytes.data() + off, bytes.size() - off, MSG_NOSIGNAL);
+    if (n <= 0) return false;
+    off += static_cast<size_t>(n);
+  }
+  return fd_ >= 0;
+}
+
+void RawClient::shutdownSend() {
+  if (fd_ >= 0) ::shutdown(fd_, SHUT_WR);
+}
+
+void RawClient::close() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+}
+
+int RawClient::receive(std::chrono::steady_clock::time_point deadline) {
+  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+      deadline - std::chrono::steady_clock::now());
+  if (fd_ < 0) return -1;
+  if (left.count() <= 0) return 0;
+  pollfd p{fd_, POLLIN, 0};
+  if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) return 0;
+  char buf[4096];
+  ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
+  if (n <= 0) return -1;
+  pending_.append(buf, static_cast<size_t>(n));
+  return 1;
+}
+
+std::string RawClient::readUntil(const std::string& needle, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (pending_.find(needle) == std::string::npos && receive(deadline) > 0) {
+  }
+  return pending_;
+}
+
+bool RawClient::waitClosed(std::chrono::milliseconds timeout, std::string* got) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  int r = 1;
+  while (r > 0) r = receive(deadline);
+  if (got) *got = pending_;
+  return r < 0;  // EOF or reset: either way the server is done with us
+}
+
+bool RawClient::upgrade(const std::string& path, std::string* head) {
+  send("GET " + path +
+       " HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+       "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n");
+  std::string got = readUntil("\r\n\r\n", 10s);
+  const auto end = got.find("\r\n\r\n");
+  if (head) *head = got.substr(0, end);
+  pending_ = end == std::string::npos ? std::string{} : got.substr(end + 4);
+  return got.rfind("HTTP/1.1 101", 0) == 0;
+}
+
+std::string wsFrame(uint8_t opcode, const std::string& payload, bool fin) {
+  std::string f;
+  f += static_cast<char>((fin ? 0x80 : 0x00) | (opcode & 0x0f));
+  const size_t n = payload.size();
+  if (n < 126) {
+    f += static_cast<char>(0x80 | n);
+  } else if (n < 65536) {
+    f += static_cast<char>(0x80 | 126);
+    f += static_cast<char>(n >> 8);
+    f += static_cast<char>(n & 0xff);
+  } else {
+    f += static_cast<char>(0x80 | 127);
+    for (int i = 7; i >= 0; --i) f += static_cast<char>((uint64_t(n) >> (8 * i)) & 0xff);
+  }
+  const char mask[4] = {0x12, 0x34, 0x56, 0x78};
+  f.append(mask, 4);
+  for (size_t i = 0; i < n; ++i) f += static_cast<char>(payload[i] ^ mask[i % 4]);
+  return f;
 }
 
 double metricValue(const std::string& text, const std::string& series) {

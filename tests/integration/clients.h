@@ -43,6 +43,13 @@ class WsClient {
   // `receiveBuffer` > 0 shrinks SO_RCVBUF (a slow client's small window).
   bool connect(std::string path = "/ws", int receiveBuffer = 0);
   const std::optional<http::response<http::string_body>>& rejected() const { return rejected_; }
+  // Extra header fields for the upgrade request (Origin, Sec-WebSocket-Protocol, ...); set
+  // before connect().
+  std::vector<std::pair<std::string, std::string>> handshakeHeaders;
+  // The handshake response's Sec-WebSocket-Protocol (empty when none was chosen).
+  const std::string& subprotocol() const { return subprotocol_; }
+  // A WebSocket control ping (RFC 6455), not the protocol's JSON ping.
+  bool ping(std::chrono::milliseconds timeout = 5s);
   const std::string& error() const { return error_; }
 
   bool sendText(const std::string& text, std::chrono::milliseconds timeout = 5s);
@@ -76,8 +83,37 @@ class WsClient {
   beast::flat_buffer buffer_;
   std::optional<http::response<http::string_body>> rejected_;
   std::string error_;
+  std::string subprotocol_;
   bool closed_ = false;
 };
+
+// A plain TCP connection with blocking, deadline-bounded calls, for what no HTTP or WebSocket
+// library would send: slow, truncated, half-closed or abandoned requests and frames.
+class RawClient {
+ public:
+  explicit RawClient(unsigned short port);
+  ~RawClient();
+  bool connected() const { return fd_ >= 0; }
+  bool send(const std::string& bytes);
+  void shutdownSend();  // half-close: the server sees EOF, we can still read
+  void close();
+  // Reads until `needle` has arrived, the peer closes, or the timeout; returns all read so far.
+  std::string readUntil(const std::string& needle, std::chrono::milliseconds timeout);
+  // Reads until the peer closes (true) or the timeout (false); `got` receives what was read.
+  bool waitClosed(std::chrono::milliseconds timeout, std::string* got = nullptr);
+  // Sends an HTTP upgrade of `path` and reads the response head; true on 101.
+  bool upgrade(const std::string& path = "/ws", std::string* head = nullptr);
+
+ private:
+  // One recv into pending_ before `deadline`: 1 data, 0 timeout, -1 closed (EOF or error).
+  int receive(std::chrono::steady_clock::time_point deadline);
+
+  int fd_ = -1;
+  std::string pending_;
+};
+
+// One client-to-server WebSocket frame (masked), possibly not final or with a wrong length.
+std::string wsFrame(uint8_t opcode, const std::string& payload, bool fin = true);
 
 struct HttpResult {
   bool ok = false;  // transport succeeded (any status)

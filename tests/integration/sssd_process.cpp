@@ -6,13 +6,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <thread>
 
 namespace sss::test {
 
-SssdProcess::SssdProcess(std::vector<std::string> args) {
+SssdProcess::SssdProcess(std::vector<std::string> args, const Options& options) {
   int out[2];
   if (pipe(out) != 0) {
     error_ = "pipe failed";
@@ -23,6 +24,14 @@ SssdProcess::SssdProcess(std::vector<std::string> args) {
   pid_ = fork();
   if (pid_ == 0) {
     dup2(out[1], STDOUT_FILENO);
+    for (const auto& [name, value] : options.env) setenv(name.c_str(), value.c_str(), 1);
+    if (!options.stderrPath.empty()) {
+      int err = open(options.stderrPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (err >= 0) {
+        dup2(err, STDERR_FILENO);
+        close(err);
+      }
+    }
     close(out[0]);
     close(out[1]);
     std::vector<char*> cargv;
@@ -51,7 +60,7 @@ SssdProcess::SssdProcess(std::vector<std::string> args) {
     port_ = static_cast<unsigned short>(std::stoi(m[1]));
   } else {
     error_ = "sssd did not print its listening line (got '" + firstLine_ + "')";
-    auto code = waitExit(std::chrono::milliseconds(100));
+    auto code = waitExit(std::chrono::milliseconds(2000));
     if (code) error_ += ", exit code " + std::to_string(*code);
   }
 }
@@ -70,20 +79,30 @@ void SssdProcess::signal(int sig) {
 }
 
 std::optional<int> SssdProcess::waitExit(std::chrono::milliseconds timeout) {
-  if (pid_ <= 0 || exited_) return std::nullopt;
+  if (pid_ <= 0) return std::nullopt;
+  if (exited_) return exitCode_;
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
     int status = 0;
     pid_t r = waitpid(pid_, &status, WNOHANG);
     if (r == pid_) {
       exited_ = true;
-      if (WIFEXITED(status)) return WEXITSTATUS(status);
+      if (WIFEXITED(status)) return exitCode_ = WEXITSTATUS(status);
       error_ = "sssd was killed by signal " + std::to_string(WTERMSIG(status));
       return std::nullopt;
     }
     if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling waitpid
   }
+}
+
+int SssdProcess::fdCount() const {
+  std::error_code ec;
+  int n = 0;
+  for (auto it = std::filesystem::directory_iterator("/proc/" + std::to_string(pid_) + "/fd", ec);
+       !ec && it != std::filesystem::directory_iterator(); it.increment(ec))
+    ++n;
+  return ec ? -1 : n;
 }
 
 long SssdProcess::rssKiB() const {

@@ -12,8 +12,13 @@ namespace sss::test {
 
 class SssdProcess {
  public:
+  struct Options {
+    std::vector<std::pair<std::string, std::string>> env;  // set in the child only
+    std::string stderrPath;  // non-empty: the child's stderr goes to this file
+  };
   // Starts SSSD_PATH --port 0 <args> and waits (bounded) for its "listening on" line.
-  explicit SssdProcess(std::vector<std::string> args);
+  explicit SssdProcess(std::vector<std::string> args) : SssdProcess(std::move(args), Options{}) {}
+  SssdProcess(std::vector<std::string> args, const Options& options);
   ~SssdProcess();  // SIGTERM, bounded wait, then SIGKILL
   SssdProcess(const SssdProcess&) = delete;
   SssdProcess& operator=(const SssdProcess&) = delete;
@@ -28,12 +33,17 @@ class SssdProcess {
   // Waits up to `timeout` for the process to exit; its exit code, or nullopt (still running
   // or killed by a signal, which `error()` then describes).
   std::optional<int> waitExit(std::chrono::milliseconds timeout);
+  // The exit code once waitExit (or a failed start) has seen the process exit normally.
+  std::optional<int> exitCode() const { return exitCode_; }
   // VmRSS of the process in KiB (from /proc/PID/status), 0 if unreadable.
   long rssKiB() const;
+  // Open file descriptors (entries of /proc/PID/fd), -1 if unreadable.
+  int fdCount() const;
 
  private:
   pid_t pid_ = -1;
   bool exited_ = false;
+  std::optional<int> exitCode_;
   unsigned short port_ = 0;
   std::string firstLine_;
   std::string error_;
