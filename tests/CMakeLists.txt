@@ -28,6 +28,10 @@ if(SSS_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeList
   add_subdirectory(integration)
 endif()
 
+if(SSS_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/soak/CMakeLists.txt)
+  add_subdirectory(soak)
+endif()
+
 # cli/: the command-line tools as a user runs them.
 add_executable(cli_tests cli/sss_render_cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE sss_proto GTest::gtest_main nlohmann_json::nlohmann_json

@@ -1,0 +1,291 @@
+// sss-soak: a soak test of sssd (issue 8, item 7). Starts its own sssd, runs N WebSocket
+// sessions for M minutes with random parameter changes, resizes, quality changes, pings, HTTP
+// renders and reconnects, samples the server's RSS (/proc/PID/status) and open file
+// descriptors (/proc/PID/fd) as it goes, and fails when
+//   - sssd exits (crash),
+//   - RSS after the warm-up grows more than --rss-growth (5 %) over its level right after it,
+//   - the idle server holds more descriptors at the end than at the start,
+//   - any session sees an error or a transport failure, or gets no frames.
+//
+//   sss-soak [--minutes 30] [--sessions 8] [--warmup 60] [--sample 5] [--seed N] [--json FILE]
+//            [-- extra sssd options]
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "clients.h"
+#include "sssd_process.h"
+
+using namespace sss::test;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Options {
+  double minutes = 30;
+  int sessions = 8;
+  double warmupSeconds = 60;
+  double sampleSeconds = 5;
+  double rssGrowth = 0.05;
+  unsigned seed = 1;
+  std::string jsonPath;
+  std::vector<std::string> sssdArgs;
+};
+
+struct Sample {
+  double t;
+  long rssKiB;
+  int fds;
+  uint64_t frames;
+};
+
+struct Totals {
+  std::atomic<uint64_t> frames{0}, updates{0}, resizes{0}, reconnects{0}, pings{0},
+      httpRenders{0}, serverErrors{0}, transportErrors{0};
+  std::mutex mutex;
+  std::vector<std::string> firstErrors;
+  void error(std::atomic<uint64_t>& counter, const std::string& what) {
+    ++counter;
+    std::lock_guard lock(mutex);
+    if (firstErrors.size() < 10) firstErrors.push_back(what);
+  }
+};
+
+const std::pair<int, int> kSizes[] = {{160, 90}, {320, 180}, {480, 270}, {640, 360}};
+const char* kViews[] = {"final", "diffuse", "specular", "depth", "matte", "bloom"};
+const char* kModes[] = {"separable", "six_gaussian"};
+
+void runSession(int index, unsigned short port, Clock::time_point end, unsigned seed,
+                Totals& totals) {
+  std::mt19937 rng(seed * 7919u + static_cast<unsigned>(index));
+  auto pick = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
+  auto real = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  while (Clock::now() < end) {
+    WsClient c(port);
+    if (!c.connect() || !c.readType("hello", std::chrono::seconds(30))) {
+      totals.error(totals.transportErrors, "session " + std::to_string(index) + ": " + c.error());
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+      continue;
+    }
+    uint32_t seq = 0;
+    const int actions = 10 + pick(40);  // then reconnect
+    for (int i = 0; i < actions && Clock::now() < end; ++i) {
+      json m;
+      const int what = pick(10);
+      ++seq;
+      if (what < 5) {
+        json patch = {{"camera", {{"yaw", real(-180, 180)}, {"pitch", real(-30, 30)},
+                                  {"distance", real(0.35, 0.9)}}}};
+        if (pick(4) == 0) patch["debug"] = {{"view", kViews[pick(6)]}};
+        if (pick(8) == 0) patch["sss"] = {{"mode", kModes[pick(2)]}};
+        m = {{"type", "params"}, {"seq", seq}, {"params", patch}};
+        ++totals.updates;
+      } else if (what < 8) {
+        const auto [w, h] = kSizes[pick(4)];
+        m = {{"type", "resize"}, {"seq", seq}, {"width", w}, {"height", h}};
+        ++totals.resizes;
+      } else if (what < 9) {
+        m = {{"type", "quality"}, {"seq", seq}, {"jpeg", 30 + pick(70)}};
+      } else {
+        m = {{"type", "ping"}, {"seq", seq}};
+      }
+      if (!c.sendJson(m)) {
+        totals.error(totals.transportErrors, "send: " + c.error());
+        break;
+      }
+      if (m["type"] == "ping") {
+        ++totals.pings;
+        if (!c.readType("pong", std::chrono::seconds(60)))
+          totals.error(totals.transportErrors, "no pong: " + c.error());
+        continue;
+      }
+      // Read up to the frame that shows this message; an error reply is a failure.
+      bool done = false;
+      while (!done) {
+        auto msg = c.read(std::chrono::seconds(60));
+        if (!msg) {
+          totals.error(totals.transportErrors, "read: " + c.error());
+          break;
+        }
+        if (!msg->binary) {
+          auto j = json::parse(msg->data, nullptr, false);
+          if (j.value("type", "") == "error")
+            totals.error(totals.serverErrors, "server error: " + msg->data);
+          continue;
+        }
+        ++totals.frames;
+        std::span<const uint8_t> bytes(reinterpret_cast<const uint8_t*>(msg->data.data()),
+                                       msg->data.size());
+        auto h = sss::server::decodeFrameHeader(bytes);
+        done = h && h->seq >= seq;
+      }
+      if (!done) break;
+      if (index == 0 && pick(15) == 0) {  // now and then a one-shot render beside the streams
+        auto r = postRender(port, {{"width", 320}, {"height", 180}, {"format", pick(2) ? "png" : "jpeg"}});
+        if (r.status() == 200)
+          ++totals.httpRenders;
+        else if (r.status() != 503)
+          totals.error(totals.serverErrors, "HTTP render: " + std::to_string(r.status()) + " " + r.error);
+      }
+    }
+    c.close();
+    ++totals.reconnects;
+  }
+}
+
+bool parseArgs(int argc, char** argv, Options& o) {
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
+    if (a == "--") {
+      for (++i; i < argc; ++i) o.sssdArgs.push_back(argv[i]);
+    } else if (a == "--minutes") o.minutes = std::stod(next());
+    else if (a == "--sessions") o.sessions = std::stoi(next());
+    else if (a == "--warmup") o.warmupSeconds = std::stod(next());
+    else if (a == "--sample") o.sampleSeconds = std::stod(next());
+    else if (a == "--rss-growth") o.rssGrowth = std::stod(next());
+    else if (a == "--seed") o.seed = static_cast<unsigned>(std::stoul(next()));
+    else if (a == "--json") o.jsonPath = next();
+    else {
+      std::cerr << "usage: sss-soak [--minutes M] [--sessions N] [--warmup S] [--sample S]\n"
+                   "                [--rss-growth F] [--seed N] [--json FILE] [-- sssd options]\n";
+      return false;
+    }
+  }
+  return o.minutes > 0 && o.sessions > 0 && o.sampleSeconds > 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  try {
+    if (!parseArgs(argc, argv, o)) return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "sss-soak: bad number: " << e.what() << "\n";
+    return 2;
+  }
+  std::vector<std::string> args = {"--log-level", "warn", "--max-sessions",
+                                   std::to_string(o.sessions + 2)};
+  args.insert(args.end(), o.sssdArgs.begin(), o.sssdArgs.end());
+  SssdProcess server(args);
+  if (!server.ok()) {
+    std::cerr << "sss-soak: sssd did not start: " << server.error() << "\n";
+    return 1;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const int idleFdsBefore = server.fdCount();
+  const long rssStart = server.rssKiB();
+
+  Totals totals;
+  const auto start = Clock::now();
+  const auto end = start + std::chrono::milliseconds(static_cast<int64_t>(o.minutes * 60000));
+  std::vector<std::thread> threads;
+  for (int i = 0; i < o.sessions; ++i)
+    threads.emplace_back(runSession, i, server.port(), end, o.seed, std::ref(totals));
+
+  std::vector<Sample> samples;
+  bool crashed = false;
+  while (Clock::now() < end) {
+    std::this_thread::sleep_until(
+        std::min(end, Clock::now() + std::chrono::milliseconds(
+                                          static_cast<int64_t>(o.sampleSeconds * 1000))));
+    if (server.waitExit(std::chrono::milliseconds(0)) || !server.error().empty()) {
+      crashed = true;
+      break;
+    }
+    const double t = std::chrono::duration<double>(Clock::now() - start).count();
+    samples.push_back({t, server.rssKiB(), server.fdCount(), totals.frames.load()});
+    std::fprintf(stderr, "sss-soak: t=%6.0f s  rss=%7ld KiB  fds=%3d  frames=%llu\n", t,
+                 samples.back().rssKiB, samples.back().fds,
+                 static_cast<unsigned long long>(samples.back().frames));
+  }
+  for (auto& t : threads) t.join();
+
+  // Idle again: every session closed on the server side too.
+  int idleFdsAfter = -1;
+  if (!crashed) {
+    const auto deadline = Clock::now() + std::chrono::seconds(20);
+    while (Clock::now() < deadline) {
+      auto h = httpGet(server.port(), "/healthz");
+      if (h.ok && h.json()["sessions"] == 0) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling: the session count
+    }
+    std::this_thread::sleep_for(std::chrono::seconds(3));  // lingering HTTP closes end (2 s)
+    idleFdsAfter = server.fdCount();
+    crashed = server.waitExit(std::chrono::milliseconds(0)).has_value();
+  }
+
+  // RSS: its level right after the warm-up (the peak of the first window after it) against
+  // the peak of the last window.
+  const double window = std::max(3 * o.sampleSeconds, 20.0);
+  long rssAfterWarmup = 0, rssEnd = 0, rssPeak = 0;
+  const double runSeconds = samples.empty() ? 0 : samples.back().t;
+  for (const auto& s : samples) {
+    rssPeak = std::max(rssPeak, s.rssKiB);
+    if (s.t >= o.warmupSeconds && s.t < o.warmupSeconds + window)
+      rssAfterWarmup = std::max(rssAfterWarmup, s.rssKiB);
+    if (s.t >= runSeconds - window && s.t >= o.warmupSeconds + window)
+      rssEnd = std::max(rssEnd, s.rssKiB);
+  }
+  const double growth = rssAfterWarmup > 0 && rssEnd > 0
+                            ? double(rssEnd - rssAfterWarmup) / double(rssAfterWarmup)
+                            : 0.0;
+
+  std::vector<std::string> failures;
+  if (crashed) failures.push_back("sssd exited during the soak: " + server.error());
+  if (rssAfterWarmup == 0 || rssEnd == 0)
+    failures.push_back("the run is too short to compare RSS after the warm-up");
+  else if (growth > o.rssGrowth)
+    failures.push_back("RSS grew " + std::to_string(growth * 100) + " % after the warm-up (" +
+                       std::to_string(rssAfterWarmup) + " -> " + std::to_string(rssEnd) + " KiB)");
+  if (idleFdsAfter > idleFdsBefore)
+    failures.push_back("open descriptors grew from " + std::to_string(idleFdsBefore) + " to " +
+                       std::to_string(idleFdsAfter) + " (idle before / after)");
+  if (totals.serverErrors || totals.transportErrors)
+    failures.push_back(std::to_string(totals.serverErrors.load()) + " server errors, " +
+                       std::to_string(totals.transportErrors.load()) + " transport errors");
+  if (totals.frames == 0) failures.push_back("no frames");
+
+  json report = {
+      {"minutes", o.minutes},
+      {"sessions", o.sessions},
+      {"frames", totals.frames.load()},
+      {"fps", runSeconds > 0 ? double(totals.frames.load()) / runSeconds : 0.0},
+      {"updates", totals.updates.load()},
+      {"resizes", totals.resizes.load()},
+      {"pings", totals.pings.load()},
+      {"reconnects", totals.reconnects.load()},
+      {"http_renders", totals.httpRenders.load()},
+      {"server_errors", totals.serverErrors.load()},
+      {"transport_errors", totals.transportErrors.load()},
+      {"rss_kib", {{"start", rssStart}, {"after_warmup", rssAfterWarmup}, {"end", rssEnd},
+                   {"peak", rssPeak}, {"growth", growth}}},
+      {"fds", {{"idle_before", idleFdsBefore}, {"idle_after", idleFdsAfter}}},
+      {"errors", totals.firstErrors},
+      {"failures", failures},
+      {"ok", failures.empty()},
+  };
+  json series = json::array();
+  for (const auto& s : samples) series.push_back({s.t, s.rssKiB, s.fds, s.frames});
+  report["samples"] = series;
+  if (!o.jsonPath.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(std::filesystem::path(o.jsonPath).parent_path(), ec);
+    std::ofstream(o.jsonPath) << report.dump(1) << "\n";
+  }
+  json brief = report;
+  brief.erase("samples");
+  std::cout << brief.dump() << "\n";
+  for (const auto& f : failures) std::cerr << "sss-soak: FAIL: " << f << "\n";
+  return failures.empty() ? 0 : 1;
+}
