@@ -23,10 +23,12 @@ export class Connection extends EventTarget {
    * @param {number} o.maxDelayMs   the cap of the backoff
    * @param {number} o.maxAttempts  attempts before giving up ("disconnected")
    * @param {string} o.healthUrl    probed after a refused handshake to tell "full" from "down"
+   * @param {string[]} o.protocols  WebSocket subprotocols (the access token, auth.js)
    */
-  constructor(url, { baseDelayMs = 250, maxDelayMs = 5000, maxAttempts = 60, healthUrl } = {}) {
+  constructor(url, { baseDelayMs = 250, maxDelayMs = 5000, maxAttempts = 60, healthUrl, protocols = [] } = {}) {
     super();
     this.url = url;
+    this.protocols = protocols;
     this.baseDelayMs = baseDelayMs;
     this.maxDelayMs = maxDelayMs;
     this.maxAttempts = maxAttempts;
@@ -95,7 +97,7 @@ export class Connection extends EventTarget {
     this.#setState(this.attempt === 0 ? "connecting" : "reconnecting", { connecting: true });
     let ws;
     try {
-      ws = new WebSocket(this.url);
+      ws = this.protocols.length ? new WebSocket(this.url, this.protocols) : new WebSocket(this.url);
     } catch (e) {
       this.#scheduleRetry(false, String(e));
       return;

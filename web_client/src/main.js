@@ -6,6 +6,7 @@
 // the mouse moves (the server coalesces too, but a flood would still cost parsing and
 // bandwidth). After every (re)connect the whole state is sent, so the server never needs to
 // remember anything about us.
+import { authHeaders, wsProtocols } from "./auth.js";
 import { CameraControls } from "./camera_controls.js";
 import { Connection } from "./connection.js";
 import { FrameView, throttle } from "./frame_view.js";
@@ -28,7 +29,7 @@ const $ = (id) => document.getElementById(id);
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
 async function loadJson(url) {
-  const res = await fetch(url, { cache: "no-store" });
+  const res = await fetch(url, { cache: "no-store", headers: authHeaders() });
   if (!res.ok) throw new Error(`${url}: ${res.status} ${res.statusText}`);
   return res.json();
 }
@@ -75,7 +76,7 @@ async function boot() {
   const stats = new Stats($("stats"));
   const controls = new CameraControls(canvas, store);
 
-  conn = new Connection(wsUrl(), { healthUrl: "healthz" });
+  conn = new Connection(wsUrl(), { healthUrl: "healthz", protocols: wsProtocols() });
 
   // ---- sending ------------------------------------------------------------------------------
   let flushScheduled = false;

@@ -1,11 +1,12 @@
 // "Save PNG": the current state rendered once more through POST /api/render as a lossless PNG
 // (the stream is JPEG), at the view's size, then handed to the browser as a download.
+import { authHeaders } from "./auth.js";
 
 /** Renders `params` at width x height and downloads it; resolves to the PNG's byte size. */
 export async function savePng({ params, width, height, filename }) {
   const res = await fetch("api/render", {
     method: "POST",
-    headers: { "Content-Type": "application/json" },
+    headers: { "Content-Type": "application/json", ...authHeaders() },
     body: JSON.stringify({ params, width, height, format: "png" }),
   });
   if (!res.ok) {
