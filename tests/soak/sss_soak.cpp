@@ -3,7 +3,8 @@
 // renders and reconnects, samples the server's RSS (/proc/PID/status) and open file
 // descriptors (/proc/PID/fd) as it goes, and fails when
 //   - sssd exits (crash),
-//   - RSS after the warm-up grows more than --rss-growth (5 %) over its level right after it,
+//   - RSS grows more than --rss-growth (5 %) after the warm-up (peak of the second half of the
+//     rest of the run against the peak of its first half),
 //   - the idle server holds more descriptors at the end than at the start,
 //   - any session sees an error or a transport failure, or gets no frames.
 //
@@ -225,18 +226,26 @@ int main(int argc, char** argv) {
     crashed = server.waitExit(std::chrono::milliseconds(0)).has_value();
   }
 
-  // RSS: its level right after the warm-up (the peak of the first window after it) against
-  // the peak of the last window.
-  const double window = std::max(3 * o.sampleSeconds, 20.0);
+  // RSS: the peak of the first half after the warm-up against the peak of the second half.
+  // Peaks, because RSS swings with the mix of frame sizes the sessions happen to hold (each
+  // has one render target); halves, so both sides have seen many mixes. A leak grows with the
+  // work done and shows as a higher second peak; noise does not.
   long rssAfterWarmup = 0, rssEnd = 0, rssPeak = 0;
   const double runSeconds = samples.empty() ? 0 : samples.back().t;
+  const double middle = (o.warmupSeconds + runSeconds) / 2;
+  int firstHalf = 0, secondHalf = 0;
   for (const auto& s : samples) {
     rssPeak = std::max(rssPeak, s.rssKiB);
-    if (s.t >= o.warmupSeconds && s.t < o.warmupSeconds + window)
+    if (s.t < o.warmupSeconds) continue;
+    if (s.t < middle) {
       rssAfterWarmup = std::max(rssAfterWarmup, s.rssKiB);
-    if (s.t >= runSeconds - window && s.t >= o.warmupSeconds + window)
+      ++firstHalf;
+    } else {
       rssEnd = std::max(rssEnd, s.rssKiB);
+      ++secondHalf;
+    }
   }
+  if (firstHalf < 3 || secondHalf < 3) rssAfterWarmup = rssEnd = 0;  // too few to compare
   const double growth = rssAfterWarmup > 0 && rssEnd > 0
                             ? double(rssEnd - rssAfterWarmup) / double(rssAfterWarmup)
                             : 0.0;
