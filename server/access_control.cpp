@@ -188,7 +188,8 @@ std::string selectSubprotocol(const Request& upgrade) {
 }
 
 std::string contentSecurityPolicy(std::string_view host) {
-  // The web client: its own modules and style sheet (lil-gui injects a <style> element),
+  // The web client: its own modules and style sheet (lil-gui injects a <style> element and
+  // embeds its icon font as a data: URL),
   // frames drawn from blob: images, fetches and the WebSocket to this server only.
   std::string connect = "'self'";
   const bool plainHost = !host.empty() && host.size() < 256 &&
@@ -199,7 +200,7 @@ std::string contentSecurityPolicy(std::string_view host) {
   // Older browsers do not let 'self' cover ws: URLs; name this host's WebSocket origins.
   if (plainHost) connect += " ws://" + std::string(host) + " wss://" + std::string(host);
   return "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
-         "img-src 'self' blob: data:; connect-src " +
+         "img-src 'self' blob: data:; font-src 'self' data:; connect-src " +
          connect +
          "; object-src 'none'; base-uri 'none'; form-action 'self'; frame-ancestors 'none'";
 }

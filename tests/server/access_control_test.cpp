@@ -130,7 +130,7 @@ TEST_F(AccessTest, StaticFilesCarrySecurityHeaders) {
   EXPECT_EQ(res["Referrer-Policy"], "no-referrer");
   EXPECT_EQ(res["X-Frame-Options"], "DENY");
   const std::string csp(res["Content-Security-Policy"]);
-  for (const char* part : {"default-src 'self'", "script-src 'self'", "img-src 'self' blob: data:",
+  for (const char* part : {"default-src 'self'", "script-src 'self'", "img-src 'self' blob: data:", "font-src 'self' data:",
                            "connect-src 'self' ws://127.0.0.1:8080 wss://127.0.0.1:8080",
                            "object-src 'none'", "frame-ancestors 'none'", "base-uri 'none'"})
     EXPECT_NE(csp.find(part), std::string::npos) << part << " missing from " << csp;
