@@ -54,6 +54,7 @@ class Histogram {
 struct MetricsExtras {
   uint64_t validationMessages = 0;
   int64_t renderQueueDepth = 0;
+  int64_t openConnections = 0;
   uint64_t renderTargetBytes = 0;
 };
 
@@ -74,6 +75,8 @@ class Metrics {
   Counter framesStill;        // full-size frames sent (after an interaction, or without one)
   Counter renderErrors;
   Counter protocolErrors;     // schema errors answered with {"type":"error"}
+  Counter connectionsRejected;  // over --max-connections-per-ip
+  Counter accessDenied;         // 401 (token) and 403 (Origin)
   Counter wsBytesSent;
   Counter httpBytesSent;
   Counter scenesReused;       // frames that reused the G-buffer and SSS (post-only change)
