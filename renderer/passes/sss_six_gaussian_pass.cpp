@@ -13,16 +13,20 @@
 namespace sss {
 namespace {
 
-constexpr int kHalfTaps = 4;  // 9 taps over +-3 sigma: 0.75 sigma apart, smooth with bilinear taps
+// Taps per side over +-3 sigma: 9 taps (0.75 sigma apart) keep the wide steps smooth with
+// bilinear taps; the two narrowest increments (sigma 0.08 and 0.21 profile mm, a pixel or
+// two at typical distances) need only 5, which saves a third of those four passes.
+constexpr int kHalfTaps[] = {2, 4};
+constexpr float kNarrowSigmaMm = 0.25f;
 
 const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eCombinedImageSampler},
                                   {1, vk::DescriptorType::eCombinedImageSampler},
                                   {2, vk::DescriptorType::eCombinedImageSampler}};
 
 vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout,
-                                bool accumulate, bool follow) {
+                                int halfTaps, bool accumulate, bool follow) {
   vkx::SpecConstants spec;
-  spec.add(int32_t(kHalfTaps)).add(int32_t(accumulate ? 1 : 0)).add(int32_t(follow ? 1 : 0));
+  spec.add(int32_t(halfTaps)).add(int32_t(accumulate ? 1 : 0)).add(int32_t(follow ? 1 : 0));
   vkx::PipelineBuilder builder(device, "fullscreen.vert", "sss_gaussian.frag");
   builder.fragmentSpec(spec);
   if (accumulate) {
@@ -37,10 +41,13 @@ vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::
 
 SssSixGaussianPass::SssSixGaussianPass(const vkx::Context& ctx)
     : setLayout_(vkx::makePushDescriptorLayout(ctx.device(), kBindings)),
-      layout_(vkx::makePipelineLayout(ctx.device(), setLayout_, sizeof(gpu::GaussianPush))),
-      horizontal_{makePipeline(ctx.device(), layout_, false, false), makePipeline(ctx.device(), layout_, false, true)},
-      verticalAccumulate_{makePipeline(ctx.device(), layout_, true, false),
-                          makePipeline(ctx.device(), layout_, true, true)} {}
+      layout_(vkx::makePipelineLayout(ctx.device(), setLayout_, sizeof(gpu::GaussianPush))) {
+  for (int taps = 0; taps < 2; ++taps)
+    for (int follow = 0; follow < 2; ++follow) {
+      horizontal_[taps][follow] = makePipeline(ctx.device(), layout_, kHalfTaps[taps], false, follow == 1);
+      verticalAccumulate_[taps][follow] = makePipeline(ctx.device(), layout_, kHalfTaps[taps], true, follow == 1);
+    }
+}
 
 float SssSixGaussianPass::passReachMm() {
   float reach = 0.0f, previous = 0.0f;
@@ -66,6 +73,7 @@ void SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const
   const auto& profile = sixGaussianProfile();
   for (const GaussianTerm& g : profile) {
     float sigma = std::sqrt(std::max(g.variance - previousVariance, 0.0f));
+    const int taps = sigma < kNarrowSigmaMm ? 0 : 1;
     previousVariance = g.variance;
     gpu::GaussianPush push{.uvPerMmAtUnitDepth = {uvPerMm.x, 0.0f}, .sigmaMm = sigma,
                            .lastStep = step + 1 == int(profile.size()) ? 1.0f : 0.0f,
@@ -83,7 +91,7 @@ void SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const
     // Horizontal: src -> sssA.
     readAsTextures(cmd, {src, &t.linearDepth, &t.matte});
     beginRendering(cmd, {{&t.sssA, L::Keep}}, nullptr, DepthLoad::Clear, area);
-    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *horizontal_[follow]);
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *horizontal_[taps][follow]);
     bind(*src);
     drawFullscreenTriangle(cmd);
     cmd.endRendering();
@@ -95,7 +103,7 @@ void SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const
     readAsTextures(cmd, {&t.sssA});
     beginRendering(cmd, {{&scratch, L::Keep}, {&t.diffuse, step == 0 ? L::Clear : L::Keep, {std::array<float, 4>{0, 0, 0, 0}}}},
                    nullptr, DepthLoad::Clear, area);
-    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *verticalAccumulate_[follow]);
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *verticalAccumulate_[taps][follow]);
     bind(t.sssA);
     drawFullscreenTriangle(cmd);
     cmd.endRendering();

@@ -32,9 +32,10 @@ class SssSixGaussianPass {
  private:
   vk::raii::DescriptorSetLayout setLayout_;
   vk::raii::PipelineLayout layout_;
-  // [follow surface]
-  std::array<vk::raii::Pipeline, 2> horizontal_{nullptr, nullptr};
-  std::array<vk::raii::Pipeline, 2> verticalAccumulate_{nullptr, nullptr};
+  // [5 or 9 taps][follow surface]
+  using Variants = std::array<std::array<vk::raii::Pipeline, 2>, 2>;
+  Variants horizontal_{{{nullptr, nullptr}, {nullptr, nullptr}}};
+  Variants verticalAccumulate_{{{nullptr, nullptr}, {nullptr, nullptr}}};
 };
 
 }  // namespace sss

@@ -192,12 +192,15 @@ int main(int argc, char** argv) {
     }
     if (withFeatures) out["features"] = featureJson;
     out["device"] = renderer->deviceName();
+    // Every mode has run on this target: its images for all of them, plus the shadow maps.
+    out["target_memory_bytes"] = target->deviceMemoryBytes();
     out["width"] = width;
     out["height"] = height;
     out["frames"] = frames;
     if (json) std::cout << out.dump(2) << "\n";
-    else std::printf("device: %s, %ldx%ld, %ld frames per mode, JPEG quality %ld\n", renderer->deviceName().c_str(),
-                     width, height, frames, quality);
+    else std::printf("device: %s, %ldx%ld, %ld frames per mode, JPEG quality %ld; render target %.1f MiB\n",
+                     renderer->deviceName().c_str(), width, height, frames, quality,
+                     double(target->deviceMemoryBytes()) / (1024.0 * 1024.0));
   } catch (const std::exception& e) {
     return fail(e.what());
   }

@@ -80,3 +80,21 @@ TEST_F(RenderTest, ConsecutiveFramesUseAlternateReadbackBuffers) {
 
 }  // namespace
 }  // namespace sss::test
+
+namespace sss::test {
+namespace {
+
+// Issue 7's memory budget: a 1280x720 session's target, with every image any mode needs
+// (six-Gaussian's second intermediate, two shadow maps at the default size), within 64 MiB.
+TEST_F(RenderTest, A720pTargetStaysWithinSixtyFourMebibytes) {
+  auto target = renderer().createTarget(1280, 720);
+  (void)renderer().render(*target, paramsFrom(R"({"sss":{"mode":"six_gaussian"}})"));
+  (void)renderer().render(*target, paramsFrom("{}"));
+  const uint64_t bytes = target->deviceMemoryBytes();
+  std::printf("1280x720 render target: %.1f MiB\n", double(bytes) / (1024.0 * 1024.0));
+  EXPECT_LE(bytes, 64ull << 20);
+  EXPECT_GE(bytes, 1280ull * 720 * 4 * 8) << "fewer bytes than the images it must hold";
+}
+
+}  // namespace
+}  // namespace sss::test

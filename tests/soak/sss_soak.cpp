@@ -109,7 +109,8 @@ void runSession(int index, unsigned short port, Clock::time_point end, unsigned 
           totals.error(totals.transportErrors, "no pong: " + c.error());
         continue;
       }
-      // Read up to the frame that shows this message; an error reply is a failure.
+      // Read up to the frame that shows this message (or the server's "unchanged" answer);
+      // an error reply is a failure.
       bool done = false;
       while (!done) {
         auto msg = c.read(std::chrono::seconds(60));
@@ -121,6 +122,8 @@ void runSession(int index, unsigned short port, Clock::time_point end, unsigned 
           auto j = json::parse(msg->data, nullptr, false);
           if (j.value("type", "") == "error")
             totals.error(totals.serverErrors, "server error: " + msg->data);
+          // A message that changed nothing (a resize to the current size) gets no frame.
+          if (j.value("type", "") == "unchanged" && j.value("seq", 0u) >= seq) done = true;
           continue;
         }
         ++totals.frames;
