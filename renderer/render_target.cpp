@@ -16,7 +16,6 @@ RenderTarget::Impl::Impl(const vkx::Context& ctx, uint32_t width, uint32_t heigh
   diffuse = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "diffuse"});
   specular = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "specular"});
   linearDepth = vkx::createImage(ctx, {extent, fmt::kLinearDepth, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "linear_depth"});
-  matte = vkx::createImage(ctx, {extent, fmt::kMatte, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "matte"});
   depth = vkx::createImage(ctx, {extent, fmt::kDepth, U::eDepthStencilAttachment, 1, vk::ImageAspectFlagBits::eDepth, "depth"});
   sssA = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_a"});
   bloomA = vkx::createImage(ctx, {bloomExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_a"});
@@ -54,7 +53,7 @@ vkx::Image& RenderTarget::Impl::shadowMap(const vkx::Context& ctx, size_t light,
 
 uint64_t RenderTarget::Impl::memoryBytes() const {
   uint64_t total = 0;
-  for (const vkx::Image* img : {&diffuse, &specular, &linearDepth, &matte, &depth, &sssA, &sssB,
+  for (const vkx::Image* img : {&diffuse, &specular, &linearDepth, &depth, &sssA, &sssB,
                                 &bloomA, &bloomB, &output})
     total += img->bytes;
   for (const vkx::Image& map : shadowMaps) total += map.bytes;

@@ -18,7 +18,6 @@ namespace sss {
 namespace fmt {
 constexpr vk::Format kHdr = vk::Format::eR16G16B16A16Sfloat;
 constexpr vk::Format kLinearDepth = vk::Format::eR32Sfloat;
-constexpr vk::Format kMatte = vk::Format::eR8Unorm;
 constexpr vk::Format kDepth = vk::Format::eD32Sfloat;
 constexpr vk::Format kOutput = vk::Format::eR8G8B8A8Unorm;
 }  // namespace fmt
@@ -32,8 +31,9 @@ struct RenderTarget::Impl {
   // G-buffer (MRT of the G-buffer pass) and its depth attachment.
   vkx::Image diffuse;      // RGBA16F: albedo x diffuse irradiance
   vkx::Image specular;     // RGBA16F
-  vkx::Image linearDepth;  // R32F: view-space distance along -Z, 0 = background
-  vkx::Image matte;        // R8: 1 = skin
+  // R32F: view-space distance along -Z, signed by the matte: > 0 skin, < 0 other geometry,
+  // 0 background. One image (and one fetch per SSS tap) instead of depth plus a matte target.
+  vkx::Image linearDepth;
   vkx::Image depth;        // D32F
   // SSS intermediate (full resolution); the passes write their result back into `diffuse`.
   vkx::Image sssA;

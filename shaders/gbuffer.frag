@@ -27,8 +27,7 @@ layout(location = 3) in float inViewDepth;
 
 layout(location = 0) out vec4 outDiffuse;
 layout(location = 1) out vec4 outSpecular;
-layout(location = 2) out float outDepth;
-layout(location = 3) out float outMatte;
+layout(location = 2) out float outDepth;  // signed by the matte: > 0 skin, < 0 not skin
 
 // The light's clip-space position of a world point, as shadow-map UV and depth.
 vec3 shadowCoord(int i, vec3 world) {
@@ -156,6 +155,5 @@ void main() {
 
   outDiffuse = vec4(diffuse, 1.0);
   outSpecular = vec4(specular * specularScale, 1.0);
-  outDepth = inViewDepth;
-  outMatte = object.material.x;
+  outDepth = object.material.x > 0.5 ? inViewDepth : -inViewDepth;
 }

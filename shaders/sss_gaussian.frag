@@ -3,15 +3,14 @@
 // the cascade. Gaussians compose by adding variances, so blurring the previous step's result by
 // sqrt(v_i - v_(i-1)) yields the blur of variance v_i; the vertical pass of each step adds
 // weight_i (RGB) times its result into the accumulation target (additive blending). Only where
-// matte = 1; elsewhere the input passes through (and accumulates to itself, the weights of
+// matte = 1 (linear depth > 0); elsewhere the input passes through (and accumulates to itself, the weights of
 // each channel summing to 1).
 layout(constant_id = 0) const int HALF_TAPS = 4;    // taps = 2 * HALF_TAPS + 1 over +-3 sigma
 layout(constant_id = 1) const int ACCUMULATE = 0;   // 1 for the vertical pass
 layout(constant_id = 2) const int FOLLOW_SURFACE = 1;  // as in sss_separable.frag
 
 layout(set = 0, binding = 0) uniform sampler2D srcColor;
-layout(set = 0, binding = 1) uniform sampler2D linearDepth;
-layout(set = 0, binding = 2) uniform sampler2D matte;
+layout(set = 0, binding = 1) uniform sampler2D linearDepth;  // > 0 skin, < 0 not, 0 background
 
 layout(push_constant, std140) uniform Push {
   vec2 uvPerMmAtUnitDepth;
@@ -30,7 +29,7 @@ void main() {
   vec4 centre = texelFetch(srcColor, px, 0);
   float depth = texelFetch(linearDepth, px, 0).r;
   vec3 result = centre.rgb;
-  bool skin = texelFetch(matte, px, 0).r >= 0.5 && depth > 0.0;
+  bool skin = depth > 0.0;
   if (skin) {
     vec2 step = pc.uvPerMmAtUnitDepth * (pc.sigmaMm * 3.0 / float(HALF_TAPS)) / depth;
     vec3 sum = vec3(0.0);
@@ -40,9 +39,8 @@ void main() {
       vec2 uv = inUv + float(k) * step;
       float w = exp(-0.5 * x * x);
       if (FOLLOW_SURFACE == 1 && k != 0) {
-        w *= textureLod(matte, uv, 0.0).r >= 0.5
-                 ? 1.0 - clamp(pc.rejectPerMetre * abs(textureLod(linearDepth, uv, 0.0).r - depth), 0.0, 1.0)
-                 : 0.0;
+        float d = textureLod(linearDepth, uv, 0.0).r;
+        w *= d > 0.0 ? 1.0 - clamp(pc.rejectPerMetre * abs(d - depth), 0.0, 1.0) : 0.0;
       }
       sum += w * textureLod(srcColor, uv, 0.0).rgb;
       total += w;

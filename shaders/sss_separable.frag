@@ -1,8 +1,8 @@
 #version 450
 // Separable screen-space subsurface scattering (Jimenez et al. 2015, SeparableSSS.h): one
 // direction of the two-pass blur of the diffuse light with a sum-of-Gaussians kernel, only where
-// matte = 1. The step is scaled by 1 / linear depth so that the kernel covers a fixed distance
-// on the skin, not on the screen.
+// matte = 1 (linear depth > 0: the matte is its sign). The step is scaled by 1 / linear depth so
+// that the kernel covers a fixed distance on the skin, not on the screen.
 //
 // Follow surface (halo control, after Unreal's rather than the demo's): a sample off the skin
 // or across a depth step gets weight 0 (fading out over a depth difference of 1 / rejectPerMetre)
@@ -14,8 +14,7 @@ layout(constant_id = 1) const int FOLLOW_SURFACE = 1;
 const int MAX_TAPS = 25;
 
 layout(set = 0, binding = 0) uniform sampler2D srcColor;     // bilinear, clamp to edge
-layout(set = 0, binding = 1) uniform sampler2D linearDepth;  // nearest
-layout(set = 0, binding = 2) uniform sampler2D matte;        // nearest
+layout(set = 0, binding = 1) uniform sampler2D linearDepth;  // nearest; > 0 skin, < 0 not, 0 background
 layout(set = 0, binding = 3, std140) uniform Kernel {
   vec4 taps[MAX_TAPS];  // rgb weight, a offset (profile millimetres); taps[0] is the centre
 } kernel;
@@ -32,7 +31,7 @@ void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
   vec4 centre = texelFetch(srcColor, px, 0);
   float depth = texelFetch(linearDepth, px, 0).r;
-  if (texelFetch(matte, px, 0).r < 0.5 || depth <= 0.0) {
+  if (depth <= 0.0) {
     outColor = centre;  // background and non-skin objects are left untouched
     return;
   }
@@ -43,9 +42,8 @@ void main() {
     vec2 uv = inUv + kernel.taps[i].a * step;
     vec3 w = kernel.taps[i].rgb;
     if (FOLLOW_SURFACE == 1) {
-      float accept = textureLod(matte, uv, 0.0).r >= 0.5
-                         ? 1.0 - clamp(pc.rejectPerMetre * abs(textureLod(linearDepth, uv, 0.0).r - depth), 0.0, 1.0)
-                         : 0.0;
+      float d = textureLod(linearDepth, uv, 0.0).r;
+      float accept = d > 0.0 ? 1.0 - clamp(pc.rejectPerMetre * abs(d - depth), 0.0, 1.0) : 0.0;
       w *= accept;
     }
     sum += w * textureLod(srcColor, uv, 0.0).rgb;

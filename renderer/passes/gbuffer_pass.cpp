@@ -36,7 +36,7 @@ vk::raii::Pipeline makeDepthPipeline(const vk::raii::Device& device, const vk::r
 
 vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout) {
   return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", "gbuffer.frag"))
-      .colorFormats({fmt::kHdr, fmt::kHdr, fmt::kLinearDepth, fmt::kMatte})
+      .colorFormats({fmt::kHdr, fmt::kHdr, fmt::kLinearDepth})
       .depthFormat(fmt::kDepth)
       .depthEqualNoWrite()
       .build(layout);
@@ -85,8 +85,7 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
   beginRendering(cmd,
                  {{&t.diffuse, L::Clear, {std::array<float, 4>{bg.r, bg.g, bg.b, 1.0f}}},
                   {&t.specular, L::Clear, {std::array<float, 4>{0, 0, 0, 1}}},
-                  {&t.linearDepth, L::Clear, {std::array<float, 4>{0, 0, 0, 0}}},
-                  {&t.matte, L::Clear, {std::array<float, 4>{0, 0, 0, 0}}}},
+                  {&t.linearDepth, L::Clear, {std::array<float, 4>{0, 0, 0, 0}}}},
                  &t.depth, DepthLoad::Keep);
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline_);
   for (const auto& draw : draws) {

@@ -1,5 +1,6 @@
 // G-buffer pass (deferred shading, Sascha Willems' `deferred` sample shape): every object drawn
-// once into four colour targets — diffuse, specular, linear depth, matte — with a depth buffer
+// once into three colour targets — diffuse, specular, linear depth signed by the skin matte —
+// with a depth buffer
 // filled by a depth pre-pass first, so that each pixel is shaded once.
 #pragma once
 

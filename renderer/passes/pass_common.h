@@ -20,7 +20,7 @@ struct GpuMesh {
 
 struct Samplers {
   vk::Sampler linearClamp;    // post-processing taps between pixels
-  vk::Sampler nearestClamp;   // exact texels (depth, matte)
+  vk::Sampler nearestClamp;   // exact texels (signed linear depth)
   vk::Sampler texture;        // trilinear, repeat (albedo, normal and specular maps)
   vk::Sampler shadowCompare;  // depth comparison, nearest (the shader gathers and filters)
 };

@@ -13,7 +13,6 @@ namespace {
 
 const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eCombinedImageSampler},
                                   {1, vk::DescriptorType::eCombinedImageSampler},
-                                  {2, vk::DescriptorType::eCombinedImageSampler},
                                   {3, vk::DescriptorType::eUniformBuffer}};
 
 }  // namespace
@@ -36,17 +35,16 @@ void SssSeparablePass::blur(FrameRecorder& rec, RenderTarget::Impl& t, const Sam
                             vkx::Image& dst, const gpu::SeparablePush& push, const vk::raii::Pipeline& pipeline,
                             const PixelRect& rect, const char* name) const {
   const auto& cmd = rec.cmd();
-  readAsTextures(cmd, {&src, &t.linearDepth, &t.matte});
+  readAsTextures(cmd, {&src, &t.linearDepth});
   // Keep: outside `rect` the destination must hold what the G-buffer wrote (diffuse) or is
   // never read (sssA).
   beginRendering(cmd, {{&dst, ColorAttachment::Load::Keep}}, nullptr, DepthLoad::Clear,
                  vk::Rect2D{{rect.x, rect.y}, {rect.width, rect.height}});
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline);
-  vk::DescriptorImageInfo color = sampled(s.linearClamp, src), depth = sampled(s.nearestClamp, t.linearDepth),
-                          matte = sampled(s.nearestClamp, t.matte);
+  vk::DescriptorImageInfo color = sampled(s.linearClamp, src), depth = sampled(s.nearestClamp, t.linearDepth);
   vk::DescriptorBufferInfo kernel{.buffer = *t.kernel.buffer, .offset = 0, .range = VK_WHOLE_SIZE};
   vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, color), vkx::sampledImageWrite(1, depth),
-                                     vkx::sampledImageWrite(2, matte), vkx::uniformBufferWrite(3, kernel)};
+                                     vkx::uniformBufferWrite(3, kernel)};
   cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
   cmd.pushConstants<gpu::SeparablePush>(*layout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
                                         0, push);

@@ -20,8 +20,7 @@ constexpr int kHalfTaps[] = {2, 4};
 constexpr float kNarrowSigmaMm = 0.25f;
 
 const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eCombinedImageSampler},
-                                  {1, vk::DescriptorType::eCombinedImageSampler},
-                                  {2, vk::DescriptorType::eCombinedImageSampler}};
+                                  {1, vk::DescriptorType::eCombinedImageSampler}};
 
 vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout,
                                 int halfTaps, bool accumulate, bool follow) {
@@ -80,16 +79,14 @@ void SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const
                            .weight = glm::vec4(g.weight, 0.0f),
                            .rejectPerMetre = rejectPerMetre};
     auto bind = [&](vkx::Image& input) {
-      vk::DescriptorImageInfo color = sampled(s.linearClamp, input), depth = sampled(s.nearestClamp, t.linearDepth),
-                              matte = sampled(s.nearestClamp, t.matte);
-      vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, color), vkx::sampledImageWrite(1, depth),
-                                         vkx::sampledImageWrite(2, matte)};
+      vk::DescriptorImageInfo color = sampled(s.linearClamp, input), depth = sampled(s.nearestClamp, t.linearDepth);
+      vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, color), vkx::sampledImageWrite(1, depth)};
       cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
       cmd.pushConstants<gpu::GaussianPush>(*layout_, stages, 0, push);
     };
 
     // Horizontal: src -> sssA.
-    readAsTextures(cmd, {src, &t.linearDepth, &t.matte});
+    readAsTextures(cmd, {src, &t.linearDepth});
     beginRendering(cmd, {{&t.sssA, L::Keep}}, nullptr, DepthLoad::Clear, area);
     cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *horizontal_[taps][follow]);
     bind(*src);
