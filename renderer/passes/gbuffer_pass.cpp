@@ -80,6 +80,7 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
   }
   for (const auto& draw : draws) drawMesh(draw);
   cmd.endRendering();
+  rec.endPass("depth_prepass");
 
   using L = ColorAttachment::Load;
   beginRendering(cmd,
