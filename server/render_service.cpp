@@ -34,13 +34,14 @@ RenderService::~RenderService() { stop(); }
 
 RenderService::ClientId RenderService::openClient() { return nextId_++; }
 
-void RenderService::submit(ClientId client, RenderRequest request, RenderCallback done) {
+void RenderService::submit(ClientId client, RenderRequest request, RenderCallback done,
+                           RenderedCallback rendered) {
   std::optional<Pending> replaced;
   {
     std::lock_guard lock(mutex_);
     if (!stopping_) {
       replaced = scheduler_.submit(client, Pending{std::move(request), std::move(done),
-                                                   Clock::now()});
+                                                   Clock::now(), std::move(rendered)});
       cv_.notify_one();
       done = nullptr;
     }
@@ -59,12 +60,9 @@ void RenderService::closeClient(ClientId client) {
   {
     std::lock_guard lock(mutex_);
     dropped = scheduler_.remove(client);
-    if (scheduler_.isBusy(client)) {
-      closed_.insert(client);
-    } else {
-      toRelease_.push_back(client);
-      cv_.notify_one();
-    }
+    closed_.insert(client);
+    maybeReleaseLocked(client);  // now, or when its render and encodes are done
+    cv_.notify_one();
   }
 }
 
@@ -90,7 +88,7 @@ void RenderService::stop() {
 
 bool RenderService::idle() const {
   std::lock_guard lock(mutex_);
-  return scheduler_.idle();
+  return scheduler_.idle() && encoding_.empty();
 }
 
 size_t RenderService::queueDepth() const {
@@ -109,20 +107,23 @@ void RenderService::renderLoop(const RendererConfig& config, std::promise<void>&
   }
   ready.set_value();
 
+  std::vector<std::shared_ptr<RenderTarget>> retired;
   for (;;) {
     std::vector<ClientId> release;
     std::optional<std::pair<ClientId, Pending>> job;
     {
       std::unique_lock lock(mutex_);
       cv_.wait(lock, [&] {
-        return !toRelease_.empty() || scheduler_.hasRunnable() ||
-               (stopping_ && scheduler_.idle());
+        return !toRelease_.empty() || !retired_.empty() || scheduler_.hasRunnable() ||
+               (stopping_ && scheduler_.idle() && encoding_.empty());
       });
       release.swap(toRelease_);
+      retired.swap(retired_);
       job = scheduler_.next();
       if (job && oneShot_.count(job->first)) --oneShotPending_;
-      if (!job && release.empty() && stopping_ && scheduler_.idle()) break;
+      if (!job && release.empty() && stopping_ && scheduler_.idle() && encoding_.empty()) break;
     }
+    retired.clear();  // here, on the render thread, where targets may be destroyed
     for (ClientId key : release) targets_.erase(key);
     if (!release.empty()) {
       uint64_t targetBytes = 0;
@@ -131,7 +132,14 @@ void RenderService::renderLoop(const RendererConfig& config, std::promise<void>&
     }
     if (job) renderOne(job->first, std::move(job->second));
   }
-  // Targets before their Renderer (renderer.h's destruction order).
+  // Targets before their Renderer (renderer.h's destruction order). No encode is left: the
+  // loop ends only when encoding_ is empty, and each encode handed its reference back.
+  retired.clear();
+  {
+    std::lock_guard lock(mutex_);
+    retired.swap(retired_);
+  }
+  retired.clear();
   targets_.clear();
   validationMessages_ = renderer_->validationMessageCount();
   renderer_.reset();
@@ -146,7 +154,9 @@ void RenderService::renderOne(ClientId key, Pending job) {
     if (deviceLost_) throw RendererError("the Vulkan device was lost earlier: ErrorDeviceLost");
     auto& target = targets_[key];
     if (!target || target->width() != req.width || target->height() != req.height) {
-      target.reset();  // free the old size first: peak memory stays one target
+      // Free the old size first (peak memory stays one target), unless a frame of it is
+      // still being encoded: that encode holds it until done.
+      target.reset();
       target = renderer_->createTarget(req.width, req.height);
     }
     const auto start = Clock::now();
@@ -178,13 +188,27 @@ void RenderService::renderOne(ClientId key, Pending job) {
   result.width = frame.width;
   result.height = frame.height;
 
+  // The next frame of a persistent client may render now, into the other readback buffer,
+  // unless two of its frames would then be encoding.
+  {
+    std::lock_guard lock(mutex_);
+    const int encoding = ++encoding_[key];
+    if (job.rendered && !oneShot_.count(key) && encoding < 2) {
+      scheduler_.finish(key);
+      cv_.notify_one();
+    } else {
+      awaitingEncode_.insert(key);
+    }
+  }
+  if (job.rendered) job.rendered();
+
   EncodeTask task;
   task.rgba = frame.rgba;
   task.width = frame.width;
   task.height = frame.height;
   task.format = req.format;
   task.quality = req.quality;
-  task.done = [this, key, result = std::move(result), done = std::move(job.done)](
+  task.done = [this, key, result = std::move(result), done = std::move(job.done), target = targets_[key]](
                   std::vector<uint8_t> bytes, double ms, std::string error) mutable {
     result.encodeMs = ms;
     metrics_.encodeSeconds.observe(ms / 1000.0);
@@ -196,7 +220,7 @@ void RenderService::renderOne(ClientId key, Pending job) {
       result.errorCode = "encode_failed";
     }
     // The pixels are no longer needed: let the key render again before we hand over.
-    finished(key);
+    encoded(key, std::move(target));
     done(std::move(result));
   };
   encoder_->encode(std::move(task));
@@ -205,8 +229,31 @@ void RenderService::renderOne(ClientId key, Pending job) {
 void RenderService::finished(ClientId key) {
   std::lock_guard lock(mutex_);
   scheduler_.finish(key);
-  if (oneShot_.erase(key) || closed_.erase(key)) toRelease_.push_back(key);
+  awaitingEncode_.erase(key);
+  maybeReleaseLocked(key);
   cv_.notify_one();
+}
+
+void RenderService::encoded(ClientId key, std::shared_ptr<RenderTarget> target) {
+  std::lock_guard lock(mutex_);
+  retired_.push_back(std::move(target));
+  auto it = encoding_.find(key);
+  const int left = it == encoding_.end() ? 0 : --it->second;
+  if (it != encoding_.end() && left == 0) encoding_.erase(it);
+  if (awaitingEncode_.count(key) && (oneShot_.count(key) ? left == 0 : left < 2)) {
+    awaitingEncode_.erase(key);
+    scheduler_.finish(key);
+  }
+  maybeReleaseLocked(key);
+  cv_.notify_one();
+}
+
+void RenderService::maybeReleaseLocked(ClientId key) {
+  if (!oneShot_.count(key) && !closed_.count(key)) return;
+  if (scheduler_.isBusy(key) || encoding_.count(key)) return;
+  oneShot_.erase(key);
+  closed_.erase(key);
+  toRelease_.push_back(key);
 }
 
 }  // namespace sss::server

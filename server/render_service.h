@@ -5,9 +5,13 @@
 // target between frames and re-creates it on resize) and one-shot ones (an HTTP render, whose
 // target lives for one frame). A FairScheduler picks the next job round robin; each client has
 // at most one pending job (latest wins). After rendering, the frame's pixels go straight from
-// the target's readback memory to the encoder pool; the client stays "busy" until encoding is
-// done, so its target is never overwritten while it is read. Results reach the client through
-// its RenderCallback, on an encoder thread: the client posts them to its own strand.
+// the target's readback memory to the encoder pool. Pipelining: a target has two readback
+// buffers used in turn, so a persistent client may render frame N+1 while frame N is encoded;
+// it stays "busy" only while two of its frames are being encoded (the next render would
+// overwrite the first one's pixels). One-shot clients stay busy until their frame is encoded.
+// An encode keeps its target alive (a resize may replace it meanwhile); targets are always
+// destroyed on the render thread. Results reach the client through its RenderCallback, on an
+// encoder thread: the client posts them to its own strand.
 #pragma once
 
 #include <atomic>
@@ -55,8 +59,9 @@ class RenderService {
   // A persistent client: its target survives between frames.
   ClientId openClient();
   // Queues (or replaces: latest wins) the client's next frame. After stop(), `done` is called
-  // at once with an error.
-  void submit(ClientId client, RenderRequest request, RenderCallback done);
+  // at once with an error. `rendered` (optional) is called when the GPU work is done, before
+  // `done`, so the client can submit its next frame while this one is encoded.
+  void submit(ClientId client, RenderRequest request, RenderCallback done, RenderedCallback rendered = nullptr);
   // Drops the client's pending job; its target is freed once its in-flight frame is encoded.
   void closeClient(ClientId client);
 
@@ -79,12 +84,18 @@ class RenderService {
     RenderRequest request;
     RenderCallback done;
     std::chrono::steady_clock::time_point submitted;
+    RenderedCallback rendered;
   };
 
   void renderLoop(const RendererConfig& config, std::promise<void>& ready);
   void renderOne(ClientId key, Pending job);
-  // From an encoder thread (or the render thread on failure): the key may render again.
+  // On the render thread when a render failed: the key may render again.
   void finished(ClientId key);
+  // From an encoder thread: one of the key's frames is encoded; `target` goes back to the
+  // render thread to be dropped there.
+  void encoded(ClientId key, std::shared_ptr<RenderTarget> target);
+  // With mutex_ held: a closed or one-shot key with nothing rendering or encoding is released.
+  void maybeReleaseLocked(ClientId key);
 
   Metrics& metrics_;
   std::string deviceName_;
@@ -98,6 +109,9 @@ class RenderService {
   std::unordered_set<ClientId> oneShot_;  // keys whose target is freed after one frame
   std::unordered_set<ClientId> closed_;   // persistent keys closed while busy
   std::vector<ClientId> toRelease_;       // targets the render thread must destroy
+  std::unordered_map<ClientId, int> encoding_;     // frames being encoded, per key
+  std::unordered_set<ClientId> awaitingEncode_;    // keys kept busy until an encode finishes
+  std::vector<std::shared_ptr<RenderTarget>> retired_;  // references to drop on the render thread
   size_t oneShotPending_ = 0;
   size_t maxQueuedOneShot_ = 8;
   bool stopping_ = false;
@@ -106,7 +120,7 @@ class RenderService {
 
   // Render-thread only.
   std::unique_ptr<Renderer> renderer_;
-  std::unordered_map<ClientId, std::unique_ptr<RenderTarget>> targets_;
+  std::unordered_map<ClientId, std::shared_ptr<RenderTarget>> targets_;
 
   // Declared last: destroyed (and drained) first, while the members above still exist.
   std::unique_ptr<FrameEncoder> encoder_;

@@ -36,5 +36,8 @@ struct RenderResult {
 
 // Called exactly once, on a render-side thread: never block in it, post to your own executor.
 using RenderCallback = std::function<void(RenderResult)>;
+// Called on the render thread when a frame's GPU work is done and its encoding starts: the
+// client may submit its next frame now, which renders while this one is encoded.
+using RenderedCallback = std::function<void()>;
 
 }  // namespace sss::server

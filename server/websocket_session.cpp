@@ -212,10 +212,10 @@ void WebSocketSession::maybe_render() {
     return;
   }
 
-  // Backpressure: render only if nothing waits behind the frame being written (if any).
-  const bool frameWaiting =
-      framesQueued_ > 1 || (framesQueued_ == 1 && !(writing_ && queue_.front().binary));
-  if (frameWaiting) return;
+  // Backpressure: render only if nothing waits behind the frame being written (if any), and
+  // at most one frame is being encoded (this render overlaps its encoding).
+  const size_t waiting = framesQueued_ - ((writing_ && queue_.front().binary) ? 1 : 0);
+  if (waiting > 0 || encoding_.size() > 1) return;
 
   const auto now = std::chrono::steady_clock::now();
   const auto minGap = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -238,25 +238,50 @@ void WebSocketSession::maybe_render() {
   lastSubmitted_ = state;
   lastAnsweredSeq_ = lastSeq_;
   RenderRequest request{state.params, state.width, state.height, ImageFormat::Jpeg, state.quality};
-  ctx_.render.submit(client_, std::move(request),
-                     [self = shared_from_this(), seq = lastSeq_, interactive,
-                      view = std::pair(width_, height_)](RenderResult result) {
-                       // Encoder thread: hop onto our strand before touching anything.
-                       auto ex = self->ws_.get_executor();
-                       net::post(ex, [self = std::move(self), seq, interactive, view,
-                                      result = std::move(result)]() mutable {
-                         self->on_frame(std::move(result), seq, interactive, view);
-                       });
-                     });
+  const uint64_t ordinal = ++submitted_;
+  auto ex = ws_.get_executor();
+  ctx_.render.submit(
+      client_, std::move(request),
+      [self = shared_from_this(), ex, seq = lastSeq_, interactive, view = std::pair(width_, height_),
+       ordinal](RenderResult result) {
+        // Encoder thread: hop onto our strand before touching anything.
+        net::post(ex, [self = std::move(self), seq, interactive, view, ordinal, result = std::move(result)]() mutable {
+          self->on_frame(std::move(result), seq, interactive, view, ordinal);
+        });
+      },
+      [self = shared_from_this(), ex, ordinal] {
+        // Render thread; posted before the frame's encoding can finish, so on_rendered runs
+        // before that frame's on_frame (a strand runs posted handlers in order).
+        net::post(ex, [self, ordinal] { self->on_rendered(ordinal); });
+      });
+}
+
+void WebSocketSession::on_rendered(uint64_t ordinal) {
+  renderInFlight_ = false;
+  encoding_.push_back(ordinal);
+  maybe_render();
 }
 
 void WebSocketSession::on_frame(RenderResult result, uint32_t seq, bool interactive,
-                                std::pair<uint32_t, uint32_t> view) {
-  renderInFlight_ = false;
+                                std::pair<uint32_t, uint32_t> view, uint64_t ordinal) {
+  // A frame that rendered was announced by on_rendered and has been encoding since; one whose
+  // render failed (or never started) is still the render in flight.
+  if (auto it = std::find(encoding_.begin(), encoding_.end(), ordinal); it != encoding_.end())
+    encoding_.erase(it);
+  else
+    renderInFlight_ = false;
   if (!open_ || closeStarted_) {
     if (result.ok) ctx_.metrics.framesDropped.inc();
+    maybe_close();
     return;
   }
+  // Encodes may finish out of order: never show an older frame after a newer one.
+  if (ordinal < delivered_) {
+    if (result.ok) ctx_.metrics.framesDropped.inc();
+    maybe_render();
+    return;
+  }
+  delivered_ = ordinal;
   if (!result.ok) {
     lastSubmitted_.reset();  // nothing was shown: the same state may be tried again
     sendText(errorMessage(
@@ -367,8 +392,8 @@ void WebSocketSession::beginClose(websocket::close_code code, std::string reason
 
 void WebSocketSession::maybe_close() {
   if (!closeRequested_ || closeStarted_ || !open_) return;
-  // Finish what is in flight first: queued replies and the frame being rendered.
-  if (writing_ || !queue_.empty() || renderInFlight_) return;
+  // Finish what is in flight first: queued replies and the frames being rendered or encoded.
+  if (writing_ || !queue_.empty() || renderInFlight_ || !encoding_.empty()) return;
   closeStarted_ = true;
   ws_.async_close(closeReason_,
                   beast::bind_front_handler(&WebSocketSession::on_close, shared_from_this()));

@@ -7,10 +7,11 @@
 // - Latest wins. Client updates are merged into params_ at once. At most ONE render is in
 //   flight; updates arriving meanwhile only mark the state dirty, and the next render takes
 //   the newest state. 50 queued updates cost one or two renders, not 50.
-// - Backpressure. A new render starts only when no frame is waiting to be written, so there
-//   are at most two frames per client in flight (one rendering, one being written). A client
-//   that reads slowly gets fewer frames; one that stops reading gets none, and its memory
-//   stays flat.
+// - Backpressure. A new render starts only when no frame is waiting to be written and at most
+//   one is being encoded, so there are at most three frames per client in flight (one
+//   rendering while the previous one is encoded and the one before is written: render and
+//   encode overlap). A client that reads slowly gets fewer frames; one that stops reading
+//   gets none, and its memory stays flat.
 // - Stall timeout. A write that has not completed for --stall-timeout closes the socket.
 // - Pacing. Renders start at most --max-fps times a second; with light.animate on, the
 //   session keeps rendering on the server clock (params.time) at that rate.
@@ -77,7 +78,9 @@ class WebSocketSession : public Closable,
   void on_still(beast::error_code ec);
   void maybe_render();
   // `view`: the session's full size, which an interactive (reduced) frame is shown at.
-  void on_frame(RenderResult result, uint32_t seq, bool interactive, std::pair<uint32_t, uint32_t> view);
+  void on_rendered(uint64_t ordinal);  // the in-flight render is done; its encoding started
+  void on_frame(RenderResult result, uint32_t seq, bool interactive, std::pair<uint32_t, uint32_t> view,
+                uint64_t ordinal);
 
   void sendText(std::string text);
   void enqueue(Outgoing out);
@@ -122,6 +125,9 @@ class WebSocketSession : public Closable,
   bool open_ = false;            // handshake done, not yet closing
   bool dirty_ = true;            // state differs from the last frame submitted
   bool renderInFlight_ = false;
+  std::vector<uint64_t> encoding_;  // ordinals of frames rendered and being encoded
+  uint64_t submitted_ = 0;        // ordinal of the last submitted frame
+  uint64_t delivered_ = 0;        // ordinal of the newest frame enqueued
   bool paceArmed_ = false;
   std::chrono::steady_clock::time_point lastRenderStart_{};
   uint32_t frameNumber_ = 0;
