@@ -7,6 +7,7 @@
 //   maxItems.
 #include "params.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -35,8 +36,10 @@ constexpr std::array kTonemaps{Tonemap::Reinhard, Tonemap::Filmic};
 constexpr std::array kDebugViews{DebugView::Final, DebugView::Diffuse, DebugView::Specular,
                                  DebugView::Depth, DebugView::Matte,   DebugView::Bloom};
 
+// Messages quote input (a parser's "last read" bytes, a command-line string, a value cut to 60
+// bytes), so every error passes through toValidUtf8: clients serialise them as JSON.
 std::optional<ParamError> error(std::string code, std::string field, std::string message) {
-  return ParamError{std::move(code), std::move(field), std::move(message)};
+  return ParamError{std::move(code), toValidUtf8(field), toValidUtf8(message)};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -344,8 +347,7 @@ class JsonChecker : public nlohmann::json_sax<json> {
     if (const auto end = what.find("] "); what.starts_with('[') && end != std::string::npos) {
       what.erase(0, end + 2);
     }
-    error_ = ParamError{"bad_json", "",
-                        "invalid JSON at byte " + std::to_string(position) + ": " + what};
+    error_ = error("bad_json", "", "invalid JSON at byte " + std::to_string(position) + ": " + what);
     return false;
   }
 
@@ -354,9 +356,8 @@ class JsonChecker : public nlohmann::json_sax<json> {
  private:
   bool enter() {
     if (++depth_ <= maxDepth_) return true;
-    error_ =
-        ParamError{"bad_json", "",
-                   "invalid JSON: nesting is deeper than " + std::to_string(maxDepth_) + " levels"};
+    error_ = error("bad_json", "",
+                   "invalid JSON: nesting is deeper than " + std::to_string(maxDepth_) + " levels");
     return false;
   }
   bool leave() {
@@ -515,6 +516,42 @@ std::optional<ParamError> applyPatch(RenderParams& params, const nlohmann::json&
     // spelling without a C++ value, say): a contract bug, reported rather than thrown.
     return error("bad_value", "", std::string("patch could not be applied: ") + ex.what());
   }
+}
+
+std::string toValidUtf8(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  size_t i = 0;
+  while (i < text.size()) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    // Length of the sequence this lead byte starts and the allowed range of its second byte
+    // (RFC 3629: no overlong forms, no surrogates, nothing above U+10FFFF).
+    size_t len = 0;
+    unsigned char lo = 0x80, hi = 0xBF;
+    if (b < 0x80) len = 1;
+    else if (b >= 0xC2 && b <= 0xDF) len = 2;
+    else if (b == 0xE0) len = 3, lo = 0xA0;
+    else if (b >= 0xE1 && b <= 0xEC) len = 3;
+    else if (b == 0xED) len = 3, hi = 0x9F;
+    else if (b >= 0xEE && b <= 0xEF) len = 3;
+    else if (b == 0xF0) len = 4, lo = 0x90;
+    else if (b >= 0xF1 && b <= 0xF3) len = 4;
+    else if (b == 0xF4) len = 4, hi = 0x8F;
+    size_t good = len == 0 ? 0 : 1;  // bytes of a well-formed prefix
+    while (good > 0 && good < len && i + good < text.size()) {
+      const auto c = static_cast<unsigned char>(text[i + good]);
+      if (c < (good == 1 ? lo : 0x80) || c > (good == 1 ? hi : 0xBF)) break;
+      ++good;
+    }
+    if (len != 0 && good == len) {
+      out.append(text.substr(i, len));
+      i += len;
+    } else {
+      out += "\xEF\xBF\xBD";  // U+FFFD for the ill-formed bytes (at least one)
+      i += std::max<size_t>(good, 1);
+    }
+  }
+  return out;
 }
 
 std::optional<ParamError> parseJson(std::string_view text, nlohmann::json& out, int maxDepth) {

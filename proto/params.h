@@ -146,6 +146,10 @@ std::optional<ParamError> applyPatch(RenderParams& params, const nlohmann::json&
 std::optional<ParamError> parseJson(std::string_view text, nlohmann::json& out,
                                     int maxDepth = 64);
 
+// The text with every ill-formed UTF-8 sequence replaced by U+FFFD. Every ParamError's field
+// and message are valid UTF-8 (they may quote input), so they can always be sent as JSON.
+std::string toValidUtf8(std::string_view text);
+
 // Adds `path=value` to a patch object, as `--set` does on the command line: `path` is dotted
 // ("sss.mode"), and `value` is read as JSON when it parses ("2.5", "true", "[6,1,2]") and as a
 // string otherwise ("six_gaussian").

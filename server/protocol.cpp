@@ -138,20 +138,23 @@ std::string errorMessage(std::optional<uint32_t> seq, const ParamError& error) {
                       {"error",
                        {{"code", error.code}, {"message", error.message}, {"field", error.field}}}};
   j["seq"] = seq ? nlohmann::json(*seq) : nlohmann::json(nullptr);
-  return j.dump();
+  // The message may quote the client's input: ill-formed UTF-8 becomes U+FFFD, never a throw.
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::string pongMessage(uint32_t seq, double serverTimeMs) {
   return nlohmann::json{{"type", "pong"}, {"seq", seq}, {"server_time_ms", serverTimeMs}}.dump();
 }
 
-std::string closeReason(std::string_view text) {
+std::string closeReason(std::string_view input) {
   constexpr size_t kMax = 123;
-  if (text.size() <= kMax) return std::string(text);
+  // RFC 6455 wants UTF-8, and the reason may quote the client's bytes ("message is not JSON").
+  const std::string text = toValidUtf8(input);
+  if (text.size() <= kMax) return text;
   size_t n = kMax;
   // Back up over UTF-8 continuation bytes (10xxxxxx) so the reason stays valid UTF-8.
   while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;
-  return std::string(text.substr(0, n));
+  return text.substr(0, n);
 }
 
 }  // namespace sss::server

@@ -65,8 +65,8 @@ std::string pongMessage(uint32_t seq, double serverTimeMs);
 // "params.camera.fovy" from a params error on "camera.fovy": errors name the message field.
 ParamError prefixField(ParamError error, std::string_view prefix);
 
-// WebSocket close reasons must fit a control frame (123 bytes); longer text is cut cleanly
-// at a UTF-8 boundary.
+// WebSocket close reasons must be UTF-8 and fit a control frame (123 bytes): ill-formed bytes
+// become U+FFFD, and longer text is cut cleanly at a UTF-8 boundary.
 std::string closeReason(std::string_view text);
 
 }  // namespace sss::server

@@ -15,13 +15,19 @@ namespace {
 
 using json = nlohmann::json;
 
+// Error messages quote the request (its path, its Content-Type), which may be any bytes: never
+// let dump() throw on them; ill-formed UTF-8 becomes U+FFFD.
+std::string dumpForClient(const json& j) {
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
 Response jsonResponse(const Request& req, http::status status, const json& body) {
   Response res{status, req.version()};
   res.set(http::field::server, "sssd");
   res.set(http::field::content_type, "application/json");
   res.set(http::field::cache_control, "no-store");
   res.keep_alive(req.keep_alive());
-  res.body() = body.dump();
+  res.body() = dumpForClient(body);
   res.prepare_payload();
   return res;
 }
@@ -118,7 +124,7 @@ Response errorResponse(http::status status, std::string_view code, std::string_v
   res.set(http::field::content_type, "application/json");
   res.set(http::field::cache_control, "no-store");
   res.keep_alive(keepAlive);
-  res.body() = json{{"error", {{"code", code}, {"message", message}, {"field", field}}}}.dump();
+  res.body() = dumpForClient({{"error", {{"code", code}, {"message", message}, {"field", field}}}});
   res.prepare_payload();
   return res;
 }
@@ -176,7 +182,9 @@ std::variant<RenderRequest, ParamError> parseRenderBody(std::string_view body,
   return r;
 }
 
-HandlerResult handleRequest(const Request& req, const HandlerEnv& env) {
+namespace {
+
+HandlerResult route(const Request& req, const HandlerEnv& env) {
   HandlerResult out;
   out.route = routeLabel(req.target());
   const std::string_view path = targetPath(req.target());
@@ -184,28 +192,28 @@ HandlerResult handleRequest(const Request& req, const HandlerEnv& env) {
   if (out.route == "/healthz") {
     if (!isGetOrHead(req)) return out.response = methodNotAllowed(req, "GET, HEAD"), out;
     HealthSnapshot h = env.health ? env.health() : HealthSnapshot{};
-    out.response = forMethod(req, jsonResponse(req, http::status::ok,
-                                               {{"status", "ok"},
-                                                {"device", h.device},
-                                                {"sessions", h.sessions},
-                                                {"validation_messages", h.validationMessages}}));
+    out.response = jsonResponse(req, http::status::ok,
+                                {{"status", "ok"},
+                                 {"device", h.device},
+                                 {"sessions", h.sessions},
+                                 {"validation_messages", h.validationMessages}});
     return out;
   }
   if (out.route == "/metrics") {
     if (!isGetOrHead(req)) return out.response = methodNotAllowed(req, "GET, HEAD"), out;
-    out.response = forMethod(req, textResponse(req, "text/plain; version=0.0.4; charset=utf-8",
-                                               env.metricsText ? env.metricsText() : ""));
+    out.response = textResponse(req, "text/plain; version=0.0.4; charset=utf-8",
+                                env.metricsText ? env.metricsText() : "");
     return out;
   }
   if (out.route == "/api/params") {
     if (!isGetOrHead(req)) return out.response = methodNotAllowed(req, "GET, HEAD"), out;
-    out.response = forMethod(req, jsonResponse(req, http::status::ok, toJson(RenderParams{})));
+    out.response = jsonResponse(req, http::status::ok, toJson(RenderParams{}));
     return out;
   }
   if (out.route == "/api/params/schema") {
     if (!isGetOrHead(req)) return out.response = methodNotAllowed(req, "GET, HEAD"), out;
-    out.response = forMethod(
-        req, textResponse(req, "application/schema+json", std::string(paramsSchemaText())));
+    out.response =
+        textResponse(req, "application/schema+json", std::string(paramsSchemaText()));
     return out;
   }
   if (out.route == "/api/render") {
@@ -261,7 +269,17 @@ HandlerResult handleRequest(const Request& req, const HandlerEnv& env) {
   res.keep_alive(req.keep_alive());
   res.body() = std::move(file->body);
   res.prepare_payload();
-  out.response = forMethod(req, std::move(res));
+  out.response = std::move(res);
+  return out;
+}
+
+}  // namespace
+
+HandlerResult handleRequest(const Request& req, const HandlerEnv& env) {
+  HandlerResult out = route(req, env);
+  // Every answer to HEAD, errors included, is headers only: a body would be read by the client
+  // as the start of the next response on the connection.
+  if (out.response) out.response = forMethod(req, std::move(*out.response));
   return out;
 }
 

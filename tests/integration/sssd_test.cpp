@@ -109,6 +109,13 @@ class Sssd : public ::testing::Test {
 
 std::optional<Image> frameImage(const Frame& f) { return decodeJpeg(f.jpeg); }
 
+// 40 "é": 80 bytes of valid UTF-8, two bytes a character.
+std::string wideText() {
+  std::string s;
+  for (int i = 0; i < 40; ++i) s += "\xC3\xA9";
+  return s;
+}
+
 }  // namespace
 
 // ---- WebSocket -------------------------------------------------------------------------------
@@ -263,6 +270,9 @@ TEST_F(Sssd, ErrorPathsAnswerOrCloseAndKeepTheServerUp) {
         {{{"type", "dance"}, {"seq", 7}}, "bad_enum", "type"},
         {resizeMsg(8, 5000, 90), "out_of_range", "width"},
         {{{"type", "quality"}, {"seq", 9}, {"jpeg", 0}}, "out_of_range", "jpeg"},
+        // The message quotes the value cut to 60 bytes, which once split a character and made
+        // building the error message throw (tests/fuzz found it).
+        {paramsMsg(11, {{"sss", {{"mode", wideText()}}}}), "bad_enum", "params.sss.mode"},
     };
     for (const auto& k : cases) {
       ASSERT_TRUE(c.sendJson(k.message));
@@ -318,6 +328,17 @@ TEST_F(Sssd, ErrorPathsAnswerOrCloseAndKeepTheServerUp) {
   auto huge = httpRequest(port(), http::verb::post, "/api/render",
                           "{\"x\":\"" + std::string(200 * 1024, 'a') + "\"}", "application/json");
   EXPECT_EQ(huge.status(), 413u) << huge.error;
+  // Bytes that are not UTF-8 are quoted in these errors; they used to make sssd terminate.
+  auto badUtf8 = httpRequest(port(), http::verb::post, "/api/render", "{\"blur\xA2\":1}",
+                             "application/json");
+  EXPECT_EQ(badUtf8.status(), 400u) << badUtf8.error;
+  EXPECT_EQ(badUtf8.json()["error"]["code"], "bad_json");
+  auto badType = httpRequest(port(), http::verb::post, "/api/render", "{}", "text/\xFF");
+  EXPECT_EQ(badType.status(), 415u) << badType.error;
+  // HEAD gets headers only, errors included.
+  auto head = rawHttp(port(), "HEAD /no-such-file HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(head.rfind("HTTP/1.1 404", 0), 0u) << head.substr(0, 80);
+  EXPECT_EQ(head.find("\r\n\r\n"), head.size() - 4) << "HEAD answered with a body: " << head;
   auto garbage = rawHttp(port(), "NOT HTTP AT ALL\r\n\r\n");
   EXPECT_EQ(garbage.rfind("HTTP/1.1 400", 0), 0u) << garbage.substr(0, 80);
   auto bigHeader =

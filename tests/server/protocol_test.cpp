@@ -130,6 +130,19 @@ TEST(Protocol, PrefixFieldAndCloseReason) {
   EXPECT_EQ(closeReason(utf8).size(), 122u);
 }
 
+// Found by tests/fuzz: messages quoting a client's bytes must still serialise, and a close
+// reason must be UTF-8 (RFC 6455) even when it quotes bytes that are not.
+TEST(Protocol, IllFormedUtf8IsReplacedNotThrown) {
+  auto e = json::parse(errorMessage(4, {"bad_enum", "params.sss.mode", "got \"\xC3\""}));
+  EXPECT_EQ(e["error"]["message"], "got \"\xEF\xBF\xBD\"");
+  auto m = parseClientMessage("{\"a\xA2\":1}", limits());
+  ASSERT_TRUE(std::holds_alternative<NotJson>(m));
+  const std::string reason = closeReason("message is not JSON: " + std::get<NotJson>(m).reason);
+  EXPECT_LE(reason.size(), 123u);
+  EXPECT_NO_THROW((void)json(reason).dump()) << reason;
+  EXPECT_EQ(closeReason("x\xFFy"), "x\xEF\xBF\xBDy");
+}
+
 TEST(Protocol, ParamsPatchIsValidatedByTheContract) {
   // The session applies the patch with applyPatch; make sure errors map to "params.<field>".
   sss::RenderParams p;

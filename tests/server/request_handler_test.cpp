@@ -77,6 +77,39 @@ TEST_F(RequestHandlerTest, HeadHasLengthButNoBody) {
   EXPECT_EQ(res[http::field::content_length], std::to_string(33));
 }
 
+// Found by tests/fuzz (fuzz_http): an error answer to HEAD carried its JSON body, which a
+// client reads as the start of the next response on a keep-alive connection.
+TEST_F(RequestHandlerTest, HeadErrorsHaveNoBody) {
+  for (const char* t : {"/no-such-file", "/api/render", "/api/nothing", "/ws"}) {
+    auto res = respond(get(t, http::verb::head));
+    EXPECT_NE(res.result(), http::status::ok) << t;
+    EXPECT_TRUE(res.body().empty()) << t << ": " << res.body();
+    EXPECT_NE(res[http::field::content_length], "0") << t;
+  }
+  auto ok = respond(get("/healthz", http::verb::head));
+  EXPECT_TRUE(ok.body().empty());
+  EXPECT_EQ(ok[http::field::content_length], std::to_string(respond(get("/healthz")).body().size()));
+}
+
+// Found by tests/fuzz: bytes that are not UTF-8, quoted in an error message, made dump() throw
+// out of handleRequest, and sssd terminate on one POST.
+TEST_F(RequestHandlerTest, IllFormedUtf8InTheRequestGivesJsonErrors) {
+  auto badJson = respond(post("{\"blur\xA2\":1}"));
+  EXPECT_EQ(badJson.result(), http::status::bad_request);
+  EXPECT_EQ(errorOf(badJson)["code"], "bad_json");
+  auto badType = respond(post("{}", "text/\xFF"));
+  EXPECT_EQ(badType.result(), http::status::unsupported_media_type);
+  EXPECT_EQ(errorOf(badType)["code"], "unsupported_media_type");
+  auto badRoute = respond(get("/api/\xFF"));
+  EXPECT_EQ(badRoute.result(), http::status::not_found);
+  EXPECT_EQ(errorOf(badRoute)["code"], "not_found");
+  std::string wide;
+  for (int i = 0; i < 40; ++i) wide += "\xC3\xA9";
+  auto badEnum = respond(post(json{{"params", {{"sss", {{"mode", wide}}}}}}.dump()));
+  EXPECT_EQ(badEnum.result(), http::status::bad_request);
+  EXPECT_EQ(errorOf(badEnum)["field"], "params.sss.mode");
+}
+
 TEST_F(RequestHandlerTest, TraversalAndDirectoriesAre404) {
   for (const char* t : {"/../outside.txt", "/%2e%2e/outside.txt", "/%2E%2E%2Foutside.txt",
                         "/css/../../outside.txt", "/..%5coutside.txt", "/..\\outside.txt",

@@ -768,5 +768,36 @@ TEST(ParamsLights, KeyLightTakesTheNewFields) {
   EXPECT_EQ(toJson(p)["light"]["shadow"], false);
 }
 
+// Found by tests/fuzz (fuzz_params): errors quote input, and a parser error on a byte that is
+// not UTF-8 quoted that byte raw, so the JSON error message built from it threw on dump().
+TEST(ParamsUtf8, ToValidUtf8ReplacesIllFormedSequences) {
+  EXPECT_EQ(toValidUtf8("plain"), "plain");
+  EXPECT_EQ(toValidUtf8("\xC3\xA9\xE2\x82\xAC\xF0\x9F\x98\x80"), "\xC3\xA9\xE2\x82\xAC\xF0\x9F\x98\x80");
+  EXPECT_EQ(toValidUtf8("a\xA2" "b"), "a\xEF\xBF\xBD" "b");                // lone continuation
+  EXPECT_EQ(toValidUtf8("x\xE2\x82"), "x\xEF\xBF\xBD");                   // cut at the end
+  EXPECT_EQ(toValidUtf8("\xC0\xAF"), "\xEF\xBF\xBD\xEF\xBF\xBD");         // overlong
+  EXPECT_EQ(toValidUtf8("\xED\xA0\x80"), "\xEF\xBF\xBD\xEF\xBF\xBD\xEF\xBF\xBD");  // surrogate
+  EXPECT_EQ(toValidUtf8("\xF4\x90\x80\x80").substr(0, 3), "\xEF\xBF\xBD");  // above U+10FFFF
+  EXPECT_EQ(toValidUtf8(std::string("a\0b", 3)), std::string("a\0b", 3));
+}
+
+TEST(ParamsUtf8, EveryErrorCanBeSentAsJson) {
+  auto sendable = [](const std::optional<ParamError>& e) {
+    ASSERT_TRUE(e);
+    EXPECT_NO_THROW((void)json({{"field", e->field}, {"message", e->message}}).dump())
+        << e->message;
+  };
+  json out;
+  sendable(parseJson("{\"sss\":{\"blur\xA2\":1}}", out));  // the fuzzer's input
+  sendable(parseJson("\xFF", out));
+  // A value is quoted cut to 60 bytes: that cut must not split a character ("é" is 2 bytes).
+  std::string wide;
+  for (int i = 0; i < 40; ++i) wide += "\xC3\xA9";
+  RenderParams p;
+  sendable(applyPatch(p, json{{"sss", {{"mode", wide}}}}));
+  json patch = json::object();
+  sendable(addDottedAssignment(patch, "sss.mode\xFF"));
+}
+
 }  // namespace
 }  // namespace sss
