@@ -525,16 +525,19 @@ TEST_F(SssdStallTimeout, ClientThatNeverReadsKeepsMemoryBoundedAndIsClosed) {
   };
   auto rendered = [&] { return metricValue(metrics(), "sssd_frames_rendered_total"); };
 
-  // Await the event: the socket buffers are full and the session stops rendering.
+  // Await the event: the socket buffers are full and the session stops rendering. Halted means
+  // no frame over three periods in a row: one render may take longer than 600 ms on a loaded
+  // machine or in a sanitizer build, which is no halt.
   double before = rendered();
-  bool halted = false;
-  const auto fillDeadline = std::chrono::steady_clock::now() + 20s;
-  while (!halted && std::chrono::steady_clock::now() < fillDeadline) {
+  int quietPeriods = 0;
+  const auto fillDeadline = std::chrono::steady_clock::now() + 30s;
+  while (quietPeriods < 3 && std::chrono::steady_clock::now() < fillDeadline) {
     ASSERT_TRUE(keepSending(600ms)) << slow.error();
     const double now = rendered();
-    halted = now == before;
+    quietPeriods = now == before ? quietPeriods + 1 : 0;
     before = now;
   }
+  const bool halted = quietPeriods >= 3;
   ASSERT_TRUE(halted) << "rendering never stopped for a client that reads nothing";
 
   const long rss1 = server_->rssKiB();
