@@ -30,6 +30,33 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
+# Sanitizer builds (CMakePresets.json: asan, tsan; run by .ci/sanitizers). The whole tree is
+# instrumented; the system libraries (Mesa's lavapipe, libvulkan, Boost headers aside) are not.
+set(SSS_SANITIZE "" CACHE STRING "Sanitizers to build with, as for -fsanitize= (address,undefined or thread); empty: none")
+if(SSS_SANITIZE)
+  add_compile_options(-fsanitize=${SSS_SANITIZE} -fno-omit-frame-pointer)
+  if(SSS_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+  add_link_options(-fsanitize=${SSS_SANITIZE})
+endif()
+
+# libFuzzer targets (tests/fuzz/, run by .ci/fuzz): clang only. Everything is built with
+# coverage instrumentation plus ASan and UBSan; only the fuzz targets link libFuzzer's main.
+option(SSS_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(SSS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SSS_FUZZ=ON needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure with -DCMAKE_CXX_COMPILER=clang++-14 (CMakePresets.json: fuzz)")
+  endif()
+  if(SSS_SANITIZE)
+    message(FATAL_ERROR "SSS_FUZZ=ON brings its own sanitizers; leave SSS_SANITIZE empty")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(cmake/embed.cmake)
 
 enable_testing()

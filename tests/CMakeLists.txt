@@ -10,14 +10,15 @@ add_executable(unit_tests ${SSS_UNIT_TESTS})
 target_link_libraries(unit_tests PRIVATE sss_proto sss_scene sss_codec GTest::gtest_main
                       nlohmann_json::nlohmann_json PkgConfig::TURBOJPEG PkgConfig::STB)
 target_compile_definitions(unit_tests PRIVATE SSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-gtest_discover_tests(unit_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(unit_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS unit
+                     DISCOVERY_TIMEOUT 60)
 
 # render/: images rendered on the Vulkan device (lavapipe in CI) with validation on.
 file(GLOB SSS_RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
 if(SSS_RENDER_TESTS)
   add_executable(render_tests ${SSS_RENDER_TESTS})
   target_link_libraries(render_tests PRIVATE sss_renderer GTest::gtest_main)
-  gtest_discover_tests(render_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}"
+  gtest_discover_tests(render_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS render
                        DISCOVERY_TIMEOUT 60 TIMEOUT 600)
 endif()
 
@@ -34,9 +35,15 @@ target_link_libraries(cli_tests PRIVATE sss_proto GTest::gtest_main nlohmann_jso
                       PkgConfig::TURBOJPEG)
 target_compile_definitions(cli_tests PRIVATE SSS_RENDER_BIN="$<TARGET_FILE:sss-render>")
 add_dependencies(cli_tests sss-render)
-gtest_discover_tests(cli_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(cli_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS cli
+                     DISCOVERY_TIMEOUT 60)
 
 # e2e/: the web client in headless Chromium against a real sssd.
 if(SSS_BUILD_SERVER)
   add_subdirectory(e2e)
+endif()
+
+# fuzz/: libFuzzer targets, only in a fuzz build (SSS_FUZZ=ON, clang); .ci/fuzz runs them.
+if(SSS_FUZZ)
+  add_subdirectory(fuzz)
 endif()

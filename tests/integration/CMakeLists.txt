@@ -12,5 +12,5 @@ target_compile_definitions(integration_tests PRIVATE SSSD_PATH="$<TARGET_FILE:ss
 target_link_libraries(integration_tests PRIVATE GTest::gtest_main Boost::boost Threads::Threads
                       nlohmann_json::nlohmann_json PkgConfig::TURBOJPEG PkgConfig::STB)
 add_dependencies(integration_tests sssd)
-gtest_discover_tests(integration_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}"
+gtest_discover_tests(integration_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS integration
                      DISCOVERY_TIMEOUT 60 TIMEOUT 120)

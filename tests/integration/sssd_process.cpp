@@ -6,6 +6,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <gtest/gtest.h>
+
 #include <fstream>
 #include <regex>
 #include <thread>
@@ -59,9 +61,18 @@ SssdProcess::SssdProcess(std::vector<std::string> args) {
 SssdProcess::~SssdProcess() {
   if (pid_ <= 0 || exited_) return;
   kill(pid_, SIGTERM);
-  if (!waitExit(std::chrono::seconds(15))) {
+  auto code = waitExit(std::chrono::seconds(15));
+  if (!exited_) {
     kill(pid_, SIGKILL);
     waitpid(pid_, nullptr, 0);
+    ADD_FAILURE() << "sssd did not exit within 15 s of SIGTERM";
+    return;
+  }
+  // SIGTERM is a graceful shutdown that exits 0. Anything else is a failure of the suite: in a
+  // sanitizer build (.ci/sanitizers) this is where a report at exit (LSan's leaks) shows.
+  if (!code || *code != 0) {
+    ADD_FAILURE() << "sssd did not exit 0 after SIGTERM: "
+                  << (code ? "exit code " + std::to_string(*code) : error_);
   }
 }
 
