@@ -1,0 +1,30 @@
+# libFuzzer targets (SSS_FUZZ=ON, clang; see the top-level CMakeLists.txt and .ci/fuzz). One
+# source file each; corpus/<target>/ holds the hand-written seeds, <target>.dict a dictionary.
+# The server targets compile the three socket-free sources they need instead of linking
+# sss_server_core, which would pull in the Vulkan renderer.
+find_package(Boost 1.74 REQUIRED)
+
+function(sss_fuzz_target name source)
+  add_executable(${name} ${source} ${ARGN})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
+
+sss_fuzz_target(fuzz_params params_fuzz.cpp)
+target_link_libraries(fuzz_params PRIVATE sss_proto nlohmann_json::nlohmann_json)
+
+set(SSS_FUZZ_SERVER_SOURCES ${CMAKE_SOURCE_DIR}/server/protocol.cpp
+    ${CMAKE_SOURCE_DIR}/server/request_handler.cpp ${CMAKE_SOURCE_DIR}/server/static_files.cpp)
+add_library(sss_fuzz_server STATIC ${SSS_FUZZ_SERVER_SOURCES})
+target_include_directories(sss_fuzz_server PUBLIC ${CMAKE_SOURCE_DIR}/server)
+target_compile_definitions(sss_fuzz_server PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW
+                           BOOST_ASIO_NO_DEPRECATED)
+target_link_libraries(sss_fuzz_server PUBLIC sss_proto Boost::boost nlohmann_json::nlohmann_json)
+
+sss_fuzz_target(fuzz_ws_message ws_message_fuzz.cpp)
+target_link_libraries(fuzz_ws_message PRIVATE sss_fuzz_server)
+
+sss_fuzz_target(fuzz_http http_fuzz.cpp)
+target_link_libraries(fuzz_http PRIVATE sss_fuzz_server)
+
+sss_fuzz_target(fuzz_gltf gltf_fuzz.cpp)
+target_link_libraries(fuzz_gltf PRIVATE sss_scene)
