@@ -26,5 +26,5 @@ target_link_libraries(fuzz_ws_message PRIVATE sss_fuzz_server)
 sss_fuzz_target(fuzz_http http_fuzz.cpp)
 target_link_libraries(fuzz_http PRIVATE sss_fuzz_server)
 
-sss_fuzz_target(fuzz_gltf gltf_fuzz.cpp)
-target_link_libraries(fuzz_gltf PRIVATE sss_scene)
+sss_fuzz_target(fuzz_gltf gltf_fuzz.cpp tinygltf_impl.cpp)
+target_link_libraries(fuzz_gltf PRIVATE sss_scene PkgConfig::STB nlohmann_json::nlohmann_json)
