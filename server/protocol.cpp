@@ -158,33 +158,15 @@ std::string unchangedMessage(uint32_t seq) {
   return nlohmann::json{{"type", "unchanged"}, {"seq", seq}}.dump();
 }
 
-namespace {
-// Length of the valid UTF-8 sequence at text[i], or 0 when it is not one.
-size_t utf8SequenceLength(std::string_view text, size_t i) {
-  const auto b = static_cast<unsigned char>(text[i]);
-  size_t n = b < 0x80 ? 1 : (b >> 5) == 0x6 ? 2 : (b >> 4) == 0xE ? 3 : (b >> 3) == 0x1E ? 4 : 0;
-  if (n == 0 || (n == 2 && b < 0xC2) || i + n > text.size()) return 0;
-  for (size_t k = 1; k < n; ++k)
-    if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) return 0;
-  return n;
-}
-}  // namespace
-
 std::string closeReason(std::string_view input) {
-  // A close reason must be valid UTF-8 (RFC 6455 7.4), and it may quote the client's bytes.
-  std::string clean;
-  for (size_t i = 0; i < input.size();) {
-    const size_t n = utf8SequenceLength(input, i);
-    clean += n ? input.substr(i, n) : std::string_view("?");
-    i += n ? n : 1;
-  }
-  std::string_view text = clean;
   constexpr size_t kMax = 123;
-  if (text.size() <= kMax) return std::string(text);
+  // RFC 6455 wants UTF-8, and the reason may quote the client's bytes ("message is not JSON").
+  const std::string text = toValidUtf8(input);
+  if (text.size() <= kMax) return text;
   size_t n = kMax;
   // Back up over UTF-8 continuation bytes (10xxxxxx) so the reason stays valid UTF-8.
   while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;
-  return std::string(text.substr(0, n));
+  return text.substr(0, n);
 }
 
 }  // namespace sss::server

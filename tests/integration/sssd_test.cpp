@@ -112,6 +112,13 @@ class Sssd : public ::testing::Test {
 
 std::optional<Image> frameImage(const Frame& f) { return decodeJpeg(f.jpeg); }
 
+// 40 "é": 80 bytes of valid UTF-8, two bytes a character.
+std::string wideText() {
+  std::string s;
+  for (int i = 0; i < 40; ++i) s += "\xC3\xA9";
+  return s;
+}
+
 }  // namespace
 
 // ---- WebSocket -------------------------------------------------------------------------------
@@ -266,6 +273,9 @@ TEST_F(Sssd, ErrorPathsAnswerOrCloseAndKeepTheServerUp) {
         {{{"type", "dance"}, {"seq", 7}}, "bad_enum", "type"},
         {resizeMsg(8, 5000, 90), "out_of_range", "width"},
         {{{"type", "quality"}, {"seq", 9}, {"jpeg", 0}}, "out_of_range", "jpeg"},
+        // The message quotes the value cut to 60 bytes, which once split a character and made
+        // building the error message throw (tests/fuzz found it).
+        {paramsMsg(11, {{"sss", {{"mode", wideText()}}}}), "bad_enum", "params.sss.mode"},
     };
     for (const auto& k : cases) {
       ASSERT_TRUE(c.sendJson(k.message));
@@ -321,6 +331,17 @@ TEST_F(Sssd, ErrorPathsAnswerOrCloseAndKeepTheServerUp) {
   auto huge = httpRequest(port(), http::verb::post, "/api/render",
                           "{\"x\":\"" + std::string(200 * 1024, 'a') + "\"}", "application/json");
   EXPECT_EQ(huge.status(), 413u) << huge.error;
+  // Bytes that are not UTF-8 are quoted in these errors; they used to make sssd terminate.
+  auto badUtf8 = httpRequest(port(), http::verb::post, "/api/render", "{\"blur\xA2\":1}",
+                             "application/json");
+  EXPECT_EQ(badUtf8.status(), 400u) << badUtf8.error;
+  EXPECT_EQ(badUtf8.json()["error"]["code"], "bad_json");
+  auto badType = httpRequest(port(), http::verb::post, "/api/render", "{}", "text/\xFF");
+  EXPECT_EQ(badType.status(), 415u) << badType.error;
+  // HEAD gets headers only, errors included.
+  auto head = rawHttp(port(), "HEAD /no-such-file HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(head.rfind("HTTP/1.1 404", 0), 0u) << head.substr(0, 80);
+  EXPECT_EQ(head.find("\r\n\r\n"), head.size() - 4) << "HEAD answered with a body: " << head;
   auto garbage = rawHttp(port(), "NOT HTTP AT ALL\r\n\r\n");
   EXPECT_EQ(garbage.rfind("HTTP/1.1 400", 0), 0u) << garbage.substr(0, 80);
   auto bigHeader =
@@ -507,16 +528,19 @@ TEST_F(SssdStallTimeout, ClientThatNeverReadsKeepsMemoryBoundedAndIsClosed) {
   };
   auto rendered = [&] { return metricValue(metrics(), "sssd_frames_rendered_total"); };
 
-  // Await the event: the socket buffers are full and the session stops rendering.
+  // Await the event: the socket buffers are full and the session stops rendering. Halted means
+  // no frame over three periods in a row: one render may take longer than 600 ms on a loaded
+  // machine or in a sanitizer build, which is no halt.
   double before = rendered();
-  bool halted = false;
-  const auto fillDeadline = std::chrono::steady_clock::now() + 20s;
-  while (!halted && std::chrono::steady_clock::now() < fillDeadline) {
+  int quietPeriods = 0;
+  const auto fillDeadline = std::chrono::steady_clock::now() + 30s;
+  while (quietPeriods < 3 && std::chrono::steady_clock::now() < fillDeadline) {
     ASSERT_TRUE(keepSending(600ms)) << slow.error();
     const double now = rendered();
-    halted = now == before;
+    quietPeriods = now == before ? quietPeriods + 1 : 0;
     before = now;
   }
+  const bool halted = quietPeriods >= 3;
   ASSERT_TRUE(halted) << "rendering never stopped for a client that reads nothing";
 
   const long rss1 = server_->rssKiB();
