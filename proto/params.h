@@ -104,7 +104,7 @@ struct PostParams {
 // WebSocket streaming (not used by the renderer): reduced frames while the user interacts,
 // then one full-size still.
 struct StreamParams {
-  double interactiveScale = 0.5;
+  double interactiveScale = 0.35;
   int interactiveQuality = 50;
   int stillAfterMs = 150;
   bool operator==(const StreamParams&) const = default;

@@ -196,10 +196,15 @@ HandlerResult route(const Request& req, const HandlerEnv& env);
 }  // namespace
 
 HandlerResult handleRequest(const Request& req, const HandlerEnv& env) {
+  HandlerResult out;
   if (routeNeedsToken(routeLabel(req.target())))
     if (auto deny = checkToken(req, env.access, false))
-      return HandlerResult{routeLabel(req.target()), std::move(*deny), std::nullopt};
-  return route(req, env);
+      out = HandlerResult{routeLabel(req.target()), std::move(*deny), std::nullopt};
+  if (!out.response) out = route(req, env);
+  // Every answer to HEAD, errors included, is headers only: a body would be read by the client
+  // as the start of the next response on the connection.
+  if (out.response) out.response = forMethod(req, std::move(*out.response));
+  return out;
 }
 
 namespace {
@@ -294,14 +299,6 @@ HandlerResult route(const Request& req, const HandlerEnv& env) {
 
 }  // namespace
 
-HandlerResult handleRequest(const Request& req, const HandlerEnv& env) {
-  HandlerResult out = route(req, env);
-  // Every answer to HEAD, errors included, is headers only: a body would be read by the client
-  // as the start of the next response on the connection.
-  if (out.response) out.response = forMethod(req, std::move(*out.response));
-  return out;
-}
-}  // namespace
 
 Response imageResponse(const Request& req, const RenderRequest& render,
                        const RenderResult& result) {

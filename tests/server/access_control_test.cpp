@@ -351,5 +351,5 @@ TEST(InvalidUtf8, ErrorsQuotingClientBytesNeverThrow) {
   std::string text;
   ASSERT_NO_THROW(text = errorMessage(1, {"bad_json", "", "quoted \xc3\x28 bytes"}));
   EXPECT_TRUE(json::accept(text));
-  EXPECT_EQ(closeReason("bad \xc3\x28 and \xe2\x82\xac"), "bad ?( and \xe2\x82\xac");
+  EXPECT_EQ(closeReason("bad \xc3\x28 and \xe2\x82\xac"), "bad \xef\xbf\xbd( and \xe2\x82\xac");  // U+FFFD
 }

@@ -10,7 +10,8 @@ target_include_directories(sss-soak PRIVATE ${CMAKE_SOURCE_DIR}/server
                            ${CMAKE_SOURCE_DIR}/tests/integration)
 target_compile_definitions(sss-soak PRIVATE SSSD_PATH="$<TARGET_FILE:sssd>"
                            BOOST_BEAST_USE_STD_STRING_VIEW)
-target_link_libraries(sss-soak PRIVATE Boost::boost Threads::Threads nlohmann_json::nlohmann_json)
+# GTest: sssd_process.cpp reports a bad exit of the server with ADD_FAILURE (no test main here).
+target_link_libraries(sss-soak PRIVATE Boost::boost Threads::Threads nlohmann_json::nlohmann_json GTest::gtest)
 add_dependencies(sss-soak sssd)
 add_test(NAME soak_short COMMAND sss-soak --minutes 2 --warmup 30 --sample 2
          --json ${CMAKE_BINARY_DIR}/test-output/soak_short.json)
