@@ -22,7 +22,7 @@ struct ProtocolLimits {
   unsigned maxFps = 60;
   uint64_t maxPixels = 1920ull * 1080;  // width x height of one frame (--max-pixels)
   size_t maxMessageBytes = 64 * 1024;
-  int framesInFlight = 2;
+  int framesInFlight = 3;  // rendering, encoding (overlapped with the next render), being written
 };
 
 struct ParamsMessage {
