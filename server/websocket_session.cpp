@@ -259,6 +259,7 @@ void WebSocketSession::maybe_render() {
 void WebSocketSession::on_rendered(uint64_t ordinal) {
   renderInFlight_ = false;
   encoding_.push_back(ordinal);
+  if (params_.light.animate) dirty_ = true;  // the next animated frame overlaps this encode
   maybe_render();
 }
 
