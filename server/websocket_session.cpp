@@ -1,6 +1,7 @@
 #include "websocket_session.h"
 
 #include <algorithm>
+#include <utility>
 
 #include <boost/asio/post.hpp>
 
@@ -155,6 +156,7 @@ void WebSocketSession::handleText(std::string_view text) {
 // ---- rendering -----------------------------------------------------------------------------
 
 void WebSocketSession::markDirty() {
+  unanswered_ = true;  // a client message changed (or tried to change) the state
   // The state that was waiting for a frame will now never get one of its own.
   if (dirty_) ctx_.metrics.updatesCoalesced.inc();
   dirty_ = true;
@@ -193,6 +195,7 @@ void WebSocketSession::maybe_render() {
   if (!open_ || closeRequested_ || renderInFlight_ || !dirty_) return;
   // Interactive frames: reduced size and quality (at least the renderer's minimum size).
   FrameState state{params_, width_, height_, quality_};
+  state.params.stream = {};  // how frames are streamed does not change what they show
   const bool interactive = interacting_ && params_.stream.interactiveScale < 1.0;
   if (interactive) {
     const double scale = params_.stream.interactiveScale;
@@ -205,10 +208,7 @@ void WebSocketSession::maybe_render() {
   } else if (lastSubmitted_ && *lastSubmitted_ == state) {
     dirty_ = false;  // the client already has (or is about to get) exactly this frame
     ctx_.metrics.rendersSkipped.inc();
-    if (lastSeq_ != lastAnsweredSeq_) {
-      lastAnsweredSeq_ = lastSeq_;
-      sendText(unchangedMessage(lastSeq_));
-    }
+    if (std::exchange(unanswered_, false)) sendText(unchangedMessage(lastSeq_));
     return;
   }
 
@@ -236,7 +236,7 @@ void WebSocketSession::maybe_render() {
   dirty_ = false;
   renderInFlight_ = true;
   lastSubmitted_ = state;
-  lastAnsweredSeq_ = lastSeq_;
+  unanswered_ = false;
   RenderRequest request{state.params, state.width, state.height, ImageFormat::Jpeg, state.quality};
   const uint64_t ordinal = ++submitted_;
   auto ex = ws_.get_executor();

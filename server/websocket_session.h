@@ -118,7 +118,7 @@ class WebSocketSession : public Closable,
     bool operator==(const FrameState&) const = default;
   };
   std::optional<FrameState> lastSubmitted_;
-  uint32_t lastAnsweredSeq_ = 0;  // newest seq answered by a frame or an "unchanged" message
+  bool unanswered_ = false;  // a state message since the last frame submitted or "unchanged" sent
   std::chrono::steady_clock::time_point lastUpdate_{};  // last state-changing message
   bool interacting_ = false;  // updates within still_after_ms: render reduced frames
 

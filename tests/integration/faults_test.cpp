@@ -53,9 +53,13 @@ json paramsMsg(uint32_t seq, double yaw) {
 }
 
 // The first frame of a fresh session (the default view), after its hello.
+// The first frame (render 1), then full-size frames only, so that every message renders once
+// whatever the timing (a stream-only change renders nothing: it is answered "unchanged").
 bool openSession(WsClient& c) {
   if (!c.connect() || !c.readType("hello")) return false;
-  return c.readFrameWithSeq(0).has_value();
+  if (!c.readFrameWithSeq(0).has_value()) return false;
+  if (!c.sendJson({{"type", "params"}, {"seq", 0}, {"params", {{"stream", {{"still_after_ms", 0}}}}}})) return false;
+  return c.readType("unchanged").has_value();
 }
 
 // Starts sssd on `assets` and expects it to fail; its stderr.

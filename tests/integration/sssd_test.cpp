@@ -655,9 +655,13 @@ TEST_F(SssdShutdownWithHttpRenders, SigtermFinishesQueuedRendersFirst) {
 TEST_F(Sssd, DragStreamsReducedFramesThenOneFullSizeStill) {
   WsClient c(port());
   ASSERT_TRUE(open(c, 320, 180, nullptr, /*interactive=*/true));
+  std::this_thread::sleep_for(400ms);  // a lone update, not part of an interaction
   ASSERT_TRUE(c.sendJson(paramsMsg(2, {{"stream", {{"interactive_scale", 0.5}, {"interactive_quality", 40},
                                                    {"still_after_ms", 300}}}})));
-  ASSERT_TRUE(c.readFrameWithSeq(2));
+  // How frames are streamed does not change what they show: no frame for it.
+  auto unchanged = c.readType("unchanged");
+  ASSERT_TRUE(unchanged) << c.error();
+  EXPECT_EQ((*unchanged)["seq"], 2);
   // A drag: 25 camera updates at 60 Hz.
   const uint32_t first = 10, count = 25;
   for (uint32_t i = 0; i < count; ++i) {
