@@ -4,8 +4,11 @@
   corpus/fuzz_gltf/triangle.glb  one triangle: POSITION, NORMAL, TEXCOORD_0, uint16 indices
   corpus/fuzz_gltf/quad_tree.glb two triangles in a child node with TRS, uint8 indices, strided
 
-Run from tests/fuzz/: python3 make_seed_glb.py
+  python3 make_seed_glb.py [OUT_DIR]   (default: corpus/fuzz_gltf beside this script)
+
+.ci/fuzz writes them into build-fuzz/seeds/fuzz_gltf: no model file is committed.
 """
+import sys
 import json
 import struct
 from pathlib import Path
@@ -82,7 +85,7 @@ def quad_tree():
 
 
 if __name__ == "__main__":
-    out = Path(__file__).resolve().parent / "corpus" / "fuzz_gltf"
+    out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent / "corpus" / "fuzz_gltf"
     out.mkdir(parents=True, exist_ok=True)
     (out / "triangle.glb").write_bytes(triangle())
     (out / "quad_tree.glb").write_bytes(quad_tree())
