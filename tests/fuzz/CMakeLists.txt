@@ -13,7 +13,8 @@ sss_fuzz_target(fuzz_params params_fuzz.cpp)
 target_link_libraries(fuzz_params PRIVATE sss_proto nlohmann_json::nlohmann_json)
 
 set(SSS_FUZZ_SERVER_SOURCES ${CMAKE_SOURCE_DIR}/server/protocol.cpp
-    ${CMAKE_SOURCE_DIR}/server/request_handler.cpp ${CMAKE_SOURCE_DIR}/server/static_files.cpp)
+    ${CMAKE_SOURCE_DIR}/server/request_handler.cpp ${CMAKE_SOURCE_DIR}/server/static_files.cpp
+    ${CMAKE_SOURCE_DIR}/server/access_control.cpp)
 add_library(sss_fuzz_server STATIC ${SSS_FUZZ_SERVER_SOURCES})
 target_include_directories(sss_fuzz_server PUBLIC ${CMAKE_SOURCE_DIR}/server)
 target_compile_definitions(sss_fuzz_server PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW
