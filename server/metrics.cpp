@@ -86,12 +86,6 @@ void Metrics::observePass(const std::string& pass, double seconds) {
   h->observe(seconds);
 }
 
-uint64_t Metrics::passCount(const std::string& pass) const {
-  std::lock_guard lock(passMutex_);
-  auto it = passes_.find(pass);
-  return it == passes_.end() ? 0 : it->second->count();
-}
-
 void Metrics::countHttp(const std::string& route, unsigned status) {
   std::lock_guard lock(httpMutex_);
   ++http_[{route, status}];

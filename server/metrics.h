@@ -87,7 +87,6 @@ class Metrics {
 
   // GPU time of one pass of one frame ("gbuffer", "sss_h", ..., "readback").
   void observePass(const std::string& pass, double seconds);
-  uint64_t passCount(const std::string& pass) const;
 
   void countHttp(const std::string& route, unsigned status);
   uint64_t httpCount(const std::string& route, unsigned status) const;

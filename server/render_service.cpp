@@ -125,11 +125,7 @@ void RenderService::renderLoop(const RendererConfig& config, std::promise<void>&
     }
     retired.clear();  // here, on the render thread, where targets may be destroyed
     for (ClientId key : release) targets_.erase(key);
-    if (!release.empty()) {
-      uint64_t targetBytes = 0;
-      for (const auto& [id, t] : targets_) targetBytes += t ? t->deviceMemoryBytes() : 0;
-      targetBytes_ = targetBytes;
-    }
+    if (!release.empty()) updateTargetBytes();
     if (job) renderOne(job->first, std::move(job->second));
   }
   // Targets before their Renderer (renderer.h's destruction order). No encode is left: the
@@ -182,9 +178,7 @@ void RenderService::renderOne(ClientId key, Pending job) {
   metrics_.queueSeconds.observe(result.queueMs / 1000.0);
   if (frame.sceneReused) metrics_.scenesReused.inc();
   for (const auto& pass : frame.passes) metrics_.observePass(pass.name, pass.gpuMs / 1000.0);
-  uint64_t targetBytes = 0;
-  for (const auto& [id, t] : targets_) targetBytes += t ? t->deviceMemoryBytes() : 0;
-  targetBytes_ = targetBytes;
+  updateTargetBytes();
   result.width = frame.width;
   result.height = frame.height;
 
@@ -224,6 +218,12 @@ void RenderService::renderOne(ClientId key, Pending job) {
     done(std::move(result));
   };
   encoder_->encode(std::move(task));
+}
+
+void RenderService::updateTargetBytes() {
+  uint64_t bytes = 0;
+  for (const auto& [id, t] : targets_) bytes += t ? t->deviceMemoryBytes() : 0;
+  targetBytes_ = bytes;
 }
 
 void RenderService::finished(ClientId key) {

@@ -89,6 +89,7 @@ class RenderService {
 
   void renderLoop(const RendererConfig& config, std::promise<void>& ready);
   void renderOne(ClientId key, Pending job);
+  void updateTargetBytes();  // render thread: the sum of targets_' device memory
   // On the render thread when a render failed: the key may render again.
   void finished(ClientId key);
   // From an encoder thread: one of the key's frames is encoded; `target` goes back to the
