@@ -6,8 +6,8 @@
 //
 // Health, static files, a WebSocket session (hello, frames, seq, resize, ping, a schema error),
 // an HTTP render (JPEG signature and size) and bad requests (400 with a JSON error naming the
-// field). No dependencies: Node's fetch and a minimal RFC 6455 client over node:net (Node 20
-// has no WebSocket client). Every wait is bounded; the exit code is the number of failures.
+// field). No dependencies: Node's fetch and a minimal RFC 6455 client over node:net (Node 18,
+// Debian 12's, and Node 20 have no WebSocket client). Every wait is bounded; the exit code is the number of failures.
 import net from "node:net";
 import crypto from "node:crypto";
 

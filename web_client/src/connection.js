@@ -1,13 +1,14 @@
 // The WebSocket to sssd's /ws, with automatic reconnect. It knows the transport only (states,
 // seq numbers, frames, keep-alive); what to send after a (re)connect is main.js's business.
 //
-// Events (all CustomEvent, data in `detail`):
+// Events (all DetailEvent, data in `detail`):
 //   state  { state, attempt, delayMs, reason }   state: connecting | connected | reconnecting |
 //                                                 server-full | disconnected
 //   hello  the server's hello message             (a fresh session: restore everything now)
 //   frame  decoded frame (frame_header.js)
 //   error  a server error message ({seq, error:{code,message,field}})
 //   pong   { seq, rttMs, serverTimeMs }
+import { DetailEvent } from "./events.js";
 import { decodeFrame } from "./frame_header.js";
 
 const PING_INTERVAL_MS = 5000;
@@ -88,7 +89,7 @@ export class Connection extends EventTarget {
   #setState(state, extra = {}) {
     this.state = state;
     this.dispatchEvent(
-      new CustomEvent("state", { detail: { state, attempt: this.attempt, ...extra } }),
+      new DetailEvent("state", { state, attempt: this.attempt, ...extra }),
     );
   }
 
@@ -139,7 +140,7 @@ export class Connection extends EventTarget {
         // are not answers to an update and get no latency.
         for (const s of this.sentAt.keys()) if (s <= frame.seq) this.sentAt.delete(s);
       }
-      this.dispatchEvent(new CustomEvent("frame", { detail: frame }));
+      this.dispatchEvent(new DetailEvent("frame", frame));
       return;
     }
     let msg;
@@ -154,22 +155,20 @@ export class Connection extends EventTarget {
       this.attempt = 0;
       this.#setState("connected", { session: msg.session });
       this.#startPings();
-      this.dispatchEvent(new CustomEvent("hello", { detail: msg }));
+      this.dispatchEvent(new DetailEvent("hello", msg));
     } else if (msg.type === "pong") {
       const t0 = this.pingSentAt.get(msg.seq);
       this.pingSentAt.delete(msg.seq);
       if (t0 !== undefined) this.rttMs = performance.now() - t0;
       this.dispatchEvent(
-        new CustomEvent("pong", {
-          detail: { seq: msg.seq, rttMs: this.rttMs, serverTimeMs: msg.server_time_ms },
-        }),
+        new DetailEvent("pong", { seq: msg.seq, rttMs: this.rttMs, serverTimeMs: msg.server_time_ms }),
       );
     } else if (msg.type === "unchanged") {
       // The message changed nothing: the frame on screen already answers it.
       for (const s of this.sentAt.keys()) if (s <= msg.seq) this.sentAt.delete(s);
-      this.dispatchEvent(new CustomEvent("unchanged", { detail: msg }));
+      this.dispatchEvent(new DetailEvent("unchanged", msg));
     } else if (msg.type === "error") {
-      this.dispatchEvent(new CustomEvent("error", { detail: msg }));
+      this.dispatchEvent(new DetailEvent("error", msg));
     }
   }
 

@@ -4,6 +4,7 @@
 // decoded image outlives its frame (trame's remote view grew without bound by keeping them).
 // Only one decode runs at a time; frames arriving meanwhile replace each other ("latest wins",
 // like the server), so a slow decoder skips frames instead of queueing them.
+import { DetailEvent } from "./events.js";
 
 export class FrameView extends EventTarget {
   constructor(canvas) {
@@ -63,7 +64,7 @@ export class FrameView extends EventTarget {
       this.framesDrawn += 1;
       if (frame.interactive) this.interactiveDrawn += 1;
       // The Blob is referenced by `frame` only; dropping `jpeg` lets it go with the next frame.
-      this.dispatchEvent(new CustomEvent("drawn", { detail: frame }));
+      this.dispatchEvent(new DetailEvent("drawn", frame));
     }
     this.decoding = false;
   }

@@ -2,6 +2,7 @@
 // the server's session dies with a restart, so on every (re)connect the whole state is sent
 // again. Edits between two animation frames accumulate in one merge patch, which main.js
 // sends at most once per frame (vtk.js RemoteView coalesces camera updates the same way).
+import { DetailEvent } from "./events.js";
 import { clone, equalValues, getIn, leaves, mergePatch, nodeAt, sanitize, setIn } from "./schema.js";
 
 export class ParamStore extends EventTarget {
@@ -28,7 +29,7 @@ export class ParamStore extends EventTarget {
     if (equalValues(v, this.get(path))) return v;
     setIn(this.state, path, v);
     this.#addPending(path);
-    this.dispatchEvent(new CustomEvent("change", { detail: { paths: [path], source } }));
+    this.dispatchEvent(new DetailEvent("change", { paths: [path], source }));
     return v;
   }
 
@@ -45,7 +46,7 @@ export class ParamStore extends EventTarget {
       paths.push(leaf.path);
     }
     if (paths.length)
-      this.dispatchEvent(new CustomEvent("change", { detail: { paths, source } }));
+      this.dispatchEvent(new DetailEvent("change", { paths, source }));
     return paths.length;
   }
 
