@@ -49,6 +49,7 @@ std::vector<uint8_t> encodeFrameMessage(FrameHeader h, std::span<const uint8_t> 
   putU32(p + 40, h.flags);
   putU32(p + 44, h.viewWidth ? h.viewWidth : h.width);
   putU32(p + 48, h.viewHeight ? h.viewHeight : h.height);
+  putU32(p + 52, h.samples ? h.samples : 1);
   if (!payload.empty()) std::memcpy(p + FrameHeader::kSize, payload.data(), payload.size());
   return out;
 }
@@ -76,11 +77,12 @@ std::optional<FrameHeader> decodeFrameHeader(std::span<const uint8_t> m, std::st
   h.payloadBytes = getU32(p + 36);
   h.viewWidth = h.width;
   h.viewHeight = h.height;
-  if (headerBytes >= FrameHeader::kSize) {
+  if (headerBytes >= FrameHeader::kViewSize) {
     h.flags = getU32(p + 40);
     h.viewWidth = getU32(p + 44);
     h.viewHeight = getU32(p + 48);
   }
+  if (headerBytes >= FrameHeader::kSize) h.samples = getU32(p + 52);
   if (size_t(headerBytes) + h.payloadBytes != m.size())
     return fail("payload size field does not match the message length");
   return h;

@@ -1,14 +1,18 @@
-// The binary frame message: a little-endian header, then the JPEG bytes.
+// The binary frame message: a little-endian header, then the image bytes.
 // Layout (proto/protocol.md, "Frames"):
-//   0  char[4] magic "SSSF"     4  u16 version (1)      6  u16 header bytes (52)
+//   0  char[4] magic "SSSF"     4  u16 version (1)      6  u16 header bytes (56)
 //   8  u32 frame number        12  u32 seq of the last client message applied
 //  16  u32 width               20  u32 height           (of the JPEG)
 //  24  f32 render ms           28  f32 encode ms
 //  32  f32 queue ms            36  u32 payload bytes (the JPEG that follows)
-//  40  u32 flags (bit 0: interactive, a reduced frame; a full-size still follows)
+//  40  u32 flags (bit 0: interactive, a reduced frame; a full-size still follows;
+//                 bit 1: refinement, a still refined by more samples of the same state)
 //  44  u32 view width          48  u32 view height      (the size the frame is shown at)
-// Fields from byte 40 on were appended within version 1: a reader takes the JPEG from the
-// header-bytes field, and a 40-byte header means flags 0 and a view size equal to the JPEG's.
+//  52  u32 samples (the samples accumulated in this frame: 1 for interactive frames and
+//                   first stills, up to stream.still_samples for refinement frames)
+// Fields from byte 40 on were appended within version 1: a reader takes the image from the
+// header-bytes field; a 40-byte header means flags 0 and a view size equal to the image's, a
+// 52-byte one samples 1.
 // Shared by sssd, sss-load and the tests; no dependencies beyond the standard library.
 #pragma once
 
@@ -24,9 +28,11 @@ namespace sss::server {
 struct FrameHeader {
   static constexpr char kMagic[4] = {'S', 'S', 'S', 'F'};
   static constexpr uint16_t kVersion = 1;
-  static constexpr size_t kSize = 52;
-  static constexpr size_t kMinSize = 40;  // the header before flags and view size
+  static constexpr size_t kSize = 56;
+  static constexpr size_t kMinSize = 40;       // the header before flags and view size
+  static constexpr size_t kViewSize = 52;      // ... before samples
   static constexpr uint32_t kInteractive = 1u;
+  static constexpr uint32_t kRefinement = 2u;
 
   uint32_t frame = 0;
   uint32_t seq = 0;
@@ -39,7 +45,9 @@ struct FrameHeader {
   uint32_t flags = 0;
   uint32_t viewWidth = 0;
   uint32_t viewHeight = 0;
+  uint32_t samples = 1;
   bool interactive() const { return (flags & kInteractive) != 0; }
+  bool refinement() const { return (flags & kRefinement) != 0; }
 };
 
 // Header followed by `payload`, ready to send as one binary WebSocket message.

@@ -51,7 +51,16 @@ test("frame header: fields, JPEG from the declared header size, bad frames refus
   new DataView(i).setUint32(44, 960, true);
   new DataView(i).setUint32(48, 540, true);
   const h = decodeFrame(i);
-  assert.deepEqual([h.interactive, h.viewWidth, h.viewHeight], [true, 960, 540]);
+  assert.deepEqual([h.interactive, h.viewWidth, h.viewHeight, h.samples], [true, 960, 540, 1]);
+  // The 56-byte header: a refinement frame and the samples it holds.
+  const r = frameMessage({ headerBytes: 56 });
+  new DataView(r).setUint32(40, 2, true);
+  new DataView(r).setUint32(44, 480, true);
+  new DataView(r).setUint32(48, 270, true);
+  new DataView(r).setUint32(52, 16, true);
+  const rf = decodeFrame(r);
+  assert.deepEqual([rf.interactive, rf.refinement, rf.samples], [false, true, 16]);
+  assert.deepEqual([f.refinement, f.samples], [false, 1]);
   const bad = frameMessage();
   new DataView(bad).setUint8(0, 0x58);
   assert.throws(() => decodeFrame(bad), /magic/);

@@ -18,6 +18,7 @@ TEST(FrameHeader, RoundTrip) {
   h.flags = FrameHeader::kInteractive;
   h.viewWidth = 640;
   h.viewHeight = 360;
+  h.samples = 8;
   const std::vector<uint8_t> jpeg = {0xFF, 0xD8, 0xFF, 0xD9};
   auto msg = encodeFrameMessage(h, jpeg);
   ASSERT_EQ(msg.size(), FrameHeader::kSize + jpeg.size());
@@ -35,8 +36,31 @@ TEST(FrameHeader, RoundTrip) {
   EXPECT_TRUE(d->interactive());
   EXPECT_EQ(d->viewWidth, 640u);
   EXPECT_EQ(d->viewHeight, 360u);
-  EXPECT_EQ(msg[52], 0xFF);
-  EXPECT_EQ(msg[53], 0xD8);
+  EXPECT_EQ(d->samples, 8u);
+  EXPECT_FALSE(d->refinement());
+  EXPECT_EQ(msg[56], 0xFF);
+  EXPECT_EQ(msg[57], 0xD8);
+}
+
+TEST(FrameHeader, AFiftyTwoByteHeaderReadsAsOneSample) {
+  FrameHeader h;
+  h.width = 320;
+  h.height = 180;
+  h.flags = FrameHeader::kRefinement;
+  h.viewWidth = 640;
+  h.viewHeight = 360;
+  h.samples = 16;
+  auto m = encodeFrameMessage(h, std::vector<uint8_t>{1, 2, 3});
+  // The layout before samples: the same 52 bytes, then the payload.
+  std::vector<uint8_t> old(m.begin(), m.begin() + 52);
+  old[6] = 52;
+  old.insert(old.end(), {1, 2, 3});
+  auto d = decodeFrameHeader(old);
+  ASSERT_TRUE(d);
+  EXPECT_TRUE(d->refinement());
+  EXPECT_EQ(d->viewWidth, 640u);
+  EXPECT_EQ(d->samples, 1u);
+  EXPECT_EQ(d->payloadBytes, 3u);
 }
 
 TEST(FrameHeader, AFortyByteHeaderReadsAsAStillAtItsOwnSize) {
@@ -68,7 +92,7 @@ TEST(FrameHeader, LittleEndianLayoutIsTheDocumentedOne) {
   EXPECT_EQ(std::string(m.begin(), m.begin() + 4), "SSSF");
   EXPECT_EQ(m[4], 1);  // version
   EXPECT_EQ(m[5], 0);
-  EXPECT_EQ(m[6], 52);  // header bytes
+  EXPECT_EQ(m[6], 56);  // header bytes
   EXPECT_EQ(m[7], 0);
   EXPECT_EQ(m[8], 0x04);  // frame, least significant byte first
   EXPECT_EQ(m[11], 0x01);
@@ -82,6 +106,7 @@ TEST(FrameHeader, LittleEndianLayoutIsTheDocumentedOne) {
   EXPECT_EQ(m[40], 0);  // flags: a still
   EXPECT_EQ(m[44], 0x40);  // view width defaults to the width
   EXPECT_EQ(m[48], 0xB4);
+  EXPECT_EQ(m[52], 1);  // samples: one unless refined
 }
 
 TEST(FrameHeader, RejectsMalformedMessages) {

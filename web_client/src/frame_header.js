@@ -6,12 +6,16 @@ export const FRAME_VERSION = 1;
 export const FRAME_HEADER_MIN = 40;
 
 export const FRAME_HEADER_V1_EXTENDED = 52; // + flags, view width, view height
+export const FRAME_HEADER_V1_SAMPLES = 56; // + samples
 export const FLAG_INTERACTIVE = 1;
+export const FLAG_REFINEMENT = 2;
 
 /**
- * { number, seq, width, height, viewWidth, viewHeight, interactive, renderMs, encodeMs,
- *   queueMs, jpeg: Blob, bytes } or throws. `interactive` frames are reduced (the server
- * renders them smaller while updates keep arriving) and are shown at viewWidth x viewHeight.
+ * { number, seq, width, height, viewWidth, viewHeight, interactive, refinement, samples,
+ *   renderMs, encodeMs, queueMs, jpeg: Blob, bytes } or throws. `interactive` frames are
+ * reduced (the server renders them smaller while updates keep arriving) and are shown at
+ * viewWidth x viewHeight; `refinement` frames refine the still of the same state, holding
+ * `samples` samples (1 for every other frame).
  */
 export function decodeFrame(buf) {
   if (!(buf instanceof ArrayBuffer) || buf.byteLength < FRAME_HEADER_MIN)
@@ -31,12 +35,15 @@ export function decodeFrame(buf) {
   const width = v.getUint32(16, true);
   const height = v.getUint32(20, true);
   const extended = headerBytes >= FRAME_HEADER_V1_EXTENDED;
+  const flags = extended ? v.getUint32(40, true) : 0;
   return {
     number: v.getUint32(8, true),
     seq: v.getUint32(12, true),
     width,
     height,
-    interactive: extended ? (v.getUint32(40, true) & FLAG_INTERACTIVE) !== 0 : false,
+    interactive: (flags & FLAG_INTERACTIVE) !== 0,
+    refinement: (flags & FLAG_REFINEMENT) !== 0,
+    samples: headerBytes >= FRAME_HEADER_V1_SAMPLES ? v.getUint32(52, true) : 1,
     viewWidth: extended ? v.getUint32(44, true) : width,
     viewHeight: extended ? v.getUint32(48, true) : height,
     renderMs: v.getFloat32(24, true),
