@@ -3,11 +3,14 @@
 //   shadow maps -> gbuffer -> SSS (separable or six-Gaussian) -> bloom -> composite -> readback.
 #include "renderer.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <utility>
 #include <stdexcept>
 
@@ -29,8 +32,25 @@
 #include "vk/context.h"
 #include "vk/resources.h"
 
+// Under valgrind --tool=callgrind, the CPU profile (RendererConfig::profilePassCpu) also dumps
+// the instruction counts of each pass: deterministic, whatever else loads the machine.
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#define SSS_CALLGRIND_DUMP(name) CALLGRIND_DUMP_STATS_AT(name)
+#define SSS_CALLGRIND_START() CALLGRIND_START_INSTRUMENTATION
+#else
+#define SSS_CALLGRIND_DUMP(name) (void)(name)
+#define SSS_CALLGRIND_START() (void)0
+#endif
+
 namespace sss {
 namespace {
+
+double processCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
 
 GpuMesh upload(const vkx::Context& ctx, const vk::raii::CommandPool& pool, const MeshData& mesh) {
   GpuMesh gpu;
@@ -206,7 +226,17 @@ struct Renderer::Impl {
         bloom(ctx),
         composite(ctx) {}
 
+  bool profilePassCpu = false;
+
   Samplers samplers() const { return {*linearClamp, *nearestClamp, *textureSampler, *shadowSampler}; }
+
+  void submitAndWait(const vk::raii::CommandBuffer& cmd, const vk::raii::Fence& fence) const {
+    vk::CommandBufferSubmitInfo cmdInfo{.commandBuffer = *cmd};
+    ctx.queue().submit2(vk::SubmitInfo2{.commandBufferInfoCount = 1, .pCommandBufferInfos = &cmdInfo}, *fence);
+    if (ctx.device().waitForFences(*fence, VK_TRUE, UINT64_MAX) != vk::Result::eSuccess)
+      throw RendererError("waiting for the frame's fence failed");
+    ctx.device().resetFences(*fence);
+  }
 };
 
 std::unique_ptr<Renderer> Renderer::create(const RendererConfig& config) {
@@ -221,7 +251,9 @@ std::unique_ptr<Renderer> Renderer::create(const RendererConfig& config) {
   ImageData normal = flipRows(loadImage(dir / "Infinite-Level_02_Tangent_SmoothUV.jpg"));
   ImageData specular = flipRows(loadImage(dir / "Map-SPEC.jpg"));
   try {
-    return std::unique_ptr<Renderer>(new Renderer(std::make_unique<Impl>(config, headMesh, albedo, normal, specular)));
+    auto impl = std::make_unique<Impl>(config, headMesh, albedo, normal, specular);
+    impl->profilePassCpu = config.profilePassCpu;
+    return std::unique_ptr<Renderer>(new Renderer(std::move(impl)));
   } catch (const vk::SystemError& e) {
     throw RendererError(std::string("Vulkan initialisation failed: ") + e.what());
   }
@@ -289,7 +321,23 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params) {
     const auto& cmd = t.cmd;
     cmd.reset();
     cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
-    FrameRecorder rec(cmd, *t.queries, RenderTarget::Impl::kMaxTimestamps);
+    std::vector<double> passCpu;
+    double cpuMark = processCpuMs();
+    std::function<void(const std::string&)> afterPass;
+    // (with valgrind --instr-atstart=no, start-up and its shader compiles run uninstrumented)
+    if (r.profilePassCpu) SSS_CALLGRIND_START();
+    if (r.profilePassCpu)
+      afterPass = [&](const std::string& pass) {
+        cmd.end();
+        r.submitAndWait(cmd, t.fence);
+        SSS_CALLGRIND_DUMP(pass.c_str());
+        cmd.reset();
+        cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
+        const double now = processCpuMs();
+        passCpu.push_back(now - cpuMark);
+        cpuMark = now;
+      };
+    FrameRecorder rec(cmd, *t.queries, RenderTarget::Impl::kMaxTimestamps, afterPass);
     Samplers samplers = r.samplers();
     vkx::Image* diffuse = &t.diffuse;
     if (!reuseScene) {
@@ -337,11 +385,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params) {
     cmd.end();
 
     auto submitted = std::chrono::steady_clock::now();
-    vk::CommandBufferSubmitInfo cmdInfo{.commandBuffer = *cmd};
-    r.ctx.queue().submit2(vk::SubmitInfo2{.commandBufferInfoCount = 1, .pCommandBufferInfos = &cmdInfo}, *t.fence);
-    if (r.ctx.device().waitForFences(*t.fence, VK_TRUE, UINT64_MAX) != vk::Result::eSuccess)
-      throw RendererError("waiting for the frame's fence failed");
-    r.ctx.device().resetFences(*t.fence);
+    r.submitAndWait(cmd, t.fence);
     auto signalled = std::chrono::steady_clock::now();
 
     uint32_t count = rec.timestampCount();
@@ -366,7 +410,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params) {
     for (uint32_t i = 0; i + 1 < count; ++i) {
       double ms = double(stamps[i + 1] - stamps[i]) * msPerTick;
       const std::string& name = rec.passNames()[i];
-      frame.passes.push_back({name, ms});
+      frame.passes.push_back({name, ms, i < passCpu.size() ? passCpu[i] : 0.0});
       if (name == "readback") frame.readbackMs += ms;
       else frame.gpuMs += ms;
     }

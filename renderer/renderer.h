@@ -36,11 +36,15 @@ struct RendererConfig {
   bool validation = false;
   // Print validation messages to stderr (they are always counted).
   bool printValidationMessages = true;
+  // Submit and wait after every pass to measure each one's process CPU time (sss-bench
+  // --cpu-passes): on a CPU device that is its cost whatever else the machine runs. Slower.
+  bool profilePassCpu = false;
 };
 
 struct PassTiming {
   std::string name;  // "gbuffer", "sss_h", "sss_v", "bloom_bright", ...
   double gpuMs = 0.0;
+  double cpuMs = 0.0;  // process CPU time, only with RendererConfig::profilePassCpu
 };
 
 // One rendered frame. `rgba` points into one of the target's two mapped readback buffers, used

@@ -5,8 +5,9 @@
 
 namespace sss {
 
-FrameRecorder::FrameRecorder(const vk::raii::CommandBuffer& cmd, vk::QueryPool queries, uint32_t maxTimestamps)
-    : cmd_(cmd), queries_(queries), maxTimestamps_(maxTimestamps) {
+FrameRecorder::FrameRecorder(const vk::raii::CommandBuffer& cmd, vk::QueryPool queries, uint32_t maxTimestamps,
+                             std::function<void(const std::string&)> afterPass)
+    : cmd_(cmd), queries_(queries), maxTimestamps_(maxTimestamps), afterPass_(std::move(afterPass)) {
   cmd_.resetQueryPool(queries_, 0, maxTimestamps_);
   cmd_.writeTimestamp2(vk::PipelineStageFlagBits2::eAllCommands, queries_, 0);
 }
@@ -15,6 +16,7 @@ void FrameRecorder::endPass(std::string name) {
   if (names_.size() + 1 >= maxTimestamps_) throw std::logic_error("too many passes for the timestamp pool");
   names_.push_back(std::move(name));
   cmd_.writeTimestamp2(vk::PipelineStageFlagBits2::eAllCommands, queries_, static_cast<uint32_t>(names_.size()));
+  if (afterPass_) afterPass_(names_.back());
 }
 
 void beginRendering(const vk::raii::CommandBuffer& cmd, std::initializer_list<ColorAttachment> colors,

@@ -3,6 +3,7 @@
 // input images to output images of a RenderTarget; it records its own layout transitions.
 #pragma once
 
+#include <functional>
 #include <initializer_list>
 #include <optional>
 #include <string>
@@ -27,7 +28,11 @@ struct Samplers {
 
 class FrameRecorder {
  public:
-  FrameRecorder(const vk::raii::CommandBuffer& cmd, vk::QueryPool queries, uint32_t maxTimestamps);
+  // `afterPass` (optional; sss-bench's CPU profile) runs after each pass's closing timestamp
+  // with the pass's name: it may submit what was recorded so far and wait, so each pass can be
+  // timed on its own.
+  FrameRecorder(const vk::raii::CommandBuffer& cmd, vk::QueryPool queries, uint32_t maxTimestamps,
+                std::function<void(const std::string&)> afterPass = nullptr);
   const vk::raii::CommandBuffer& cmd() const { return cmd_; }
   // Closes the current pass's timing window: GPU time since the previous mark.
   void endPass(std::string name);
@@ -39,6 +44,7 @@ class FrameRecorder {
   vk::QueryPool queries_;
   uint32_t maxTimestamps_;
   std::vector<std::string> names_;
+  std::function<void(const std::string&)> afterPass_;
 };
 
 struct ColorAttachment {

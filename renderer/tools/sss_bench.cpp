@@ -3,6 +3,7 @@
 //
 //   sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]
 //             [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features]
+//             [--cold] [--cpu-passes]
 //
 // --set changes the base parameters of every mode (e.g. --set camera.distance=1.2), so one
 // command measures a variant side by side with nothing else changed.
@@ -11,6 +12,10 @@
 // work whose inputs did not change, so repeating identical frames would time only the
 // post-processing. Shadow maps then come from the first frame (no light moves); --cold moves
 // the key light a little every frame too, so they are re-rendered each time.
+//
+// --cpu-passes submits and waits after every pass and reports each pass's process CPU time
+// (median) beside its GPU time: on lavapipe that is what a pass costs even while other work
+// loads the machine, which GPU (wall) time is not.
 #include <time.h>
 
 #include <algorithm>
@@ -32,7 +37,7 @@
 namespace {
 
 struct Stats {
-  double median = 0, p95 = 0;
+  double median = 0, p95 = 0, min = 0;
 };
 
 // CPU time of the whole process (every lavapipe worker thread included), in ms. On a CPU device
@@ -47,7 +52,7 @@ Stats stats(std::vector<double> v) {
   if (v.empty()) return {};
   std::sort(v.begin(), v.end());
   auto at = [&](double q) { return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))]; };
-  return {at(0.5), at(0.95)};
+  return {at(0.5), at(0.95), v.front()};
 }
 
 nlohmann::json toJson(const Stats& s) { return {{"median", s.median}, {"p95", s.p95}}; }
@@ -67,7 +72,7 @@ bool parseInt(const std::string& text, long lo, long hi, long& out) {
 
 int main(int argc, char** argv) {
   long width = 1280, height = 720, frames = 20, quality = 80;
-  bool json = false, withFeatures = true, cold = false;
+  bool json = false, withFeatures = true, cold = false, cpuPasses = false;
   std::string device;
   std::vector<std::string> sets;
   std::string modeList = "off,separable,six_gaussian";
@@ -84,9 +89,11 @@ int main(int argc, char** argv) {
     else if (a == "--modes") modeList = next();
     else if (a == "--no-features") withFeatures = false;
     else if (a == "--cold") cold = true;
+    else if (a == "--cpu-passes") cpuPasses = true;
     else if (a == "-h" || a == "--help") {
       std::cout << "usage: sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]\n"
-                   "                 [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features] [--cold]\n";
+                   "                 [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features] [--cold]\n"
+                   "                 [--cpu-passes]\n";
       return 0;
     } else return fail("unknown argument \"" + a + "\"");
   }
@@ -106,6 +113,7 @@ int main(int argc, char** argv) {
   try {
     sss::RendererConfig config;
     config.device = device;
+    config.profilePassCpu = cpuPasses;
     auto renderer = sss::Renderer::create(config);
     auto target = renderer->createTarget(uint32_t(width), uint32_t(height));
     nlohmann::json out = nlohmann::json::object();
@@ -118,7 +126,7 @@ int main(int argc, char** argv) {
       sss::RenderParams params;
       if (auto err = paramsFor(patch, params)) return fail(*err);
       std::vector<double> render, readback, encode, wall, cpu;
-      std::map<std::string, std::vector<double>> passes;
+      std::map<std::string, std::vector<double>> passes, passCpu;
       std::vector<std::string> order;
       const double yaw0 = params.camera.yaw;
       const double light0 = params.light.position[0];
@@ -141,22 +149,32 @@ int main(int argc, char** argv) {
         for (const auto& pass : frame.passes) {
           if (!passes.count(pass.name)) order.push_back(pass.name);
           passes[pass.name].push_back(pass.gpuMs);
+          passCpu[pass.name].push_back(pass.cpuMs);
         }
       }
-      nlohmann::json passJson = nlohmann::json::object();
+      nlohmann::json passJson = nlohmann::json::object(), passCpuJson = nlohmann::json::object();
       for (const auto& n : order) passJson[n] = stats(passes[n]).median;
+      // The minimum too: contention only ever adds CPU time (cache misses, lock spinning).
+      for (const auto& n : order) passCpuJson[n] = {{"median", stats(passCpu[n]).median}, {"min", stats(passCpu[n]).min}};
       out[name] = {{"render_ms", toJson(stats(render))},
                    {"readback_ms", toJson(stats(readback))},
                    {"encode_ms", toJson(stats(encode))},
                    {"frame_wall_ms", toJson(stats(wall))},
                    {"render_cpu_ms", toJson(stats(cpu))},
                    {"passes", passJson}};
+      if (cpuPasses) out[name]["passes_cpu_ms"] = passCpuJson;
       if (!json) {
         Stats r = stats(render), rb = stats(readback), e = stats(encode), w = stats(wall), c = stats(cpu);
         std::printf("%-13s render %7.1f ms (p95 %7.1f)  readback %5.1f (p95 %5.1f)  encode %5.1f (p95 %5.1f)  "
                     "frame wall %7.1f (p95 %7.1f)  render CPU %7.1f (p95 %7.1f)\n",
                     name, r.median, r.p95, rb.median, rb.p95, e.median, e.p95, w.median, w.p95, c.median, c.p95);
-        for (const auto& n : order) std::printf("    %-14s %7.2f ms\n", n.c_str(), stats(passes[n]).median);
+        for (const auto& n : order) {
+          if (cpuPasses)
+            std::printf("    %-14s %7.2f ms   CPU %7.2f ms (min %7.2f)\n", n.c_str(), stats(passes[n]).median,
+                        stats(passCpu[n]).median, stats(passCpu[n]).min);
+          else
+            std::printf("    %-14s %7.2f ms\n", n.c_str(), stats(passes[n]).median);
+        }
       }
     }
     // What each skin-fidelity feature costs: the default frame (separable SSS, three lights,

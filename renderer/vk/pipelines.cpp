@@ -1,6 +1,13 @@
 // Pipeline and layout factories (see pipelines.h).
 #include "vk/pipelines.h"
 
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+#include <vector>
+
 namespace sss::vkx {
 
 std::span<const uint32_t> embeddedShader(const std::string& name);
@@ -144,6 +151,20 @@ vk::raii::Pipeline PipelineBuilder::build(const vk::raii::PipelineLayout& layout
 }
 
 vk::raii::ShaderModule loadShader(const vk::raii::Device& device, const std::string& name) {
+  // Shader development: $SSS_SHADER_OVERRIDE_DIR/<name>.spv (glslangValidator -V output), when
+  // present, replaces the embedded module, so a shader variant can be measured without a
+  // rebuild (and two variants side by side).
+  if (const char* dir = std::getenv("SSS_SHADER_OVERRIDE_DIR"); dir && *dir) {
+    std::ifstream file(std::filesystem::path(dir) / (name + ".spv"), std::ios::binary);
+    if (file) {
+      std::vector<char> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+      if (bytes.empty() || bytes.size() % 4 != 0)
+        throw std::runtime_error("SSS_SHADER_OVERRIDE_DIR: " + name + ".spv is not SPIR-V");
+      return vk::raii::ShaderModule(device, vk::ShaderModuleCreateInfo{
+                                                .codeSize = bytes.size(),
+                                                .pCode = reinterpret_cast<const uint32_t*>(bytes.data())});
+    }
+  }
   auto code = embeddedShader(name);
   return vk::raii::ShaderModule(device, vk::ShaderModuleCreateInfo{.codeSize = code.size_bytes(), .pCode = code.data()});
 }
