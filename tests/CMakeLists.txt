@@ -48,6 +48,9 @@ if(SSS_BUILD_SERVER)
   add_subdirectory(e2e)
 endif()
 
+# docs/: the documentation's links and the README's length.
+add_subdirectory(docs)
+
 # fuzz/: libFuzzer targets, only in a fuzz build (SSS_FUZZ=ON, clang); .ci/fuzz runs them.
 if(SSS_FUZZ)
   add_subdirectory(fuzz)
