@@ -374,6 +374,66 @@ describe("web client in Chromium", { concurrency: false }, () => {
     await page.close();
   });
 
+  t("the panel adds fill and rim lights up to the schema's maximum and removes them", async (tc) => {
+    const node = schema.properties.lights;
+    const add = action("add-lights");
+    const hashLights = (page) =>
+      page.evaluate(() => JSON.parse(new URLSearchParams(location.hash.slice(1)).get("lights") ?? "null"));
+    // The seed's one-light scene: the list starts empty.
+    const page = await openClient("#lights=[]&camera.distance=0.4");
+    assert.deepEqual((await state(page)).lights, []);
+    assert.equal(await page.isDisabled(add), false);
+    const keyOnly = await grab(page);
+
+    // Add: the fill light of the default rig comes first; the frame shows it, the state and the
+    // URL hash carry it.
+    await page.click(add);
+    await page.waitForFunction(() => window.sss.state.lights.length === 1);
+    await settled(page);
+    assert.deepEqual((await state(page)).lights, [node.default[0]]);
+    const withFill = await grab(page);
+    const d = diff(keyOnly, withFill);
+    tc.diagnostic(`fill light added: mean ${d.mean.toFixed(2)}, ${(d.changed * 100).toFixed(2)} % changed`);
+    assert.ok(d.changed > 0.01, `adding the fill light changed only ${(d.changed * 100).toFixed(2)} % of pixels`);
+    await page.waitForFunction(() => location.hash.includes("lights="));
+    assert.deepEqual(await hashLights(page), [node.default[0]]);
+    // Its controls are there and steer it.
+    assert.ok((await page.locator(param("lights[0].intensity")).count()) > 0, "no controls for the added light");
+
+    // Up to maxItems; then Add is disabled.
+    for (let n = 2; n <= node.maxItems; n++) {
+      await page.click(add);
+      await page.waitForFunction((len) => window.sss.state.lights.length === len, n);
+    }
+    await settled(page);
+    assert.equal((await state(page)).lights.length, node.maxItems);
+    assert.equal(await page.isDisabled(add), true, `Add is still enabled with ${node.maxItems} lights`);
+    assert.match(await page.textContent(`[data-action="add-lights"]`), new RegExp(`${node.maxItems} of ${node.maxItems}`));
+
+    // Remove them, last first (the newest one's folder is open; the other is opened first).
+    for (let i = node.maxItems - 1; i >= 0; i--) {
+      const folder = page.locator(`[data-folder="lights[${i}]"]`);
+      if (!(await page.isVisible(`[data-action="remove-lights[${i}]"] button`)))
+        await folder.locator(":scope > .lil-title").click();
+      await page.click(action(`remove-lights[${i}]`));
+      await page.waitForFunction((len) => window.sss.state.lights.length === len, i);
+      assert.equal(await page.isDisabled(add), false, `Add is disabled with ${i} lights`);
+    }
+    await settled(page);
+    assert.deepEqual((await state(page)).lights, []);
+    await page.waitForFunction(() => new URLSearchParams(location.hash.slice(1)).get("lights") === "[]");
+    const again = diff(keyOnly, await grab(page));
+    assert.ok(again.mean < 0.5, `with the lights removed the view differs from the key light alone (mean ${again.mean})`);
+    assert.equal(await page.locator('[data-folder^="lights["]').count(), 0, "folders of removed lights remain");
+
+    // A list set from outside (the URL) rebuilds the panel's folders.
+    await page.evaluate((h) => (location.hash = h), `#lights=${JSON.stringify(node.default.slice(0, 1))}`);
+    await page.waitForFunction(() => window.sss.state.lights.length === 1);
+    await page.waitForSelector('[data-folder="lights[0]"]', { state: "attached" });
+    assert.deepEqual(page.consoleErrors, []);
+    await page.close();
+  });
+
   t("a full server is reported as such, and the client gets in once a session frees up", async () => {
     // sssd runs with --max-sessions 3 (harness): the fourth page is refused.
     const pages = [await openClient(), await openClient(), await openClient()];

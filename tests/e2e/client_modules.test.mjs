@@ -138,6 +138,9 @@ test("a list of records (the lights) survives the URL hash and is validated", as
   const hash = formatHash({ lights });
   const { patch } = parseHash(hash, schema);
   assert.deepEqual(patch.lights, lights);
+  // The seed's one-light scene: an empty list must come back empty, not as the defaults.
+  const empty = formatHash({ lights: [] });
+  assert.deepEqual(parseHash(empty, schema).patch.lights, []);
   assert.equal(sanitize(node, [{ position: [0, 0, 0] }]), undefined, "a record missing a required member");
   assert.equal(sanitize(node, [{ position: [0, 0, 0], shadow: true, extra: 1 }]), undefined, "an unknown member");
 });

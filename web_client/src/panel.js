@@ -7,6 +7,7 @@
 // ParamStore stays the single truth, and the models are refreshed from it when anything else
 // (a drag, the URL, a reset) changes the state.
 import GUI from "../vendor/lil-gui.esm.js";
+import { RecordList } from "./record_list.js";
 import { titleFor } from "./schema.js";
 
 // A slider over more steps than this is useless (yaw spans ten turns, time a million
@@ -27,6 +28,7 @@ export class Panel {
     this.gui = new GUI({ title: "Controls", container, width: 290 });
     this.gui.domElement.id = "panel";
     this.bindings = []; // { path, index?, model, prop, controller }
+    this.lists = []; // RecordList per list of records (the lights)
     for (const a of actions) this.#button(this.gui, a);
     this.#build(this.gui, schema, [], folderActions);
     store.addEventListener("change", (e) => {
@@ -42,6 +44,7 @@ export class Panel {
 
   refresh(paths) {
     const keys = paths && new Set(paths.map((p) => p.join(".")));
+    for (const list of this.lists) if (!keys || keys.has(list.key)) list.refresh();
     for (const b of this.bindings) {
       if (keys && !keys.has(b.path.join("."))) continue;
       const v = this.store.get(b.path);
@@ -156,54 +159,13 @@ export class Panel {
     console.warn(`sss: no control for parameter ${key} (type ${node.type})`);
   }
 
-  // A list of records (the fill and rim lights): one folder per element present when the panel
-  // is built, a control per member; every change sends the whole list (merge patches replace
-  // arrays). The number of elements is changed through the URL or the API, not here.
+  // A list of records (the fill and rim lights): its own folder, with Add and Remove
+  // (record_list.js).
   #records(folder, node, path, label) {
-    const key = path.join(".");
-    const list = this.store.get(path) ?? [];
-    list.forEach((_, i) => {
-      const sub = folder.addFolder(`${label} ${i + 1}`);
-      sub.domElement.dataset.folder = `${key}[${i}]`;
-      for (const [name, member] of Object.entries(node.items.properties ?? {})) {
-        const ui = member["x-ui"] ?? {};
-        const memberLabel = ui.label ?? name;
-        const write = (update) => {
-          const next = structuredClone(this.store.get(path));
-          if (!next?.[i]) return;
-          update(next[i]);
-          this.#set(path, next);
-        };
-        const bind = (prop, read, make, param) => {
-          const model = { [prop]: read(this.store.get(path)) };
-          const c = make(model, prop);
-          c.domElement.dataset.param = param;
-          if (member.description) c.domElement.title = member.description;
-          this.bindings.push({ path, model, prop, controller: c, read });
-          return c;
-        };
-        const param = `${key}[${i}].${name}`;
-        if (member.type === "boolean" || member.type === "string") {
-          const options = member.type === "string" ? (ui.presets ?? member.enum ?? []) : undefined;
-          bind("v", (v) => v?.[i]?.[name], (m, k) => sub.add(m, k, options).name(memberLabel), param)
-            .onChange((v) => write((e) => (e[name] = v)));
-        } else if (member.type === "number" || member.type === "integer") {
-          bind("v", (v) => v?.[i]?.[name], (m, k) => this.#number(sub, m, k, member, ui).name(memberLabel), param)
-            .onChange((v) => write((e) => (e[name] = v)));
-          if (ui.presets)
-            bind("p", (v) => v?.[i]?.[name], (m, k) => sub.add(m, k, ui.presets).name(`${memberLabel} preset`), param)
-              .onChange((v) => write((e) => (e[name] = v)));
-        } else if (member.type === "array") {
-          ["X", "Y", "Z", "W"].slice(0, member.maxItems ?? 3).forEach((axis, c) => {
-            bind(`c${c}`, (v) => v?.[i]?.[name]?.[c],
-                 (m, k) => this.#number(sub, m, k, member.items ?? {}, ui).name(`${memberLabel} ${axis}`),
-                 `${param}[${c}]`)
-              .onChange((v) => write((e) => (e[name][c] = v)));
-          });
-        }
-      }
-      sub.close();
-    });
+    const sub = folder.addFolder(label);
+    sub.domElement.dataset.folder = path.join(".");
+    const number = (f, model, prop, n, ui) => this.#number(f, model, prop, n, ui);
+    this.lists.push(new RecordList({ folder: sub, node, path, label, store: this.store, number }));
   }
 
   #number(folder, model, prop, node, ui) {

@@ -28,9 +28,10 @@ export function parseHash(hash, schema) {
 /** The hash for the state's non-default leaves ({ "camera.yaw": 30, ... }). */
 export function formatHash(changed) {
   const q = new URLSearchParams();
-  // Number arrays read well as "1,2,3"; lists of records (the lights) travel as JSON.
+  // Number arrays read well as "1,2,3"; lists of records (the lights) and empty lists travel
+  // as JSON ("lights=" would read back as no value, and the link would show the default rig).
   const text = (v) =>
-    Array.isArray(v) && v.every((x) => typeof x === "number") ? v.join(",")
+    Array.isArray(v) && v.length && v.every((x) => typeof x === "number") ? v.join(",")
     : typeof v === "object" ? JSON.stringify(v) : String(v);
   for (const [k, v] of Object.entries(changed)) q.set(k, text(v));
   // URLSearchParams escapes "," as %2C; the arrays read better unescaped and parse the same.
