@@ -12,6 +12,7 @@
 //            [-- extra sssd options]
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -298,6 +299,19 @@ int main(int argc, char** argv) {
   json brief = report;
   brief.erase("samples");
   std::cout << brief.dump() << "\n";
+  // The figures docs/soak.md records: RSS peak per minute of the run.
+  // (The last sample, a moment past the end, counts in the last minute.)
+  const int lastMinute = std::max(0, int(std::ceil(o.minutes)) - 1);
+  auto minuteOf = [&](const Sample& s) { return std::min(int(s.t / 60), lastMinute); };
+  std::string perMinute;
+  for (size_t i = 0; i < samples.size();) {
+    const int minute = minuteOf(samples[i]);
+    long peak = 0;
+    for (; i < samples.size() && minuteOf(samples[i]) == minute; ++i) peak = std::max(peak, samples[i].rssKiB);
+    perMinute += (perMinute.empty() ? "" : ", ") + std::to_string((peak + 512) / 1024);
+  }
+  std::cerr << "sss-soak: RSS peak per minute (MiB): " << perMinute << "; growth after the warm-up "
+            << growth * 100 << " % (bound " << o.rssGrowth * 100 << " %)\n";
   for (const auto& f : failures) std::cerr << "sss-soak: FAIL: " << f << "\n";
   return failures.empty() ? 0 : 1;
 }
