@@ -59,6 +59,32 @@ RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DSSS_BUILD_SERVER=O
  && echo "runtime packages:" $(cat /out/runtime-packages.txt)
 
 # ---------------------------------------------------------------------------------------------
+# The web client's tests under the Node.js a fresh Debian 12 gets (its nodejs package, 18.x):
+# the builder's Debian Node and sssd, plus Chromium and the npm dev dependencies
+# (playwright-core). Not part of the image; docker/test-container.sh builds this target and runs
+# tests/e2e/client_modules.test.mjs and client.test.mjs in it once (the host's ctest runs them
+# under whatever Node the machine has first on PATH, which may be newer).
+#   podman build --target webtest -f docker/Dockerfile -t sss-webtest .
+#   podman run --rm --network none --shm-size 512m -v "$PWD/.assets:/assets:ro" sss-webtest
+FROM builder AS webtest
+RUN apt-get update -qq \
+ && apt-get install -y -qq --no-install-recommends chromium \
+ && rm -rf /var/lib/apt/lists/*
+RUN --mount=type=secret,id=extra_ca \
+    if [ -s /run/secrets/extra_ca ]; then export NODE_EXTRA_CA_CERTS=/run/secrets/extra_ca; fi \
+ && cd web_client && npm ci --no-audit --no-fund --loglevel=error
+COPY web_client/index.html web_client/style.css web_client/
+COPY web_client/src/ web_client/src/
+# What ctest gives e2e_browser (tests/e2e/CMakeLists.txt): the server, the web root, validation.
+ENV SSSD_BIN=/src/build/bin/sssd \
+    SSS_WEB_ROOT=/src/web_client \
+    SSS_ASSET_DIR=/assets \
+    SSS_VALIDATION=1 \
+    TEST_OUTPUT_DIR=/test-output
+COPY docker/webtest.sh /usr/local/bin/sss-webtest
+CMD ["/usr/local/bin/sss-webtest"]
+
+# ---------------------------------------------------------------------------------------------
 FROM ${BASE_IMAGE} AS runtime
 ARG ASSETS=docker/no-assets
 ENV DEBIAN_FRONTEND=noninteractive

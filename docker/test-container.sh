@@ -9,9 +9,13 @@
 #      on 127.0.0.1 only, waits for /healthz and the image's HEALTHCHECK, and runs
 #      docker/container_test.mjs against it (health, web client, WebSocket frames, HTTP render,
 #      bad requests), and checks it runs as a non-root user;
-#   5. builds the same image with the assets baked in (--build-arg ASSETS=.assets; cached
+#   5. builds the Dockerfile's webtest target (the builder's Debian Node 18 and sssd, plus
+#      Chromium and the npm dev dependencies; cached builder layers) and runs the web client's
+#      module and browser tests in it once: CI's check that they pass under the Node.js a fresh
+#      Debian 12 gets;
+#   6. builds the same image with the assets baked in (--build-arg ASSETS=.assets; cached
 #      layers, seconds) and runs it with no mount;
-#   6. removes the containers and images it made, on success and on failure (trap); the base
+#   7. removes the containers and images it made, on success and on failure (trap); the base
 #      images stay.
 #
 # Environment: SSS_ASSET_DIR (default .assets/, which .ci/setup fills), SSS_JOBS (2),
@@ -33,25 +37,19 @@ unavailable() {
   exit 0
 }
 
-runtime="${SSS_PODMAN_RUNTIME:-runc}"
 jobs="${SSS_JOBS:-2}"
 slim_ref="docker.io/library/debian:bookworm-slim"
 builder_ref="docker.io/library/debian:bookworm"
 run_id="$$-$(date +%s)"
 image="localhost/sss-sssd:test-${run_id}"
 image_baked="localhost/sss-sssd:test-${run_id}-baked"
+image_webtest="localhost/sss-webtest:test-${run_id}"
 work="$(mktemp -d "${TMPDIR:-/tmp}/sss-container-test.XXXXXX")"
 containers=()
 images_before=""
 
-podman() { command podman --runtime "$runtime" "$@"; }
-# podman's default rlimits for containers (nofile 1048576) exceed this machine's hard limits and
-# the OCI runtime cannot raise them: ask for what the host allows (nproc capped at podman's own
-# default, which is what it can set here).
-cap() { local v="$1" max="$2"; if [ "$v" = unlimited ] || [ "$v" -gt "$max" ]; then echo "$max"; else echo "$v"; fi; }
-nofile="$(cap "$(ulimit -Hn)" 1048576)"
-nproc="$(cap "$(ulimit -Hu)" 32768)"
-limits=(--ulimit "nofile=$nofile:$nofile" --ulimit "nproc=$nproc:$nproc")
+# podman with runc and the rlimits this machine allows ($limits): docker/podman-env.sh.
+source "$root/docker/podman-env.sh"
 
 cleanup() {
   local rc=$?
@@ -70,7 +68,7 @@ cleanup() {
     podman images -a -q --no-trunc 2>/dev/null | sed 's/^sha256://' | sort -u > "$work/images.after"
     comm -13 "$work/images.before" "$work/images.after" | grep -v "^${keep:-none}$" | tac \
       | while read -r id; do podman rmi -f "$id" >/dev/null 2>&1; done
-    [ -n "$keep" ] || podman rmi -f "$image" "$image_baked" >/dev/null 2>&1
+    [ -n "$keep" ] || podman rmi -f "$image" "$image_baked" "$image_webtest" >/dev/null 2>&1
     local left
     left="$(podman images -a -q --no-trunc 2>/dev/null | sed 's/^sha256://' | sort -u \
             | comm -13 "$work/images.before" - | grep -v "^${keep:-none}$" | wc -l)"
@@ -159,6 +157,7 @@ EOF
   old="$(podman image inspect --format '{{.Id}}' "$slim_ref" "$builder_ref" 2>/dev/null | sort -u || true)"
   tar --numeric-owner -C "$rootfs" -c . \
     | podman import -q --change 'CMD ["/bin/bash"]' --change 'LABEL org.sss.base=debootstrap-minbase-bookworm' \
+        --change 'ENV PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin' \
         --message "debootstrap --variant=minbase bookworm $mirror" - "$slim_ref" >/dev/null
   podman tag "$slim_ref" "$builder_ref"
   rm -rf "$rootfs"
@@ -242,7 +241,28 @@ podman stop -t 15 "$name" >/dev/null 2>&1
   || die "sssd did not exit 0 on SIGTERM: $(podman logs "$name" 2>&1 | tail -5)"
 log "SIGTERM: sssd stopped cleanly"
 
-# --- 5. assets baked in ---------------------------------------------------------------------
+# --- 5. the web client's tests under Debian 12's Node.js ------------------------------------
+# The host's ctest ran them under the first node on PATH (a developer machine may have a newer
+# one); a fresh Debian 12 has its nodejs 18, which the builder stage installs from the same list.
+log "building $image_webtest (docker/Dockerfile --target webtest: builder + chromium + npm dev packages)"
+t_webtest=$(date +%s)
+build "$image_webtest" --target webtest
+log "webtest image built in $(( $(date +%s) - t_webtest )) s"
+webtest_out="${SSS_TEST_OUTPUT_DIR:-$root/build/test-output}/container-webtest"
+rm -rf "$webtest_out" && mkdir -p "$webtest_out"
+name="sss-webtest-${run_id}"
+containers+=("$name")
+# No network but the container's loopback: sssd, Chromium and the tests all run inside.
+t_webtest=$(date +%s)
+timeout 900 podman run --name "$name" "${limits[@]}" --network none --shm-size 512m \
+  -v "$assets:/assets:ro" -v "$webtest_out:/test-output" "$image_webtest" > "$work/webtest.log" 2>&1 \
+  || { tail -60 "$work/webtest.log" >&2; die "web client tests failed under the builder's Node.js (screenshots: $webtest_out)"; }
+grep -m1 '^webtest: Node.js' "$work/webtest.log" || die "the webtest container did not report its Node.js version"
+summary="$(grep -E '^# (tests|pass|fail|skipped|todo) ' "$work/webtest.log" | tr '\n' ' ')"
+case "$summary" in *"# fail 0 "*"# skipped 0 "*) ;; *) tail -40 "$work/webtest.log" >&2; die "web client tests under Debian's Node.js: $summary" ;; esac
+log "web client tests under Debian 12's Node.js passed in $(( $(date +%s) - t_webtest )) s: $summary"
+
+# --- 6. assets baked in ---------------------------------------------------------------------
 if [ -d "$root/.assets/LeePerrySmith" ]; then
   log "building $image_baked (--build-arg ASSETS=.assets; cached layers)"
   build "$image_baked" --build-arg ASSETS=.assets
