@@ -15,8 +15,13 @@
 #      Debian 12 gets;
 #   6. builds the same image with the assets baked in (--build-arg ASSETS=.assets; cached
 #      layers, seconds) and runs it with no mount;
-#   7. removes the containers and images it made, on success and on failure (trap); the base
-#      images stay.
+#   7. plays docker/k8s/deployment.yaml with `podman kube play` (the baked image substituted;
+#      what podman cannot run is adapted by docker/k8s/podman_play.py and said there), runs its
+#      startup, readiness and liveness probes (docker/k8s/kubelet_probe.py, podman healthcheck),
+#      checks /healthz and a render on the pod's published port and the pod's security context,
+#      and tears the pod down;
+#   8. removes the pods, containers and images it made, on success and on failure (trap); the
+#      base images stay.
 #
 # Environment: SSS_ASSET_DIR (default .assets/, which .ci/setup fills), SSS_JOBS (2),
 # SSS_PODMAN_RUNTIME (runc), SSS_DEBIAN_MIRROR (default: the first Debian URI of apt's sources),
@@ -275,5 +280,9 @@ else
   [ "${CI:-}" = "true" ] && die ".assets/ is missing: run .ci/setup before this script"
   log "no .assets/ (run .ci/setup): baked-assets image not tested"
 fi
+
+# --- 7. the Kubernetes Deployment, played by podman ------------------------------------------
+log "docker/k8s/test-podman-play.sh $image_baked"
+docker/k8s/test-podman-play.sh "$image_baked" || die "the Kubernetes Deployment under podman kube play failed"
 
 log "PASS: image $(( size_bytes / 1000000 )) MB; all container tests passed"
