@@ -46,6 +46,11 @@ struct RenderTarget::Impl {
   // Tone-mapped sRGB output and its host-visible copies: two, used in turn, so that a frame can
   // be encoded from one while the next frame is rendered into the other.
   vkx::Image output;
+  // Progressive refinement: the running mean of a still's samples (RGBA16F, linear light,
+  // tone-mapped), `accumSamples` samples of the state `accumKey`.
+  vkx::Image accum;
+  std::optional<RenderParams> accumKey;
+  uint32_t accumSamples = 0;
   std::array<vkx::Buffer, 2> readback;
   uint32_t nextReadback = 0;
   vkx::Buffer frameUniforms;  // gpu::FrameUniforms, host-visible
@@ -67,9 +72,10 @@ struct RenderTarget::Impl {
     bool operator==(const ShadowKey&) const = default;
   };
   std::array<std::optional<ShadowKey>, 3> shadowKeys;
-  // The parameters (less post-processing: sceneKeyOf in renderer.cpp) that the G-buffer and
-  // the SSS result in `diffuse` were rendered with.
+  // The parameters (less post-processing: sceneKeyOf in renderer.cpp) and the sample (its
+  // jitter) that the G-buffer and the SSS result in `diffuse` were rendered with.
   std::optional<RenderParams> sceneKey;
+  uint32_t sceneSample = 0;
 
   vk::raii::CommandPool pool{nullptr};
   vk::raii::CommandBuffer cmd{nullptr};

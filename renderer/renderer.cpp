@@ -16,6 +16,7 @@
 
 #include "gpu_types.h"
 #include "mipmaps.h"
+#include "passes/accumulate_pass.h"
 #include "passes/bloom_pass.h"
 #include "passes/composite_pass.h"
 #include "passes/gbuffer_pass.h"
@@ -160,6 +161,29 @@ std::vector<glm::vec3> worldPositions(const MeshData& mesh, const glm::mat4& mod
   return out;
 }
 
+// What an accumulation of samples shows: everything but how frames are streamed.
+RenderParams accumulationKeyOf(const RenderParams& p) {
+  RenderParams key = p;
+  key.stream = {};
+  return key;
+}
+
+// Sub-pixel camera jitter of sample k in pixels: none for the first sample (a still's first
+// frame is the image without refinement), then the Halton (2, 3) sequence, centred on the
+// pixel, which covers the pixel evenly for any number of samples.
+glm::vec2 cameraJitterPx(uint32_t k) {
+  if (k == 0) return glm::vec2(0.0f);
+  auto halton = [](uint32_t i, uint32_t base) {
+    float f = 1.0f, r = 0.0f;
+    for (; i > 0; i /= base) {
+      f /= float(base);
+      r += f * float(i % base);
+    }
+    return r;
+  };
+  return {halton(k, 2) - 0.5f, halton(k, 3) - 0.5f};
+}
+
 // The parameters that the G-buffer and SSS depend on: all but post-processing, and the clock
 // only while it moves the light.
 RenderParams sceneKeyOf(const RenderParams& p) {
@@ -196,6 +220,7 @@ struct Renderer::Impl {
   SssSixGaussianPass sssSixGaussian;
   BloomPass bloom;
   CompositePass composite;
+  AccumulatePass accumulation;
 
   Impl(const RendererConfig& config, const MeshData& headMesh, const ImageData& albedoImage,
        const ImageData& normalImage, const ImageData& specularImage)
@@ -224,11 +249,33 @@ struct Renderer::Impl {
         sssSeparable(ctx),
         sssSixGaussian(ctx),
         bloom(ctx),
-        composite(ctx) {}
+        composite(ctx),
+        accumulation(ctx) {}
 
   bool profilePassCpu = false;
 
   Samplers samplers() const { return {*linearClamp, *nearestClamp, *textureSampler, *shadowSampler}; }
+
+  // What one sample's images hold once its commands have completed (see commit).
+  struct SampleKeys {
+    RenderParams scene;
+    uint32_t sceneSample = 0;
+    std::array<std::optional<RenderTarget::Impl::ShadowKey>, gpu::kMaxLights> shadows;
+    bool sceneReused = false;
+    uint32_t shadowMapsRendered = 0;
+  };
+
+  // Records sample k of `params` into the target up to the composite (target.output):
+  // shadow maps, G-buffer and SSS (each skipped when its inputs did not change), bloom,
+  // composite.
+  SampleKeys recordSample(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k);
+  // After the sample's commands completed: its images may be reused.
+  static void commit(RenderTarget::Impl& t, const SampleKeys& keys) {
+    t.sceneKey = keys.scene;
+    t.sceneSample = keys.sceneSample;
+    for (size_t i = 0; i < keys.shadows.size(); ++i)
+      if (keys.shadows[i]) t.shadowKeys[i] = keys.shadows[i];
+  }
 
   void submitAndWait(const vk::raii::CommandBuffer& cmd, const vk::raii::Fence& fence) const {
     vk::CommandBufferSubmitInfo cmdInfo{.commandBuffer = *cmd};
@@ -284,135 +331,179 @@ std::unique_ptr<RenderTarget> Renderer::createTarget(uint32_t width, uint32_t he
   }
 }
 
-Frame Renderer::render(RenderTarget& target, const RenderParams& params) {
-  Impl& r = *impl_;
-  RenderTarget::Impl& t = *target.impl_;
+Renderer::Impl::SampleKeys Renderer::Impl::recordSample(FrameRecorder& rec, RenderTarget::Impl& t,
+                                                        const RenderParams& params, uint32_t k) {
   const float aspect = float(t.extent.width) / float(t.extent.height);
-  try {
-    auto uniforms = makeFrameUniforms(params, aspect);
-    uniforms.maps.z = r.specularMapScale;
-    std::memcpy(t.frameUniforms.mapped, &uniforms, sizeof(uniforms));
-    t.frameUniforms.flush(r.ctx.device());
-    updateKernel(r.ctx, t, params.sss);
+  const glm::vec2 jitter = cameraJitterPx(k);
+  auto uniforms = makeFrameUniforms(params, aspect, jitter * 2.0f / glm::vec2(t.extent.width, t.extent.height));
+  uniforms.maps.z = specularMapScale;
+  std::memcpy(t.frameUniforms.mapped, &uniforms, sizeof(uniforms));
+  t.frameUniforms.flush(ctx.device());
+  updateKernel(ctx, t, params.sss);
 
-    std::vector<GBufferPass::Draw> draws;
-    std::vector<ShadowPass::Caster> casters;
-    draws.push_back({&r.head, {r.headModel, glm::vec4(1.0f), glm::vec4(1.0f, 1.0f, 0.0f, 0.0f)}, &r.albedo,
-                     &r.normalMap});
-    casters.push_back({&r.head, r.headModel});
-    if (params.scene.sphere) {
-      draws.push_back({&r.sphere, {sphereModelMatrix(), glm::vec4(kSphereColor, 1.0f), glm::vec4(0.0f)}, &r.white,
-                       &r.flatNormal});
-      casters.push_back({&r.sphere, sphereModelMatrix()});
+  std::vector<GBufferPass::Draw> draws;
+  std::vector<ShadowPass::Caster> casters;
+  draws.push_back({&head, {headModel, glm::vec4(1.0f), glm::vec4(1.0f, 1.0f, 0.0f, 0.0f)}, &albedo, &normalMap});
+  casters.push_back({&head, headModel});
+  if (params.scene.sphere) {
+    draws.push_back({&sphere, {sphereModelMatrix(), glm::vec4(kSphereColor, 1.0f), glm::vec4(0.0f)}, &white,
+                     &flatNormal});
+    casters.push_back({&sphere, sphereModelMatrix()});
+  }
+  if (params.scene.teapot) {
+    draws.push_back({&teapot, {teapotModelMatrix(), glm::vec4(kTeapotColor, 1.0f), glm::vec4(0.0f)}, &white,
+                     &flatNormal});
+    casters.push_back({&teapot, teapotModelMatrix()});
+  }
+
+  // Invalid until this sample has completed: a failed frame leaves nothing to reuse.
+  SampleKeys keys;
+  keys.scene = sceneKeyOf(params);
+  keys.sceneSample = k;
+  keys.sceneReused = t.sceneKey && *t.sceneKey == keys.scene && t.sceneSample == k;
+  t.sceneKey.reset();
+  Samplers s = samplers();
+  if (!keys.sceneReused) {
+    std::array<vkx::Image*, gpu::kMaxLights> shadowMaps{&noShadow, &noShadow, &noShadow};
+    auto lights = rigLights(params);
+    for (size_t i = 0; i < lights.size(); ++i) {
+      if (!lights[i].shadow) continue;
+      shadowMaps[i] = &t.shadowMap(ctx, i, uint32_t(params.shadows.mapSize));
+      // A camera drag moves no light: the map from the last frame is still right.
+      RenderTarget::Impl::ShadowKey key{uniforms.lights[i].shadowViewProj, params.scene.sphere, params.scene.teapot,
+                                        uint32_t(params.shadows.mapSize)};
+      keys.shadows[i] = key;
+      if (t.shadowKeys[i] == key) continue;
+      t.shadowKeys[i].reset();
+      shadows.record(rec, *shadowMaps[i], key.viewProj, casters, "shadow_" + std::to_string(i));
+      ++keys.shadowMapsRendered;
     }
-    if (params.scene.teapot) {
-      draws.push_back({&r.teapot, {teapotModelMatrix(), glm::vec4(kTeapotColor, 1.0f), glm::vec4(0.0f)}, &r.white,
-                       &r.flatNormal});
-      casters.push_back({&r.teapot, teapotModelMatrix()});
-    }
+    gbuffer.record(rec, t, s, draws, kBackgroundColor, shadowMaps);
 
-    // Invalid until this frame has completed: a failed frame leaves nothing to reuse.
-    RenderParams sceneKey = sceneKeyOf(params);
-    const bool reuseScene = t.sceneKey && *t.sceneKey == sceneKey;
-    t.sceneKey.reset();
-    std::array<std::optional<RenderTarget::Impl::ShadowKey>, gpu::kMaxLights> shadowKeys;
-    uint32_t shadowMapsRendered = 0;
-
-    const auto& cmd = t.cmd;
-    cmd.reset();
-    cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
-    std::vector<double> passCpu;
-    double cpuMark = processCpuMs();
-    std::function<void(const std::string&)> afterPass;
-    // (with valgrind --instr-atstart=no, start-up and its shader compiles run uninstrumented)
-    if (r.profilePassCpu) SSS_CALLGRIND_START();
-    if (r.profilePassCpu)
-      afterPass = [&](const std::string& pass) {
-        cmd.end();
-        r.submitAndWait(cmd, t.fence);
-        SSS_CALLGRIND_DUMP(pass.c_str());
-        cmd.reset();
-        cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
-        const double now = processCpuMs();
-        passCpu.push_back(now - cpuMark);
-        cpuMark = now;
-      };
-    FrameRecorder rec(cmd, *t.queries, RenderTarget::Impl::kMaxTimestamps, afterPass);
-    Samplers samplers = r.samplers();
-    vkx::Image* diffuse = &t.diffuse;
-    if (!reuseScene) {
-      std::array<vkx::Image*, gpu::kMaxLights> shadowMaps{&r.noShadow, &r.noShadow, &r.noShadow};
-      auto lights = rigLights(params);
-      for (size_t i = 0; i < lights.size(); ++i) {
-        if (!lights[i].shadow) continue;
-        shadowMaps[i] = &t.shadowMap(r.ctx, i, uint32_t(params.shadows.mapSize));
-        // A camera drag moves no light: the map from the last frame is still right.
-        RenderTarget::Impl::ShadowKey key{uniforms.lights[i].shadowViewProj, params.scene.sphere, params.scene.teapot,
-                                          uint32_t(params.shadows.mapSize)};
-        shadowKeys[i] = key;
-        if (t.shadowKeys[i] == key) continue;
-        t.shadowKeys[i].reset();
-        r.shadows.record(rec, *shadowMaps[i], key.viewProj, casters, "shadow_" + std::to_string(i));
-        ++shadowMapsRendered;
-      }
-      r.gbuffer.record(rec, t, samplers, draws, kBackgroundColor, shadowMaps);
-
-      // SSS blurs diffuse in place, only within the rectangle around the skin.
-      if (params.sss.enabled && params.sss.width > 0.0) {
-        glm::vec2 uvPerMm = sssUvPerMm(params, aspect);
-        float reject = params.sss.followSurface ? followSurfaceRejectPerMetre(params.sss) : 0.0f;
-        const bool separable = params.sss.mode == SssMode::Separable;
-        PixelRect rect = sssPixelRect(params, t.extent.width, t.extent.height, r.headPositions, r.headTriangles,
-                                      separable ? t.kernelReachMm : SssSixGaussianPass::passReachMm());
-        if (!rect.empty()) {
-          if (separable) {
-            r.sssSeparable.record(rec, t, samplers, uvPerMm, params.sss.samples, reject, rect);
-          } else {
-            t.sixGaussianScratch(r.ctx);
-            r.sssSixGaussian.record(rec, t, samplers, uvPerMm, reject, rect);
-          }
+    // SSS blurs diffuse in place, only within the rectangle around the skin.
+    if (params.sss.enabled && params.sss.width > 0.0) {
+      glm::vec2 uvPerMm = sssUvPerMm(params, aspect);
+      float reject = params.sss.followSurface ? followSurfaceRejectPerMetre(params.sss) : 0.0f;
+      const bool separable = params.sss.mode == SssMode::Separable;
+      PixelRect rect = sssPixelRect(params, t.extent.width, t.extent.height, headPositions, headTriangles,
+                                    separable ? t.kernelReachMm : SssSixGaussianPass::passReachMm());
+      if (!rect.empty()) {
+        if (separable) {
+          sssSeparable.record(rec, t, s, uvPerMm, params.sss.samples, reject, rect);
+        } else {
+          t.sixGaussianScratch(ctx);
+          sssSixGaussian.record(rec, t, s, uvPerMm, reject, rect);
         }
       }
     }
-    float sigmaPixels = float(params.bloom.radius) * float(t.extent.height) / 720.0f;
-    vkx::Image& bloom = params.bloom.enabled
-                            ? r.bloom.record(rec, t, samplers, *diffuse, float(params.bloom.threshold), sigmaPixels)
-                            : r.bloom.recordCleared(rec, t);
-    r.composite.record(rec, t, samplers, *diffuse, bloom, params.debug.view,
-                       params.bloom.enabled ? float(params.bloom.intensity) : 0.0f, params.post);
-    const vkx::Buffer& readback = t.readback[t.nextReadback];
-    recordReadback(rec, t, readback);
-    cmd.end();
+  }
+  float sigmaPixels = float(params.bloom.radius) * float(t.extent.height) / 720.0f;
+  vkx::Image& bloomImage = params.bloom.enabled
+                               ? bloom.record(rec, t, s, t.diffuse, float(params.bloom.threshold), sigmaPixels)
+                               : bloom.recordCleared(rec, t);
+  composite.record(rec, t, s, t.diffuse, bloomImage, params.debug.view,
+                   params.bloom.enabled ? float(params.bloom.intensity) : 0.0f, params.post);
+  return keys;
+}
 
-    auto submitted = std::chrono::steady_clock::now();
-    r.submitAndWait(cmd, t.fence);
-    auto signalled = std::chrono::steady_clock::now();
-
-    uint32_t count = rec.timestampCount();
-    auto [result, stamps] = t.queries.getResults<uint64_t>(0, count, count * sizeof(uint64_t), sizeof(uint64_t),
-                                                           vk::QueryResultFlagBits::e64 | vk::QueryResultFlagBits::eWait);
-    (void)result;
-    readback.invalidate(r.ctx.device());
-    t.nextReadback ^= 1u;
-    // Completed: what the images now hold may be reused by the next frame.
-    t.sceneKey = sceneKey;
-    for (size_t i = 0; i < shadowKeys.size(); ++i)
-      if (shadowKeys[i]) t.shadowKeys[i] = shadowKeys[i];
+Frame Renderer::render(RenderTarget& target, const RenderParams& params, const FrameOptions& options) {
+  Impl& r = *impl_;
+  RenderTarget::Impl& t = *target.impl_;
+  try {
+    const uint32_t samples = std::clamp(options.samples, 1u, kMaxSamples);
+    // Stills accumulate every sample (the first included), so that refinement can continue
+    // from them; interactive frames are transient and accumulate nothing.
+    const bool accumulate = !options.interactive;
+    const RenderParams key = accumulationKeyOf(params);
+    uint32_t first = 0;  // the samples the target already holds of this state are kept
+    if (accumulate && samples > 1 && t.accumKey && *t.accumKey == key && t.accumSamples <= samples)
+      first = t.accumSamples;
+    if (!accumulate || first == 0) {
+      t.accumKey.reset();
+      t.accumSamples = 0;
+    }
 
     Frame frame;
     frame.width = t.extent.width;
     frame.height = t.extent.height;
-    frame.rgba = static_cast<const uint8_t*>(readback.mapped);
-    frame.sceneReused = reuseScene;
-    frame.shadowMapsRendered = shadowMapsRendered;
-    frame.submitToFenceMs = std::chrono::duration<double, std::milli>(signalled - submitted).count();
+    frame.samples = samples;
+    frame.sceneReused = first < samples;  // and'ed over the samples rendered below
     const double msPerTick = r.ctx.timestampPeriodNs() * 1e-6;
-    for (uint32_t i = 0; i + 1 < count; ++i) {
-      double ms = double(stamps[i + 1] - stamps[i]) * msPerTick;
-      const std::string& name = rec.passNames()[i];
-      frame.passes.push_back({name, ms, i < passCpu.size() ? passCpu[i] : 0.0});
-      if (name == "readback") frame.readbackMs += ms;
-      else frame.gpuMs += ms;
+    auto addTimings = [&](const FrameRecorder& rec, const std::vector<double>& passCpu) {
+      uint32_t count = rec.timestampCount();
+      auto [result, stamps] = t.queries.getResults<uint64_t>(0, count, count * sizeof(uint64_t), sizeof(uint64_t),
+                                                             vk::QueryResultFlagBits::e64 | vk::QueryResultFlagBits::eWait);
+      (void)result;
+      for (uint32_t i = 0; i + 1 < count; ++i) {
+        const double ms = double(stamps[i + 1] - stamps[i]) * msPerTick;
+        const std::string& name = rec.passNames()[i];
+        const double cpu = i < passCpu.size() ? passCpu[i] : 0.0;
+        // Several samples in one call: one entry per pass name, the samples' times summed.
+        auto it = std::find_if(frame.passes.begin(), frame.passes.end(), [&](const PassTiming& p) { return p.name == name; });
+        if (it == frame.passes.end()) frame.passes.push_back({name, ms, cpu});
+        else it->gpuMs += ms, it->cpuMs += cpu;
+        if (name == "readback") frame.readbackMs += ms;
+        else frame.gpuMs += ms;
+      }
+    };
+
+    // One submission per sample: each sample's uniforms and kernel are written before it is
+    // recorded, and the timestamp pool holds one sample's passes. The last one also resolves the
+    // accumulated mean (more than one sample) and reads the image back.
+    const bool readback = options.readback;
+    for (uint32_t k = first; k < samples || (k == samples && first == samples); ++k) {
+      const bool renders = k < samples;  // false: the target already holds every sample asked for
+      const bool last = k + 1 >= samples;
+      const auto& cmd = t.cmd;
+      cmd.reset();
+      cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
+      std::vector<double> passCpu;
+      double cpuMark = processCpuMs();
+      std::function<void(const std::string&)> afterPass;
+      // (with valgrind --instr-atstart=no, start-up and its shader compiles run uninstrumented)
+      if (r.profilePassCpu) SSS_CALLGRIND_START();
+      if (r.profilePassCpu)
+        afterPass = [&](const std::string& pass) {
+          cmd.end();
+          r.submitAndWait(cmd, t.fence);
+          SSS_CALLGRIND_DUMP(pass.c_str());
+          cmd.reset();
+          cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
+          const double now = processCpuMs();
+          passCpu.push_back(now - cpuMark);
+          cpuMark = now;
+        };
+      FrameRecorder rec(cmd, *t.queries, RenderTarget::Impl::kMaxTimestamps, afterPass);
+      Impl::SampleKeys keys;
+      if (renders) {
+        keys = r.recordSample(rec, t, params, k);
+        frame.sceneReused = frame.sceneReused && keys.sceneReused;
+        frame.shadowMapsRendered += keys.shadowMapsRendered;
+        if (accumulate) r.accumulation.accumulate(rec, t, r.samplers(), k + 1);
+      }
+      const vkx::Buffer* readbackBuffer = nullptr;
+      if (last && readback) {
+        if (samples > 1) r.accumulation.resolve(rec, t, r.samplers());
+        readbackBuffer = &t.readback[t.nextReadback];
+        recordReadback(rec, t, *readbackBuffer);
+      }
+      cmd.end();
+      auto submitted = std::chrono::steady_clock::now();
+      r.submitAndWait(cmd, t.fence);
+      frame.submitToFenceMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - submitted).count();
+      addTimings(rec, passCpu);
+      // Completed: what the images now hold may be reused by the next sample or frame.
+      if (renders) r.commit(t, keys);
+      if (renders && accumulate) {
+        t.accumKey = key;
+        t.accumSamples = k + 1;
+      }
+      if (readbackBuffer) {
+        readbackBuffer->invalidate(r.ctx.device());
+        t.nextReadback ^= 1u;
+        frame.rgba = static_cast<const uint8_t*>(readbackBuffer->mapped);
+      }
+      if (!renders) break;
     }
     return frame;
   } catch (const vk::SystemError& e) {

@@ -47,7 +47,23 @@ struct PassTiming {
   double cpuMs = 0.0;  // process CPU time, only with RendererConfig::profilePassCpu
 };
 
-// One rendered frame. `rgba` points into one of the target's two mapped readback buffers, used
+// How Renderer::render renders a frame.
+struct FrameOptions {
+  // Samples the returned image holds. 1: a fresh frame. N > 1: if the target already holds
+  // k < N samples of an equal state (equal RenderParams but for `stream`, same size), renders
+  // samples k+1..N with new sub-pixel camera jitter and adds them to the mean; otherwise starts
+  // again from the first. Samples are averaged after tone mapping, in linear light. Equal
+  // parameters and N give equal images.
+  uint32_t samples = 1;
+  // false: accumulate only; Frame::rgba is null (a refinement step nobody is shown).
+  bool readback = true;
+  // Interactive tier: transient frames (a drag). Cheaper where it does not show, and they
+  // accumulate nothing (the next still starts afresh).
+  bool interactive = false;
+};
+
+// One rendered frame. `rgba` (null without FrameOptions::readback) points into one of the
+// target's two mapped readback buffers, used
 // in turn: valid until the render after next on the same target (so the next frame can be
 // rendered while this one is encoded) or the target's destruction. Rows are tightly packed, top
 // row first, sRGB-encoded RGBA8 (alpha 255).
@@ -63,6 +79,7 @@ struct Frame {
   // parameters (bloom, debug view, tone mapping, exposure) changed.
   bool sceneReused = false;
   uint32_t shadowMapsRendered = 0;  // shadow maps re-rendered (0 when the lights did not move)
+  uint32_t samples = 1;  // samples the image holds (FrameOptions::samples)
   size_t sizeBytes() const { return size_t(width) * height * 4; }
 };
 
@@ -90,6 +107,7 @@ class Renderer {
  public:
   static constexpr uint32_t kMinSize = 16;
   static constexpr uint32_t kMaxSize = 4096;
+  static constexpr uint32_t kMaxSamples = 64;  // FrameOptions::samples
 
   // Loads and verifies the assets, creates the device and every pipeline. Throws AssetError
   // (scene/assets.h) or RendererError with a message naming what is missing.
@@ -104,7 +122,7 @@ class Renderer {
   // Renders `params` into `target` and reads the result back (blocking until the GPU is done).
   // Work whose inputs are unchanged since the target's last frame is skipped: shadow maps when
   // the lights and casters did not move, the G-buffer and SSS when only post-processing changed.
-  Frame render(RenderTarget& target, const RenderParams& params);
+  Frame render(RenderTarget& target, const RenderParams& params, const FrameOptions& options = {});
 
   std::string deviceName() const;
   std::string deviceType() const;  // "discrete", "integrated", "virtual", "cpu", "other"

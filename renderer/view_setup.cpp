@@ -84,12 +84,15 @@ float followSurfaceRejectPerMetre(const SssParams& sss) {
   return float(1.0 / (4.0 * reach));
 }
 
-gpu::FrameUniforms makeFrameUniforms(const RenderParams& p, float aspect) {
+gpu::FrameUniforms makeFrameUniforms(const RenderParams& p, float aspect, glm::vec2 jitterNdc) {
   gpu::FrameUniforms u{};
   glm::vec3 eye = cameraPosition(p.camera);
   u.view = glm::lookAt(eye, toVec3(p.camera.target), glm::vec3(0, 1, 0));
   u.proj = glm::perspective(glm::radians(float(p.camera.fovy)), aspect, kNearPlane, kFarPlane);
   u.proj[1][1] *= -1.0f;  // Vulkan's framebuffer y points down
+  // clip.xy += jitter * clip.w, and clip.w = -z_view: an image-space shift at every depth.
+  u.proj[2][0] -= jitterNdc.x;
+  u.proj[2][1] -= jitterNdc.y;
   u.cameraPos = glm::vec4(eye, 1.0f);
   auto lights = rigLights(p);
   for (size_t i = 0; i < lights.size(); ++i) {

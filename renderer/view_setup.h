@@ -52,7 +52,9 @@ ShadowProjection shadowProjection(glm::vec3 lightPosition);
 std::vector<PointLight> rigLights(const RenderParams& params);
 
 // Everything but the asset-dependent specular-map scale (maps.z), which the renderer sets.
-gpu::FrameUniforms makeFrameUniforms(const RenderParams& params, float aspect);
+// `jitterNdc` shifts the image by that much in normalised device coordinates (a sub-pixel
+// offset for the samples of a refined still).
+gpu::FrameUniforms makeFrameUniforms(const RenderParams& params, float aspect, glm::vec2 jitterNdc = glm::vec2(0.0f));
 
 // Profile millimetres per metre of thickness for transmittance (see README).
 float transmittanceMmPerMetre(const SssParams& sss);

@@ -14,6 +14,13 @@ vec3 srgbEncode(vec3 c) {
   return mix(lo, hi, step(vec3(0.0031308), c));
 }
 
+// sRGB -> linear (the inverse of srgbEncode), per channel.
+vec3 srgbDecode(vec3 c) {
+  vec3 lo = c / 12.92;
+  vec3 hi = pow((c + 0.055) / 1.055, vec3(2.4));
+  return mix(lo, hi, step(vec3(0.04045), c));
+}
+
 // Reinhard (per channel): maps [0, inf) to [0, 1).
 vec3 tonemapReinhard(vec3 c) { return c / (1.0 + c); }
 

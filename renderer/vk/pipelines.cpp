@@ -69,7 +69,7 @@ PipelineBuilder& PipelineBuilder::vertexSpec(const SpecConstants& spec) { vertex
 PipelineBuilder& PipelineBuilder::fragmentSpec(const SpecConstants& spec) { fragmentSpec_ = &spec; return *this; }
 PipelineBuilder& PipelineBuilder::colorFormats(std::vector<vk::Format> formats) {
   colorFormats_ = std::move(formats);
-  additive_.assign(colorFormats_.size(), false);
+  blend_.assign(colorFormats_.size(), Blend::None);
   return *this;
 }
 PipelineBuilder& PipelineBuilder::depthFormat(vk::Format format) { depthFormat_ = format; return *this; }
@@ -87,7 +87,8 @@ PipelineBuilder& PipelineBuilder::depthBias(float constantFactor, float slopeFac
   biasSlope_ = slopeFactor;
   return *this;
 }
-PipelineBuilder& PipelineBuilder::additiveBlend(uint32_t index) { additive_.at(index) = true; return *this; }
+PipelineBuilder& PipelineBuilder::additiveBlend(uint32_t index) { blend_.at(index) = Blend::Additive; return *this; }
+PipelineBuilder& PipelineBuilder::runningMeanBlend(uint32_t index) { blend_.at(index) = Blend::RunningMean; return *this; }
 
 vk::raii::Pipeline PipelineBuilder::build(const vk::raii::PipelineLayout& layout) {
   vk::PipelineShaderStageCreateInfo stages[] = {
@@ -115,9 +116,10 @@ vk::raii::Pipeline PipelineBuilder::build(const vk::raii::PipelineLayout& layout
                                                      .depthCompareOp = depthEqual_ ? vk::CompareOp::eEqual : vk::CompareOp::eLess};
   std::vector<vk::PipelineColorBlendAttachmentState> blends;
   using CC = vk::ColorComponentFlagBits;
-  for (bool add : additive_) {
+  bool blendConstants = false;
+  for (Blend mode : blend_) {
     vk::PipelineColorBlendAttachmentState b{.colorWriteMask = CC::eR | CC::eG | CC::eB | CC::eA};
-    if (add) {
+    if (mode == Blend::Additive) {
       b.blendEnable = VK_TRUE;
       b.srcColorBlendFactor = vk::BlendFactor::eOne;
       b.dstColorBlendFactor = vk::BlendFactor::eOne;
@@ -125,13 +127,24 @@ vk::raii::Pipeline PipelineBuilder::build(const vk::raii::PipelineLayout& layout
       b.srcAlphaBlendFactor = vk::BlendFactor::eOne;
       b.dstAlphaBlendFactor = vk::BlendFactor::eOne;
       b.alphaBlendOp = vk::BlendOp::eAdd;
+    } else if (mode == Blend::RunningMean) {
+      b.blendEnable = VK_TRUE;
+      b.srcColorBlendFactor = vk::BlendFactor::eConstantColor;
+      b.dstColorBlendFactor = vk::BlendFactor::eOneMinusConstantColor;
+      b.colorBlendOp = vk::BlendOp::eAdd;
+      b.srcAlphaBlendFactor = vk::BlendFactor::eConstantAlpha;
+      b.dstAlphaBlendFactor = vk::BlendFactor::eOneMinusConstantAlpha;
+      b.alphaBlendOp = vk::BlendOp::eAdd;
+      blendConstants = true;
     }
     blends.push_back(b);
   }
   vk::PipelineColorBlendStateCreateInfo blend{.attachmentCount = static_cast<uint32_t>(blends.size()),
                                               .pAttachments = blends.data()};
-  vk::DynamicState dynamicStates[] = {vk::DynamicState::eViewport, vk::DynamicState::eScissor};
-  vk::PipelineDynamicStateCreateInfo dynamic{.dynamicStateCount = 2, .pDynamicStates = dynamicStates};
+  vk::DynamicState dynamicStates[] = {vk::DynamicState::eViewport, vk::DynamicState::eScissor,
+                                      vk::DynamicState::eBlendConstants};
+  vk::PipelineDynamicStateCreateInfo dynamic{.dynamicStateCount = blendConstants ? 3u : 2u,
+                                             .pDynamicStates = dynamicStates};
   vk::PipelineRenderingCreateInfo rendering{.colorAttachmentCount = static_cast<uint32_t>(colorFormats_.size()),
                                             .pColorAttachmentFormats = colorFormats_.data(),
                                             .depthAttachmentFormat = depthFormat_};

@@ -60,6 +60,9 @@ class PipelineBuilder {
   PipelineBuilder& depthBias(float constantFactor, float slopeFactor);
   // Attachment `index` adds the shader's output to what is there (ONE, ONE).
   PipelineBuilder& additiveBlend(uint32_t index);
+  // Attachment `index` becomes a running mean: dst = lerp(dst, src, c), c from the dynamic
+  // blend constants (vkCmdSetBlendConstants: 1/n for the n-th sample).
+  PipelineBuilder& runningMeanBlend(uint32_t index);
   vk::raii::Pipeline build(const vk::raii::PipelineLayout& layout);
 
  private:
@@ -69,7 +72,8 @@ class PipelineBuilder {
   const SpecConstants* vertexSpec_ = nullptr;
   const SpecConstants* fragmentSpec_ = nullptr;
   std::vector<vk::Format> colorFormats_;
-  std::vector<bool> additive_;
+  enum class Blend { None, Additive, RunningMean };
+  std::vector<Blend> blend_;
   vk::Format depthFormat_ = vk::Format::eUndefined;
   std::vector<vk::VertexInputBindingDescription> bindings_;
   std::vector<vk::VertexInputAttributeDescription> attributes_;

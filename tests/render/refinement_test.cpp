@@ -1,0 +1,109 @@
+// Progressive refinement of stills (FrameOptions::samples): samples of one state with new
+// sub-pixel jitter, averaged in linear light after tone mapping. What a client relies on:
+// deterministic images per (parameters, samples), one sample at a time equal to all at once, a
+// changed state starting afresh, and edges that converge (an anti-aliased outline).
+#include <cmath>
+
+#include "render_fixture.h"
+
+namespace sss::test {
+namespace {
+
+constexpr uint32_t kW = 160, kH = 90;
+
+Image grab(const Frame& f) {
+  return {f.width, f.height, std::vector<uint8_t>(f.rgba, f.rgba + f.sizeBytes())};
+}
+
+Image renderSamples(const std::string& patch, uint32_t samples) {
+  auto target = RenderTest::renderer().createTarget(kW, kH);
+  FrameOptions o;
+  o.samples = samples;
+  Frame f = RenderTest::renderer().render(*target, RenderTest::paramsFrom(patch), o);
+  EXPECT_EQ(f.samples, samples);
+  return grab(f);
+}
+
+// Pixels whose luminance differs by more than `threshold` levels.
+size_t differing(const Image& a, const Image& b, int threshold) {
+  size_t n = 0;
+  for (size_t i = 0; i < size_t(a.width) * a.height; ++i)
+    n += std::abs(lum(&a.rgba[i * 4]) - lum(&b.rgba[i * 4])) > threshold;
+  return n;
+}
+
+// Background pixels next to geometry that are not the plain background colour: an
+// anti-aliased outline blends into them, an aliased one does not.
+size_t intermediateEdgePixels(const Image& img, const Classes& cls) {
+  size_t n = 0;
+  const int background = lum(img.px(0, 0));
+  for (uint32_t y = 1; y + 1 < kH; ++y)
+    for (uint32_t x = 1; x + 1 < kW; ++x) {
+      size_t i = size_t(y) * kW + x;
+      bool edge = (cls.depth[i] == 0) != (cls.depth[i + 1] == 0) || (cls.depth[i] == 0) != (cls.depth[i + kW] == 0);
+      if (!edge || cls.depth[i] != 0) continue;  // background pixels next to geometry
+      n += std::abs(lum(img.px(x, y)) - background) > 4;
+    }
+  return n;
+}
+
+TEST_F(RenderTest, RefinedStillsAreDeterministic) {
+  Image a = renderSamples("{}", 4);
+  Image b = renderSamples("{}", 4);
+  EXPECT_TRUE(a == b) << "two 4-sample renders of one state differ";
+}
+
+TEST_F(RenderTest, OneSampleAtATimeEqualsAllAtOnce) {
+  auto target = renderer().createTarget(kW, kH);
+  const RenderParams p = paramsFrom("{}");
+  Frame f;
+  for (uint32_t n = 1; n <= 4; ++n) {
+    FrameOptions o;
+    o.samples = n;
+    o.readback = n == 2 || n == 4;  // the server reads back only the frames it sends
+    f = renderer().render(*target, p, o);
+    EXPECT_EQ(f.rgba == nullptr, !o.readback) << "sample " << n;
+  }
+  Image stepwise = grab(f);
+  EXPECT_TRUE(stepwise == renderSamples("{}", 4)) << "samples added one by one differ from four at once";
+}
+
+TEST_F(RenderTest, AChangedStateRestartsTheAccumulation) {
+  auto target = renderer().createTarget(kW, kH);
+  FrameOptions o;
+  o.samples = 4;
+  (void)renderer().render(*target, paramsFrom("{}"), o);
+  // A different camera: its 4 samples must not include the old state's.
+  const std::string moved = R"({"camera":{"yaw":20}})";
+  Frame f = renderer().render(*target, paramsFrom(moved), o);
+  EXPECT_TRUE(grab(f) == renderSamples(moved, 4));
+  // An interactive frame accumulates nothing: refining afterwards starts again from sample 1.
+  FrameOptions interactive;
+  interactive.interactive = true;
+  (void)renderer().render(*target, paramsFrom(moved), interactive);
+  FrameOptions two;
+  two.samples = 2;
+  f = renderer().render(*target, paramsFrom(moved), two);
+  EXPECT_TRUE(grab(f) == renderSamples(moved, 2));
+  // stream.* changes how frames are streamed, not what they show: the samples are kept.
+  Frame more = renderer().render(*target, paramsFrom(R"({"camera":{"yaw":20},"stream":{"interactive_scale":0.5}})"), o);
+  EXPECT_TRUE(grab(more) == renderSamples(moved, 4));
+}
+
+TEST_F(RenderTest, RefinementAntiAliasesTheOutline) {
+  // SSS and bloom off so that only geometry edges differ between the frames.
+  const std::string open = R"({"sss":{"enabled":false},"bloom":{"enabled":false})";
+  const std::string patch = open + "}";
+  Classes cls = classify(open, kW, kH);
+  Image one = renderSamples(patch, 1);
+  Image sixteen = renderSamples(patch, 16);
+  const size_t before = intermediateEdgePixels(one, cls), after = intermediateEdgePixels(sixteen, cls);
+  std::printf("background pixels on the outline with intermediate values: 1 sample %zu, 16 samples %zu\n", before,
+              after);
+  EXPECT_GT(after, before + before / 2 + 10) << "16 jittered samples should blend the outline into the background";
+  // Away from edges the image stays: the refinement sharpens edges, it does not move the picture.
+  EXPECT_LT(differing(one, sixteen, 24), size_t(kW) * kH / 20);
+}
+
+}  // namespace
+}  // namespace sss::test
