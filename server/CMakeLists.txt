@@ -4,6 +4,8 @@
 # as long as they do not touch render_service.o, without a Vulkan device.
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
+# VP8 for the interactive video stream (libvpx-dev: BSD licence, royalty-free; docs/video.md).
+pkg_check_modules(VPX REQUIRED IMPORTED_TARGET GLOBAL vpx)
 
 # Fault injection (server/fault_injection.h): ON by default and in CI; with nothing armed in
 # SSS_FAULTS each call site is one relaxed atomic load. OFF compiles the call sites away.
@@ -26,6 +28,11 @@ add_library(sss_server_core STATIC
   server_options.cpp
   session_registry.cpp
   static_files.cpp
+  tls_context.cpp
+  transport.cpp
+  video_channel.cpp
+  video_encoder.cpp
+  video_stream.cpp
   websocket_session.cpp)
 target_include_directories(sss_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sss_server_core
@@ -33,7 +40,8 @@ target_compile_definitions(sss_server_core
          SSS_FAULT_INJECTION=$<BOOL:${SSS_FAULT_INJECTION}>
   PRIVATE SSS_DEFAULT_WEB_ROOT="${CMAKE_SOURCE_DIR}/web_client")
 target_link_libraries(sss_server_core
-  PUBLIC Boost::boost Threads::Threads sss_proto sss_renderer nlohmann_json::nlohmann_json)
+  PUBLIC Boost::boost Threads::Threads sss_proto sss_renderer nlohmann_json::nlohmann_json
+         OpenSSL::SSL PkgConfig::VPX)
 
 add_executable(sssd main.cpp)
 target_link_libraries(sssd PRIVATE sss_server_core)

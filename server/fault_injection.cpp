@@ -20,13 +20,14 @@ struct Armed {
 // Written once by arm() before any thread renders; read-only afterwards.
 std::vector<Armed> armed;
 std::atomic<bool> anyArmed{false};
-std::array<std::atomic<uint64_t>, 4> counts{};
+std::array<std::atomic<uint64_t>, 5> counts{};
 
 constexpr std::pair<std::string_view, Fault> kNames[] = {
     {"render", Fault::Render},
     {"encode", Fault::Encode},
     {"device_lost", Fault::DeviceLost},
     {"oom", Fault::OutOfMemory},
+    {"drop", Fault::DropFrame},
 };
 
 }  // namespace
@@ -45,7 +46,7 @@ std::string arm(std::string_view spec) {
       if (n == name) fault = &f;
     if (!fault)
       return "SSS_FAULTS entry '" + std::string(entry) +
-             "': unknown fault (render, encode, device_lost, oom)";
+             "': unknown fault (render, encode, device_lost, oom, drop)";
     uint64_t n = 0;
     const std::string_view number =
         colon == std::string_view::npos ? std::string_view{} : entry.substr(colon + 1);

@@ -3,7 +3,8 @@
 //
 // Armed from the environment at start: SSS_FAULTS="render:3,encode:1,device_lost:5,oom:2"
 // (each entry: kind and the 1-based occurrence that fails; a kind may appear more than once).
-// render, device_lost and oom count renders, encode counts encodes.
+// render, device_lost and oom count renders, encode counts encodes, drop counts frames ready to
+// be sent (the Nth is skipped, as if a newer frame had superseded it).
 //
 // Compiled in with the CMake option SSS_FAULT_INJECTION (ON by default; with nothing armed
 // each call site costs one relaxed atomic load). Built with it OFF, every call site is a
@@ -21,7 +22,7 @@
 
 namespace sss::server::faults {
 
-enum class Fault { Render, Encode, DeviceLost, OutOfMemory };
+enum class Fault { Render, Encode, DeviceLost, OutOfMemory, DropFrame };
 
 // Empty on success, else what is wrong with the spec (names the entry).
 std::string arm(std::string_view spec);

@@ -7,6 +7,7 @@
 
 #include "fault_injection.h"
 #include "image_codec.h"
+#include "video_stream.h"
 
 namespace sss::server {
 
@@ -35,20 +36,34 @@ void FrameEncoder::encode(EncodeTask task) {
 
 void FrameEncoder::run(EncodeTask& task) {
   const auto start = std::chrono::steady_clock::now();
-  std::vector<uint8_t> bytes;
-  std::string error;
+  EncodedFrame out;
   try {
     if (faults::fire(faults::Fault::Encode)) throw std::runtime_error("injected fault");
-    bytes = task.format == ImageFormat::Png
-                ? encodePng(task.rgba, task.width, task.height)
-                : encodeJpeg(task.rgba, task.width, task.height, task.quality);
+    if (task.video.stream) {
+      auto frame = task.video.stream->encode(task.rgba, task.width, task.height,
+                                             task.video.settings, task.video.ptsMs);
+      out.bytes = std::move(frame.unit.bytes);
+      out.keyframe = frame.unit.keyframe;
+      out.videoIndex = frame.index;
+    } else {
+      out.bytes = task.format == ImageFormat::Png
+                      ? encodePng(task.rgba, task.width, task.height)
+                      : encodeJpeg(task.rgba, task.width, task.height, task.quality);
+    }
   } catch (const std::exception& e) {
-    error = std::string("encoding failed: ") + e.what();
-    bytes.clear();
+    out = EncodedFrame{};
+    out.error = std::string("encoding failed: ") + e.what();
   }
-  const double ms =
+  out.ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  task.done(std::move(bytes), ms, std::move(error));
+  task.done(std::move(out));
+}
+
+std::deque<EncodeTask>::iterator FrameEncoder::nextRunnableLocked() {
+  // Scanning from the front finds a stream's oldest task first, so its order is kept.
+  return std::find_if(queue_.begin(), queue_.end(), [this](const EncodeTask& t) {
+    return !t.video.stream || !streamsBusy_.count(t.video.stream.get());
+  });
 }
 
 void FrameEncoder::workerLoop() {
@@ -56,12 +71,21 @@ void FrameEncoder::workerLoop() {
     EncodeTask task;
     {
       std::unique_lock lock(mutex_);
-      cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      cv_.wait(lock, [this] { return (stopping_ && queue_.empty()) || nextRunnableLocked() != queue_.end(); });
       if (queue_.empty()) return;  // stopping and drained
-      task = std::move(queue_.front());
-      queue_.pop_front();
+      auto it = nextRunnableLocked();
+      task = std::move(*it);
+      queue_.erase(it);
+      if (task.video.stream) streamsBusy_.insert(task.video.stream.get());
     }
+    const VideoStream* stream = task.video.stream.get();
     run(task);
+    if (stream) {
+      // After done(): the next task of this stream starts only once this one's result is out.
+      std::lock_guard lock(mutex_);
+      streamsBusy_.erase(stream);
+    }
+    cv_.notify_all();
   }
 }
 

@@ -6,10 +6,14 @@
 //  24  f32 render ms           28  f32 encode ms
 //  32  f32 queue ms            36  u32 payload bytes (the JPEG that follows)
 //  40  u32 flags (bit 0: interactive, a reduced frame; a full-size still follows;
-//                 bit 1: refinement, a still refined by more samples of the same state)
+//                 bit 1: refinement, a still refined by more samples of the same state;
+//                 bit 2: keyframe, a video frame that decodes on its own;
+//                 bits 8-11: codec of the payload, 0 JPEG (or PNG), 1 VP8)
 //  44  u32 view width          48  u32 view height      (the size the frame is shown at)
 //  52  u32 samples (the samples accumulated in this frame: 1 for interactive frames and
 //                   first stills, up to stream.still_samples for refinement frames)
+// A client gets video frames only after asking for a codec ({"type":"codec"}), so a reader
+// that knows nothing of bits 2-11 only ever sees JPEG (codec 0).
 // Fields from byte 40 on were appended within version 1: a reader takes the image from the
 // header-bytes field; a 40-byte header means flags 0 and a view size equal to the image's, a
 // 52-byte one samples 1.
@@ -33,6 +37,11 @@ struct FrameHeader {
   static constexpr size_t kViewSize = 52;      // ... before samples
   static constexpr uint32_t kInteractive = 1u;
   static constexpr uint32_t kRefinement = 2u;
+  static constexpr uint32_t kKeyframe = 4u;
+  static constexpr uint32_t kCodecShift = 8;
+  static constexpr uint32_t kCodecMask = 0xFu << kCodecShift;
+  static constexpr uint32_t kCodecJpeg = 0;
+  static constexpr uint32_t kCodecVp8 = 1;
 
   uint32_t frame = 0;
   uint32_t seq = 0;
@@ -48,6 +57,9 @@ struct FrameHeader {
   uint32_t samples = 1;
   bool interactive() const { return (flags & kInteractive) != 0; }
   bool refinement() const { return (flags & kRefinement) != 0; }
+  bool keyframe() const { return (flags & kKeyframe) != 0; }
+  uint32_t codec() const { return (flags & kCodecMask) >> kCodecShift; }  // kCodec*
+  bool video() const { return codec() != kCodecJpeg; }
 };
 
 // Header followed by `payload`, ready to send as one binary WebSocket message.

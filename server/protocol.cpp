@@ -112,9 +112,44 @@ ClientMessage parseClientMessage(std::string_view text, const ProtocolLimits& li
     if (auto e = onlyFields(j, {"type", "seq"})) return MessageError{useq, *e};
     return PingMessage{useq};
   }
+  if (t == "codec") {
+    if (auto e = onlyFields(j, {"type", "seq", "codec", "quality", "bitrate_kbps"}))
+      return MessageError{useq, *e};
+    auto c = j.find("codec");
+    if (c == j.end()) return MessageError{useq, err("missing_field", "codec", "'codec' is required")};
+    if (!c->is_string()) return MessageError{useq, err("wrong_type", "codec", "'codec' must be a string")};
+    CodecMessage m{useq, c->get<std::string>(), std::nullopt, std::nullopt};
+    bool offered = false;
+    std::string list;
+    for (const auto& name : limits.codecs) {
+      offered = offered || name == m.codec;
+      list += (list.empty() ? "" : ", ") + name;
+    }
+    if (!offered)
+      return MessageError{useq, err("bad_enum", "codec",
+                                    "codec '" + m.codec + "' is not offered (hello.codecs: " + list + ")")};
+    if (j.contains("quality") && j.contains("bitrate_kbps"))
+      return MessageError{useq, err("bad_value", "bitrate_kbps",
+                                    "give 'quality' (constant quality) or 'bitrate_kbps' (constant bitrate), not both")};
+    int64_t v = 0;
+    if (j.contains("quality")) {
+      if (auto e = readInt(j, "quality", 1, 100, v)) return MessageError{useq, *e};
+      m.quality = static_cast<int>(v);
+    }
+    if (j.contains("bitrate_kbps")) {
+      if (auto e = readInt(j, "bitrate_kbps", limits.minVideoKbps, limits.maxVideoKbps, v))
+        return MessageError{useq, *e};
+      m.bitrateKbps = static_cast<unsigned>(v);
+    }
+    return m;
+  }
+  if (t == "keyframe") {
+    if (auto e = onlyFields(j, {"type", "seq"})) return MessageError{useq, *e};
+    return KeyframeMessage{useq};
+  }
   return MessageError{useq, err("bad_enum", "type",
                                 "unknown message type '" + t +
-                                    "' (expected params, resize, quality or ping)")};
+                                    "' (expected params, resize, quality, codec, keyframe or ping)")};
 }
 
 std::string helloMessage(uint64_t session, const RenderParams& params, uint32_t width,
@@ -136,7 +171,11 @@ std::string helloMessage(uint64_t session, const RenderParams& params, uint32_t 
         {"max_pixels", limits.maxPixels},
         {"max_message_bytes", limits.maxMessageBytes},
         {"frames_in_flight", limits.framesInFlight},
-        {"jpeg_quality", {1, 100}}}},
+        {"jpeg_quality", {1, 100}},
+        {"video_quality", {1, 100}},
+        {"video_bitrate_kbps", {limits.minVideoKbps, limits.maxVideoKbps}},
+        {"keyframe_interval", limits.keyframeInterval}}},
+      {"codecs", limits.codecs},
   };
   return j.dump();
 }

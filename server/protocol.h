@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 #include <variant>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -23,6 +24,10 @@ struct ProtocolLimits {
   uint64_t maxPixels = 1920ull * 1080;  // width x height of one frame (--max-pixels)
   size_t maxMessageBytes = 64 * 1024;
   int framesInFlight = 3;  // rendering, encoding (overlapped with the next render), being written
+  // What hello offers, in the server's order of preference (--codecs); "jpeg" is always there.
+  std::vector<std::string> codecs = {"vp8", "jpeg"};
+  unsigned keyframeInterval = 300;  // video frames between keyframes at most (--keyframe-interval)
+  unsigned minVideoKbps = 50, maxVideoKbps = 50000;
 };
 
 struct ParamsMessage {
@@ -41,6 +46,17 @@ struct QualityMessage {
 struct PingMessage {
   uint32_t seq = 0;
 };
+// How the interactive frames are sent: "jpeg" or a video codec of hello.codecs.
+struct CodecMessage {
+  uint32_t seq = 0;
+  std::string codec;
+  std::optional<int> quality;          // video quality 1..100 (constant quality)
+  std::optional<unsigned> bitrateKbps;  // or a constant bitrate
+};
+// The next video frame is a keyframe (a client whose decoder lost its place).
+struct KeyframeMessage {
+  uint32_t seq = 0;
+};
 
 // Valid JSON that breaks the message schema: answered with {"type":"error"}, session stays.
 struct MessageError {
@@ -53,7 +69,7 @@ struct NotJson {
 };
 
 using ClientMessage = std::variant<ParamsMessage, ResizeMessage, QualityMessage, PingMessage,
-                                   MessageError, NotJson>;
+                                   CodecMessage, KeyframeMessage, MessageError, NotJson>;
 
 ClientMessage parseClientMessage(std::string_view text, const ProtocolLimits& limits);
 

@@ -202,15 +202,18 @@ void RenderService::renderOne(ClientId key, Pending job) {
   task.height = frame.height;
   task.format = req.format;
   task.quality = req.quality;
+  task.video = req.video;
   task.done = [this, key, result = std::move(result), done = std::move(job.done), target = targets_[key]](
-                  std::vector<uint8_t> bytes, double ms, std::string error) mutable {
-    result.encodeMs = ms;
-    metrics_.encodeSeconds.observe(ms / 1000.0);
-    if (error.empty()) {
+                  EncodedFrame out) mutable {
+    result.encodeMs = out.ms;
+    metrics_.encodeSeconds.observe(out.ms / 1000.0);
+    if (out.error.empty()) {
       result.ok = true;
-      result.image = std::move(bytes);
+      result.image = std::move(out.bytes);
+      result.videoIndex = out.videoIndex;
+      result.keyframe = out.keyframe;
     } else {
-      result.error = std::move(error);
+      result.error = std::move(out.error);
       result.errorCode = "encode_failed";
     }
     // The pixels are no longer needed: let the key render again before we hand over.

@@ -3,14 +3,25 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "params.h"
+#include "video_encoder.h"
 
 namespace sss::server {
 
 enum class ImageFormat { Jpeg, Png };
+
+class VideoStream;
+
+// Set on a request whose frame goes out as video (video_stream.h) instead of an image.
+struct VideoRequest {
+  std::shared_ptr<VideoStream> stream;  // the session's; its encodes run in order
+  VideoSettings settings;
+  uint64_t ptsMs = 0;  // presentation time: the session's clock at submit
+};
 
 // What to draw and how to encode it: a full snapshot, never a reference to live session state.
 struct RenderRequest {
@@ -19,6 +30,7 @@ struct RenderRequest {
   uint32_t height = 360;
   ImageFormat format = ImageFormat::Jpeg;
   int quality = 85;  // JPEG only
+  VideoRequest video;  // stream set: encode as video, format and quality ignored
 };
 
 struct RenderResult {
@@ -32,6 +44,10 @@ struct RenderResult {
   double queueMs = 0;   // submit -> render start
   double renderMs = 0;  // Renderer::render wall time
   double encodeMs = 0;
+  // Video frames only (request.video.stream set): the access unit's index in its stream
+  // (0 for images) and whether it decodes on its own.
+  uint64_t videoIndex = 0;
+  bool keyframe = false;
 };
 
 // Called exactly once, on a render-side thread: never block in it, post to your own executor.

@@ -5,6 +5,7 @@
 
 #include <boost/asio/post.hpp>
 
+#include "fault_injection.h"
 #include "frame_header.h"
 #include "log.h"
 
@@ -18,15 +19,15 @@ template <class... Ts>
 Overloaded(Ts...) -> Overloaded<Ts...>;
 }  // namespace
 
-WebSocketSession::WebSocketSession(tcp::socket&& socket, ServerContext& ctx,
+WebSocketSession::WebSocketSession(std::unique_ptr<WsTransport> transport, ServerContext& ctx,
                                    SessionTicket ticket)
-    : ws_(std::move(socket)),
+    : ws_(std::move(transport)),
       ctx_(ctx),
       ticket_(std::move(ticket)),
       client_(ctx.render.openClient()),
-      stallTimer_(ws_.get_executor()),
-      paceTimer_(ws_.get_executor()),
-      stillTimer_(ws_.get_executor()),
+      stallTimer_(ws_->executor()),
+      paceTimer_(ws_->executor()),
+      stillTimer_(ws_->executor()),
       width_(std::min(kDefaultWidth, ctx.protocol.maxWidth)),
       height_(std::min(kDefaultHeight, ctx.protocol.maxHeight)) {}
 
@@ -38,7 +39,7 @@ WebSocketSession::~WebSocketSession() {
 void WebSocketSession::run(Request upgrade) {
   if (ctx_.options.wsSendBuffer > 0) {
     beast::error_code ec;  // best effort: the kernel may clamp it
-    beast::get_lowest_layer(ws_).socket().set_option(
+    ws_->tcp().socket().set_option(
         net::socket_base::send_buffer_size(static_cast<int>(ctx_.options.wsSendBuffer)), ec);
   }
   websocket::stream_base::timeout timeouts;
@@ -46,20 +47,20 @@ void WebSocketSession::run(Request upgrade) {
   // A peer that sends nothing (not even a pong to our pings) for this long is gone.
   timeouts.idle_timeout = ctx_.options.wsIdleTimeout;
   timeouts.keep_alive_pings = true;
-  ws_.set_option(timeouts);
-  ws_.set_option(websocket::stream_base::decorator(
-      [protocol = selectSubprotocol(upgrade)](websocket::response_type& res) {
-        res.set(http::field::server, "sssd");
-        if (!protocol.empty()) res.set(http::field::sec_websocket_protocol, protocol);
-      }));
-  // A backstop only: we read in chunks and close at maxMessageBytes ourselves, with a reason.
-  ws_.read_message_max(1024 * 1024);
-  ws_.async_accept(upgrade,
-                   beast::bind_front_handler(&WebSocketSession::on_accept, shared_from_this()));
+  // The read limit is a backstop only: we read in chunks and close at maxMessageBytes
+  // ourselves, with a reason.
+  ws_->configure(timeouts,
+                 websocket::stream_base::decorator(
+                     [protocol = selectSubprotocol(upgrade)](websocket::response_type& res) {
+                       res.set(http::field::server, "sssd");
+                       if (!protocol.empty()) res.set(http::field::sec_websocket_protocol, protocol);
+                     }),
+                 1024 * 1024);
+  ws_->accept(upgrade, beast::bind_front_handler(&WebSocketSession::on_accept, shared_from_this()));
 }
 
 void WebSocketSession::shutdown() {
-  net::post(ws_.get_executor(), [self = shared_from_this()] {
+  net::post(ws_->executor(), [self = shared_from_this()] {
     self->beginClose(websocket::close_code::going_away, "going away");
   });
 }
@@ -86,8 +87,8 @@ void WebSocketSession::on_accept(beast::error_code ec) {
 
 void WebSocketSession::do_read() {
   // Chunks, so an oversized message is refused by our own limit, with a close reason.
-  ws_.async_read_some(buffer_, kReadChunk,
-                      beast::bind_front_handler(&WebSocketSession::on_read, shared_from_this()));
+  ws_->readSome(buffer_, kReadChunk,
+                beast::bind_front_handler(&WebSocketSession::on_read, shared_from_this()));
 }
 
 void WebSocketSession::on_read(beast::error_code ec, std::size_t) {
@@ -102,14 +103,14 @@ void WebSocketSession::on_read(beast::error_code ec, std::size_t) {
     return;
   }
   if (closeRequested_) return;  // the close handshake reads the rest
-  if (ws_.got_binary())
+  if (ws_->gotBinary())
     return beginClose(websocket::close_code::unknown_data,
                       "binary messages are not accepted: send JSON text messages");
   if (buffer_.size() > ctx_.protocol.maxMessageBytes)
     return beginClose(websocket::close_code::too_big,
                       "message exceeds the " + std::to_string(ctx_.protocol.maxMessageBytes) +
                           "-byte limit");
-  if (!ws_.is_message_done()) return do_read();
+  if (!ws_->isMessageDone()) return do_read();
 
   const auto data = buffer_.data();
   handleText(std::string_view(static_cast<const char*>(data.data()), data.size()));
@@ -144,6 +145,12 @@ void WebSocketSession::handleText(std::string_view text) {
             lastSeq_ = m.seq;
             markDirty();
           },
+          [&](CodecMessage& m) {
+            video_.choose(m, ctx_.protocol.keyframeInterval);
+            lastSeq_ = m.seq;
+            markDirty();  // what frames show is unchanged: answered "unchanged" when resting
+          },
+          [&](KeyframeMessage&) { video_.requestKeyframe(); },
           [&](PingMessage& m) { sendText(pongMessage(m.seq, ctx_.clockSeconds() * 1000.0)); },
           [&](MessageError& m) { reject(m.seq, m.error); },
           [&](NotJson& m) {
@@ -203,6 +210,8 @@ void WebSocketSession::maybe_render() {
     state.height = std::max<uint32_t>(Renderer::kMinSize, uint32_t(std::lround(height_ * scale)));
     state.quality = params_.stream.interactiveQuality;
   }
+  // Frames of a moving view go as video; the still a person studies stays JPEG.
+  state.video = video_.enabled() && (interacting_ || params_.light.animate);
   if (params_.light.animate) {
     state.params.time = ctx_.clockSeconds();
   } else if (lastSubmitted_ && *lastSubmitted_ == state) {
@@ -238,8 +247,9 @@ void WebSocketSession::maybe_render() {
   lastSubmitted_ = state;
   unanswered_ = false;
   RenderRequest request{state.params, state.width, state.height, ImageFormat::Jpeg, state.quality};
+  if (state.video) request.video = video_.request(uint64_t(ctx_.clockSeconds() * 1000.0));
   const uint64_t ordinal = ++submitted_;
-  auto ex = ws_.get_executor();
+  auto ex = ws_->executor();
   ctx_.render.submit(
       client_, std::move(request),
       [self = shared_from_this(), ex, seq = lastSeq_, interactive, view = std::pair(width_, height_),
@@ -272,13 +282,23 @@ void WebSocketSession::on_frame(RenderResult result, uint32_t seq, bool interact
   else
     renderInFlight_ = false;
   if (!open_ || closeStarted_) {
-    if (result.ok) ctx_.metrics.framesDropped.inc();
+    skipFrame(result);
     maybe_close();
     return;
   }
   // Encodes may finish out of order: never show an older frame after a newer one.
   if (ordinal < delivered_) {
-    if (result.ok) ctx_.metrics.framesDropped.inc();
+    skipFrame(result);
+    maybe_render();
+    return;
+  }
+  // A delta frame whose reference was skipped (SSS_FAULTS=drop:N skips the Nth frame here, as
+  // if superseded): the state is rendered again and goes out as a keyframe.
+  if (result.ok && (faults::fire(faults::Fault::DropFrame) ||
+                    (result.videoIndex && !video_.admit(result.videoIndex, result.keyframe)))) {
+    skipFrame(result);
+    lastSubmitted_.reset();
+    dirty_ = true;
     maybe_render();
     return;
   }
@@ -298,6 +318,10 @@ void WebSocketSession::on_frame(RenderResult result, uint32_t seq, bool interact
     h.encodeMs = static_cast<float>(result.encodeMs);
     h.queueMs = static_cast<float>(result.queueMs);
     h.flags = interactive ? FrameHeader::kInteractive : 0;
+    if (result.videoIndex) {
+      h.flags |= uint32_t(video_.codec()) << FrameHeader::kCodecShift;
+      if (result.keyframe) h.flags |= FrameHeader::kKeyframe;
+    }
     h.viewWidth = view.first;
     h.viewHeight = view.second;
     (interactive ? ctx_.metrics.framesInteractive : ctx_.metrics.framesStill).inc();
@@ -308,6 +332,12 @@ void WebSocketSession::on_frame(RenderResult result, uint32_t seq, bool interact
   if (params_.light.animate) dirty_ = true;
   maybe_render();
   maybe_close();
+}
+
+void WebSocketSession::skipFrame(const RenderResult& result) {
+  if (!result.ok) return;
+  ctx_.metrics.framesDropped.inc();
+  if (result.videoIndex) video_.skipped();
 }
 
 // ---- writing -------------------------------------------------------------------------------
@@ -334,12 +364,11 @@ void WebSocketSession::do_write() {
   if (queue_.empty() || closeStarted_) return;
   writing_ = true;
   const Outgoing& out = queue_.front();
-  ws_.binary(out.binary);
   stallTimer_.expires_after(ctx_.options.stallTimeout);
   stallTimer_.async_wait(
       beast::bind_front_handler(&WebSocketSession::on_stall, shared_from_this()));
-  ws_.async_write(net::buffer(*out.bytes),
-                  beast::bind_front_handler(&WebSocketSession::on_write, shared_from_this()));
+  ws_->write(net::buffer(*out.bytes), out.binary,
+             beast::bind_front_handler(&WebSocketSession::on_write, shared_from_this()));
 }
 
 void WebSocketSession::on_write(beast::error_code ec, std::size_t bytes) {
@@ -396,8 +425,7 @@ void WebSocketSession::maybe_close() {
   // Finish what is in flight first: queued replies and the frames being rendered or encoded.
   if (writing_ || !queue_.empty() || renderInFlight_ || !encoding_.empty()) return;
   closeStarted_ = true;
-  ws_.async_close(closeReason_,
-                  beast::bind_front_handler(&WebSocketSession::on_close, shared_from_this()));
+  ws_->close(closeReason_, beast::bind_front_handler(&WebSocketSession::on_close, shared_from_this()));
 }
 
 void WebSocketSession::on_close(beast::error_code ec) {
@@ -411,7 +439,7 @@ void WebSocketSession::abort() {
   closeStarted_ = true;
   paceTimer_.cancel();
   stillTimer_.cancel();
-  beast::get_lowest_layer(ws_).close();  // pending reads and writes complete with an error
+  ws_->tcp().close();  // pending reads and writes complete with an error
 }
 
 }  // namespace sss::server

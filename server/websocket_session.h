@@ -22,6 +22,9 @@
 //   stream.interactive_quality and flagged interactive; when the updates stop for that long,
 //   one full-size frame at the session's JPEG quality follows (vtk.js / trame do the same).
 //   A lone update is rendered full size straight away.
+// - Video. After {"type":"codec","codec":"vp8"} the frames rendered while the view moves
+//   (interactive and animated ones) go out as VP8 access units (VideoChannel: in order, never a
+//   delta frame after a skipped one); stills stay JPEG (docs/video.md).
 #pragma once
 
 #include <chrono>
@@ -37,6 +40,8 @@
 
 #include "server_context.h"
 #include "session_registry.h"
+#include "transport.h"
+#include "video_channel.h"
 
 namespace sss::server {
 
@@ -55,7 +60,7 @@ class WebSocketSession : public Closable,
   // Text replies (pongs, errors) a client may leave unread before it counts as stalled.
   static constexpr size_t kMaxQueuedMessages = 64;
 
-  WebSocketSession(tcp::socket&& socket, ServerContext& ctx, SessionTicket ticket);
+  WebSocketSession(std::unique_ptr<WsTransport> transport, ServerContext& ctx, SessionTicket ticket);
   ~WebSocketSession() override;
 
   void run(Request upgrade);
@@ -81,6 +86,8 @@ class WebSocketSession : public Closable,
   void on_rendered(uint64_t ordinal);  // the in-flight render is done; its encoding started
   void on_frame(RenderResult result, uint32_t seq, bool interactive, std::pair<uint32_t, uint32_t> view,
                 uint64_t ordinal);
+  // An encoded frame that will not be sent: a video stream then needs a keyframe.
+  void skipFrame(const RenderResult& result);
 
   void sendText(std::string text);
   void enqueue(Outgoing out);
@@ -94,7 +101,7 @@ class WebSocketSession : public Closable,
   void on_close(beast::error_code ec);
   void abort();  // drop the TCP connection now (stalled or broken client)
 
-  websocket::stream<beast::tcp_stream> ws_;
+  std::unique_ptr<WsTransport> ws_;  // plain TCP or TLS
   beast::flat_buffer buffer_;
   ServerContext& ctx_;
   SessionTicket ticket_;
@@ -109,12 +116,14 @@ class WebSocketSession : public Closable,
   uint32_t height_ = kDefaultHeight;
   int quality_ = kDefaultQuality;
   uint32_t lastSeq_ = 0;  // seq of the last state-changing message applied
+  VideoChannel video_;
 
   // What a submitted frame shows: equal states give equal frames.
   struct FrameState {
     RenderParams params;
     uint32_t width = 0, height = 0;
     int quality = 0;
+    bool video = false;  // a video frame (the still after it must still come, as JPEG)
     bool operator==(const FrameState&) const = default;
   };
   std::optional<FrameState> lastSubmitted_;
