@@ -8,31 +8,44 @@
 
 namespace sss::server {
 
-HttpSession::HttpSession(tcp::socket&& socket, ServerContext& ctx, ConnectionLimiter::Slot slot,
-                         bool admitted)
-    : stream_(std::move(socket)),
+HttpSession::HttpSession(std::unique_ptr<HttpTransport> transport, ServerContext& ctx,
+                         ConnectionLimiter::Slot slot, bool admitted)
+    : transport_(std::move(transport)),
+      stream_(transport_->tcp()),
       ctx_(ctx),
       slot_(std::move(slot)),
       admitted_(admitted),
-      requestTimer_(stream_.get_executor()) {}
+      requestTimer_(transport_->executor()) {}
 
 HttpSession::~HttpSession() { endRequest(); }
 
 void HttpSession::run() {
   // Start on the connection's strand: everything below runs there.
-  net::dispatch(stream_.get_executor(), [self = shared_from_this()] {
-    if (self->admitted_) return self->do_read();
-    self->inRequest_ = true;
-    ++self->ctx_.httpInFlight;
-    auto res = errorResponse(
-        http::status::too_many_requests, "too_many_connections",
-        "this client address already has " +
-            std::to_string(self->ctx_.connections ? self->ctx_.connections->perAddress() : 0) +
-            " open connections (server limit --max-connections-per-ip)",
-        "", 11, false);
-    res.set(http::field::retry_after, "1");
-    self->send(std::move(res), "other");
+  net::dispatch(transport_->executor(), [self = shared_from_this()] {
+    self->stream_.expires_after(self->ctx_.options.requestTimeout);
+    self->transport_->handshake(
+        beast::bind_front_handler(&HttpSession::on_handshake, self->shared_from_this()));
   });
+}
+
+void HttpSession::on_handshake(beast::error_code ec) {
+  if (ec) {
+    // Not TLS, an unknown certificate authority, a timeout: nothing to answer on.
+    log(LogLevel::Debug, "TLS handshake failed: ", ec.message());
+    return;
+  }
+  stream_.expires_never();
+  if (admitted_) return do_read();
+  inRequest_ = true;
+  ++ctx_.httpInFlight;
+  auto res = errorResponse(
+      http::status::too_many_requests, "too_many_connections",
+      "this client address already has " +
+          std::to_string(ctx_.connections ? ctx_.connections->perAddress() : 0) +
+          " open connections (server limit --max-connections-per-ip)",
+      "", 11, false);
+  res.set(http::field::retry_after, "1");
+  send(std::move(res), "other");
 }
 
 void HttpSession::do_read() {
@@ -44,7 +57,7 @@ void HttpSession::do_read() {
   if (buffer_.size() > 0) return read_request();  // the next request is already here
   // Keep-alive idle (or a connection that never speaks): closed without an answer.
   stream_.expires_after(ctx_.options.keepAliveTimeout);
-  stream_.async_read_some(
+  transport_->readSome(
       buffer_.prepare(kFirstRead), [self = shared_from_this()](beast::error_code ec, size_t n) {
         self->buffer_.commit(n);
         if (ec) return self->do_close();
@@ -65,7 +78,7 @@ void HttpSession::read_request() {
     self->requestTimedOut_ = true;
     self->stream_.cancel();
   });
-  http::async_read(stream_, buffer_, *parser_,
+  transport_->read(buffer_, *parser_,
                    beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
 }
 
@@ -148,7 +161,7 @@ void HttpSession::do_upgrade(Request req) {
   // The WebSocket session takes over the socket (still on this strand) and the request,
   // whose handshake it answers; this HttpSession ends when the last handler returns.
   stream_.expires_never();
-  std::make_shared<WebSocketSession>(stream_.release_socket(), ctx_, std::move(*ticket))
+  std::make_shared<WebSocketSession>(transport_->toWebSocket(), ctx_, std::move(*ticket))
       ->run(std::move(req));
 }
 
@@ -161,7 +174,7 @@ void HttpSession::do_render(Request req, RenderRequest render, std::string route
   const bool queued = ctx_.render.submitOneShot(
       std::move(renderCopy),
       [self = shared_from_this(), reqPtr, render, route](RenderResult result) {
-        net::post(self->stream_.get_executor(), [self, reqPtr, render, route,
+        net::post(self->transport_->executor(), [self, reqPtr, render, route,
                                                  result = std::move(result)]() mutable {
           self->send(imageResponse(*reqPtr, render, result), route);
         });
@@ -181,9 +194,8 @@ void HttpSession::send(Response res, const std::string& route) {
   if (ctx_.stopping) res.keep_alive(false);
   res_ = std::make_shared<Response>(std::move(res));
   stream_.expires_after(ctx_.options.stallTimeout);  // a client that does not read our answer
-  http::async_write(stream_, *res_,
-                    beast::bind_front_handler(&HttpSession::on_write, shared_from_this(),
-                                              res_->need_eof()));
+  transport_->write(*res_, beast::bind_front_handler(&HttpSession::on_write, shared_from_this(),
+                                                     res_->need_eof()));
 }
 
 void HttpSession::on_write(bool close, beast::error_code ec, std::size_t) {
@@ -194,18 +206,20 @@ void HttpSession::on_write(bool close, beast::error_code ec, std::size_t) {
 
 void HttpSession::do_close() {
   endRequest();
-  beast::error_code ec;
-  stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
-  if (ec) return;
   // Lingering close: read and discard what the client may still be sending (say, the rest of
   // a body we refused with 413). Closing with unread data would reset the connection, and a
-  // reset can destroy our answer in the client's buffers before it reads it.
+  // reset can destroy our answer in the client's buffers before it reads it. (TLS: the
+  // close_notify exchange comes first, bounded by the same linger time.)
   stream_.expires_after(kLinger);
-  do_drain();
+  transport_->shutdown([self = shared_from_this()](beast::error_code ec) {
+    if (ec) return;
+    self->stream_.expires_after(kLinger);
+    self->do_drain();
+  });
 }
 
 void HttpSession::do_drain() {
-  stream_.async_read_some(
+  transport_->readSome(
       net::buffer(drain_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
         self->drained_ += n;
         if (!ec && self->drained_ < kMaxDrainBytes) self->do_drain();

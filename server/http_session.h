@@ -6,6 +6,7 @@
 // Timeouts (server_options.h): between requests the connection may idle for
 // --keepalive-timeout, then it is closed; once a request's first byte is in, the whole request
 // must arrive within --request-timeout (slow-loris), else it is answered 408 and closed.
+// With --tls-cert the connection starts with a TLS handshake, bounded by --request-timeout.
 #pragma once
 
 #include <array>
@@ -18,6 +19,7 @@
 
 #include "connection_limiter.h"
 #include "server_context.h"
+#include "transport.h"
 
 namespace sss::server {
 
@@ -33,12 +35,13 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   // `slot` is the connection's place under --max-connections-per-ip; `admitted` false means
   // its address is over that limit: the session answers 429 and closes.
-  HttpSession(tcp::socket&& socket, ServerContext& ctx, ConnectionLimiter::Slot slot,
-              bool admitted = true);
+  HttpSession(std::unique_ptr<HttpTransport> transport, ServerContext& ctx,
+              ConnectionLimiter::Slot slot, bool admitted = true);
   ~HttpSession();
   void run();
 
  private:
+  void on_handshake(beast::error_code ec);
   void do_read();
   void read_request();
   void on_read(beast::error_code ec, std::size_t bytes);
@@ -50,7 +53,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void do_drain();
   void endRequest();
 
-  beast::tcp_stream stream_;
+  std::unique_ptr<HttpTransport> transport_;  // plain TCP or TLS
+  beast::tcp_stream& stream_;                 // its lowest layer: timeouts
   beast::flat_buffer buffer_;
   ServerContext& ctx_;
   ConnectionLimiter::Slot slot_;

@@ -70,7 +70,8 @@ void Listener::on_accept(beast::error_code ec, tcp::socket socket) {
             " refused: --max-connections-per-ip");
       }
     }
-    std::make_shared<HttpSession>(std::move(socket), ctx_, std::move(slot), admitted)->run();
+    auto transport = ctx_.tls ? tlsTransport(std::move(socket), *ctx_.tls) : plainTransport(std::move(socket));
+    std::make_shared<HttpSession>(std::move(transport), ctx_, std::move(slot), admitted)->run();
   }
   do_accept();
 }

@@ -24,6 +24,7 @@
 #include "log.h"
 #include "scene/assets.h"
 #include "server_context.h"
+#include "tls_context.h"
 
 namespace net = boost::asio;
 namespace beast = boost::beast;
@@ -154,6 +155,17 @@ int main(int argc, char** argv) {
   ctx.protocol.maxHeight = opts.maxHeight;
   ctx.protocol.maxFps = opts.maxFps;
   ctx.protocol.maxPixels = opts.maxPixels;
+  ctx.protocol.codecs = opts.codecs;
+  ctx.protocol.keyframeInterval = opts.keyframeInterval;
+  std::unique_ptr<net::ssl::context> tls;
+  if (!opts.tlsCert.empty()) {
+    std::string problem;
+    if (!(tls = makeTlsContext(opts.tlsCert, opts.tlsKey, problem))) {
+      std::cerr << "sssd: " << problem << "\n";
+      return 2;
+    }
+    ctx.tls = tls.get();
+  }
   if (opts.token.empty() && !address.is_loopback())
     log(LogLevel::Warn, "listening on ", opts.host,
         " without --token: anyone who can reach this port can render and stream");
@@ -202,7 +214,8 @@ int main(int argc, char** argv) {
     const std::string host =
         ep.address().is_v6() ? "[" + ep.address().to_string() + "]" : ep.address().to_string();
     // The one line on stdout: scripts and tests read the port from it.
-    std::printf("sssd listening on http://%s:%u/\n", host.c_str(), unsigned(ep.port()));
+    std::printf("sssd listening on %s://%s:%u/\n", tls ? "https" : "http", host.c_str(),
+                unsigned(ep.port()));
     std::fflush(stdout);
 
     std::vector<std::thread> threads;

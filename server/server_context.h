@@ -13,6 +13,10 @@
 #include "server_options.h"
 #include "session_registry.h"
 
+namespace boost::asio::ssl {
+class context;
+}
+
 namespace sss::server {
 
 struct ServerContext {
@@ -27,6 +31,7 @@ struct ServerContext {
   std::atomic<int> httpInFlight{0};
   std::atomic<bool> stopping{false};
   ConnectionLimiter* connections = nullptr;  // --max-connections-per-ip; null = no limit
+  boost::asio::ssl::context* tls = nullptr;  // --tls-cert: every connection is TLS; null = plain
 
   // Seconds on the server clock: drives params.time for the animated light.
   double clockSeconds() const {

@@ -1,5 +1,6 @@
 #include "server_options.h"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <functional>
@@ -65,6 +66,13 @@ std::string serverUsage() {
          "  --ws-idle-timeout SEC  close a WebSocket peer silent for SEC s (default 30)\n"
          "  --max-connections-per-ip N  open connections per client address (default 32)\n"
          "  --max-pixels N         largest width x height of a frame (default 2073600)\n"
+         "video:\n"
+         "  --codecs LIST          codecs offered for interactive frames, in order: vp8,jpeg or\n"
+         "                         jpeg (default vp8,jpeg; jpeg is always offered)\n"
+         "  --keyframe-interval N  video frames between keyframes at most (default 300)\n"
+         "TLS:\n"
+         "  --tls-cert FILE        PEM certificate chain: serve HTTPS and WSS (with --tls-key)\n"
+         "  --tls-key FILE         PEM private key of --tls-cert\n"
          "access:\n"
          "  --token TOKEN          require 'Authorization: Bearer TOKEN' on /api/* and /metrics\n"
          "                         and the token on /ws (default $SSS_TOKEN; empty = open)\n"
@@ -167,6 +175,31 @@ OptionsResult parseServerOptions(const std::vector<std::string>& args) {
          o.allowOrigins.push_back(origin);
          return std::nullopt;
        }},
+      {"--codecs", [&](const std::string& v) -> std::optional<std::string> {
+         std::vector<std::string> list;
+         size_t start = 0;
+         while (start <= v.size()) {
+           const size_t comma = std::min(v.find(',', start), v.size());
+           const std::string name = v.substr(start, comma - start);
+           if (name != "vp8" && name != "jpeg") return "lists unknown codec '" + name + "' (known: vp8, jpeg)";
+           if (std::find(list.begin(), list.end(), name) == list.end() && name != "jpeg") list.push_back(name);
+           start = comma + 1;
+         }
+         list.push_back("jpeg");
+         o.codecs = list;
+         return std::nullopt;
+       }},
+      {"--keyframe-interval", unsignedOpt(o.keyframeInterval, 1, 100000)},
+      {"--tls-cert", [&](const std::string& v) -> std::optional<std::string> {
+         if (v.empty()) return "must not be empty";
+         o.tlsCert = v;
+         return std::nullopt;
+       }},
+      {"--tls-key", [&](const std::string& v) -> std::optional<std::string> {
+         if (v.empty()) return "must not be empty";
+         o.tlsKey = v;
+         return std::nullopt;
+       }},
       {"--http-queue", unsignedOpt(o.httpQueue, 1, 1024)},
       {"--ws-send-buffer", unsignedOpt(o.wsSendBuffer, 0, 64u << 20)},
       {"--io-threads", unsignedOpt(o.ioThreads, 1, 64)},
@@ -190,6 +223,9 @@ OptionsResult parseServerOptions(const std::vector<std::string>& args) {
     if (auto err = it->second(*value))
       return OptionsError{"option " + name + " '" + *value + "' " + *err};
   }
+  if (o.tlsCert.empty() != o.tlsKey.empty())
+    return OptionsError{o.tlsCert.empty() ? "option --tls-key needs --tls-cert as well"
+                                          : "option --tls-cert needs --tls-key as well"};
   if (o.webRoot.empty()) o.webRoot = SSS_DEFAULT_WEB_ROOT;
   return o;
 }

@@ -48,6 +48,15 @@ struct ServerOptions {
   unsigned maxConnectionsPerIp = 32;  // open TCP connections from one client address
   uint64_t maxPixels = 1920ull * 1080;  // width x height of one frame (pixel budget)
 
+  // Video (docs/video.md): the codecs hello offers, in order of preference ("jpeg" is always
+  // offered, last), and the most video frames between two keyframes.
+  std::vector<std::string> codecs = {"vp8", "jpeg"};
+  unsigned keyframeInterval = 300;
+
+  // TLS (HTTPS and WSS on the same port): both set, or neither (plain HTTP).
+  std::filesystem::path tlsCert;  // PEM certificate chain
+  std::filesystem::path tlsKey;   // PEM private key
+
   // Access model.
   std::string token;                     // non-empty: API and /ws need it (also $SSS_TOKEN)
   std::vector<std::string> allowOrigins;  // --allow-origin; "*" = any
