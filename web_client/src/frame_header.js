@@ -1,5 +1,5 @@
 // Reader of sssd's binary frame message (proto/protocol.md, "Frames"): a little-endian header,
-// then the JPEG. Kept apart from the socket code so it is easy to check against the C++ reader
+// then the JPEG (or a video access unit). Kept apart from the socket code so it is easy to check against the C++ reader
 // (server/frame_header.h).
 export const FRAME_MAGIC = "SSSF";
 export const FRAME_VERSION = 1;
@@ -9,13 +9,19 @@ export const FRAME_HEADER_V1_EXTENDED = 52; // + flags, view width, view height
 export const FRAME_HEADER_V1_SAMPLES = 56; // + samples
 export const FLAG_INTERACTIVE = 1;
 export const FLAG_REFINEMENT = 2;
+export const FLAG_KEYFRAME = 4; // a video frame that decodes on its own
+// Bits 8-11 of the flags: the payload's codec (0 JPEG, the only one before a codec message).
+export const CODEC_SHIFT = 8;
+export const CODECS = ["jpeg", "vp8"];
 
 /**
  * { number, seq, width, height, viewWidth, viewHeight, interactive, refinement, samples,
- *   renderMs, encodeMs, queueMs, jpeg: Blob, bytes } or throws. `interactive` frames are
- * reduced (the server renders them smaller while updates keep arriving) and are shown at
- * viewWidth x viewHeight; `refinement` frames refine the still of the same state, holding
- * `samples` samples (1 for every other frame).
+ *   codec, keyframe, renderMs, encodeMs, queueMs, data: Uint8Array, jpeg: Blob|null, bytes }
+ * or throws. `interactive` frames are reduced (the server renders them smaller while updates
+ * keep arriving) and are shown at viewWidth x viewHeight; `refinement` frames refine the still
+ * of the same state, holding `samples` samples (1 for every other frame). `codec` is "jpeg"
+ * (then `jpeg` is the image) or a video codec ("vp8": `data` is one access unit, `keyframe`
+ * says whether it decodes on its own).
  */
 export function decodeFrame(buf) {
   if (!(buf instanceof ArrayBuffer) || buf.byteLength < FRAME_HEADER_MIN)
@@ -31,11 +37,15 @@ export function decodeFrame(buf) {
     throw new Error(`frame header size ${headerBytes} is invalid`);
   const payload = v.getUint32(36, true);
   if (payload !== buf.byteLength - headerBytes)
-    throw new Error(`frame says ${payload} JPEG bytes but carries ${buf.byteLength - headerBytes}`);
+    throw new Error(`frame says ${payload} payload bytes but carries ${buf.byteLength - headerBytes}`);
   const width = v.getUint32(16, true);
   const height = v.getUint32(20, true);
   const extended = headerBytes >= FRAME_HEADER_V1_EXTENDED;
   const flags = extended ? v.getUint32(40, true) : 0;
+  const codecId = (flags >>> CODEC_SHIFT) & 0xf;
+  const codec = CODECS[codecId];
+  if (codec === undefined) throw new Error(`frame codec ${codecId} is not supported`);
+  const data = new Uint8Array(buf, headerBytes);
   return {
     number: v.getUint32(8, true),
     seq: v.getUint32(12, true),
@@ -49,7 +59,10 @@ export function decodeFrame(buf) {
     renderMs: v.getFloat32(24, true),
     encodeMs: v.getFloat32(28, true),
     queueMs: v.getFloat32(32, true),
+    codec,
+    keyframe: (flags & FLAG_KEYFRAME) !== 0,
     bytes: buf.byteLength,
-    jpeg: new Blob([new Uint8Array(buf, headerBytes)], { type: "image/jpeg" }),
+    data,
+    jpeg: codec === "jpeg" ? new Blob([data], { type: "image/jpeg" }) : null,
   };
 }

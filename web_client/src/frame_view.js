@@ -1,9 +1,12 @@
-// The view: shows streamed JPEG frames on a canvas and works out the frame size to ask for.
+// The view: shows streamed JPEG frames (and, through a VideoStream, decoded video frames) on a
+// canvas and works out the frame size to ask for.
 //
 // Memory: each frame becomes an ImageBitmap that is drawn once and close()d at once, so no
 // decoded image outlives its frame (trame's remote view grew without bound by keeping them).
 // Only one decode runs at a time; frames arriving meanwhile replace each other ("latest wins",
-// like the server), so a slow decoder skips frames instead of queueing them.
+// like the server), so a slow decoder skips frames instead of queueing them. Video frames are
+// never skipped (a delta frame needs the one before it): they go to the VideoStream in order, and
+// only their drawing follows the rule that a newer frame is never overdrawn by an older one.
 import { DetailEvent } from "./events.js";
 
 export class FrameView extends EventTarget {
@@ -17,6 +20,13 @@ export class FrameView extends EventTarget {
     this.framesDrawn = 0;
     this.interactiveDrawn = 0; // reduced frames drawn scaled up (the server's interactive mode)
     this.minSeq = 0; // frames older than this seq belong to a state we no longer show
+    this.video = null; // a VideoStream, set by attachVideo
+    this.drawnNumber = 0; // frame number on screen (numbers restart with each session)
+  }
+
+  /** Video frames go to `video` (video_stream.js), which calls draw() with their pictures. */
+  attachVideo(video) {
+    this.video = video;
   }
 
   /** Frames answering messages before `seq` are dropped (used after a reconnect, so the
@@ -24,9 +34,15 @@ export class FrameView extends EventTarget {
   acceptFromSeq(seq) {
     this.minSeq = seq;
     this.next = null;
+    this.drawnNumber = 0; // a new session numbers its frames from 1 again
   }
 
   show(frame) {
+    if (frame.codec !== "jpeg") {
+      // Decoded even when not drawn: later delta frames refer to it.
+      this.video?.decode(frame);
+      return;
+    }
     if (frame.seq < this.minSeq) return;
     this.next = frame;
     if (!this.decoding) this.#decodeLoop();
@@ -45,28 +61,35 @@ export class FrameView extends EventTarget {
         continue;
       }
       try {
-        if (frame.seq < this.minSeq) continue;
-        // The backing store keeps the view size; a reduced (interactive) frame is scaled up
-        // into it, so the picture does not jump in size while the user drags.
-        const w = frame.viewWidth || bitmap.width;
-        const h = frame.viewHeight || bitmap.height;
-        if (this.canvas.width !== w || this.canvas.height !== h) {
-          this.canvas.width = w;
-          this.canvas.height = h;
-        }
-        this.ctx.imageSmoothingEnabled = true;
-        this.ctx.imageSmoothingQuality = "high";
-        this.ctx.drawImage(bitmap, 0, 0, w, h);
+        this.draw(bitmap, frame);
       } finally {
         bitmap.close();
       }
-      this.lastDrawn = frame;
-      this.framesDrawn += 1;
-      if (frame.interactive) this.interactiveDrawn += 1;
       // The Blob is referenced by `frame` only; dropping `jpeg` lets it go with the next frame.
-      this.dispatchEvent(new DetailEvent("drawn", frame));
     }
     this.decoding = false;
+  }
+
+  /** Draws a decoded picture (ImageBitmap or VideoFrame) of `frame`, unless a newer frame is
+   *  on screen already (JPEG and video decode concurrently) or it shows a dropped state. */
+  draw(source, frame) {
+    if (frame.seq < this.minSeq || frame.number <= this.drawnNumber) return;
+    // The backing store keeps the view size; a reduced (interactive) frame is scaled up
+    // into it, so the picture does not jump in size while the user drags.
+    const w = frame.viewWidth || frame.width;
+    const h = frame.viewHeight || frame.height;
+    if (this.canvas.width !== w || this.canvas.height !== h) {
+      this.canvas.width = w;
+      this.canvas.height = h;
+    }
+    this.ctx.imageSmoothingEnabled = true;
+    this.ctx.imageSmoothingQuality = "high";
+    this.ctx.drawImage(source, 0, 0, w, h);
+    this.drawnNumber = frame.number;
+    this.lastDrawn = frame;
+    this.framesDrawn += 1;
+    if (frame.interactive) this.interactiveDrawn += 1;
+    this.dispatchEvent(new DetailEvent("drawn", frame));
   }
 
   /** The frame size for the canvas's CSS box at this devicePixelRatio, scaled down (keeping

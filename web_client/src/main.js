@@ -17,6 +17,7 @@ import { mergePatch, schemaDefaults } from "./schema.js";
 import { Stats } from "./stats.js";
 import { StatusLine, Toast } from "./status.js";
 import { UrlState } from "./url_state.js";
+import { VideoStream, pickCodec } from "./video_stream.js";
 
 // JPEG quality of still frames. While the view moves the server itself renders reduced,
 // lower-quality frames (params stream.interactive_scale / interactive_quality, like vtk.js'
@@ -24,6 +25,8 @@ import { UrlState } from "./url_state.js";
 // needs no interaction logic of its own beyond drawing reduced frames scaled up.
 const QUALITY_STILL = 85;
 const RESIZE_THROTTLE_MS = 250;
+// Video codecs this client can ask for, best first (hello.codecs says what the server offers).
+const VIDEO_CODECS = ["vp8"];
 
 const $ = (id) => document.getElementById(id);
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
@@ -77,6 +80,28 @@ async function boot() {
   const controls = new CameraControls(canvas, store);
 
   conn = new Connection(wsUrl(), { healthUrl: "healthz", protocols: wsProtocols() });
+
+  // Video for the moving view where this browser decodes one of the server's codecs
+  // (WebCodecs), JPEG otherwise; "?codec=jpeg" in the address forces JPEG. Asked once, before
+  // connecting, so that the codec message can go first after each hello.
+  const forceJpeg = new URLSearchParams(location.search).get("codec") === "jpeg";
+  let decodable = forceJpeg ? "jpeg" : await pickCodec(VIDEO_CODECS);
+  const video = new VideoStream({
+    draw: (picture, frame) => view.draw(picture, frame),
+    requestKeyframe: () => conn.send({ type: "keyframe" }),
+    giveUp: () => {
+      decodable = "jpeg";
+      stats.codec = "jpeg";
+      conn.send({ type: "codec", codec: "jpeg" });
+    },
+  });
+  view.attachVideo(video);
+  const chooseCodec = (hello) => {
+    video.reset(); // a new session's video starts with a keyframe
+    const codec = Array.isArray(hello.codecs) && hello.codecs.includes(decodable) ? decodable : "jpeg";
+    stats.codec = codec;
+    if (codec !== "jpeg") conn.send({ type: "codec", codec });
+  };
 
   // ---- sending ------------------------------------------------------------------------------
   let flushScheduled = false;
@@ -136,6 +161,7 @@ async function boot() {
     // and frames from before the restore (the server's default first frame) are not shown.
     sentSize = null;
     quality.sent = null;
+    chooseCodec(hello); // first: the frames answering the state below may already be video
     sendResize();
     store.takePending(); // whatever was pending is part of the full state sent below
     flush(); // the quality
@@ -248,6 +274,7 @@ async function boot() {
     store,
     conn,
     view,
+    video,
     stats,
     panel,
     url,
@@ -255,7 +282,7 @@ async function boot() {
       return store.state;
     },
     get lastFrame() {
-      return view.lastDrawn && { ...view.lastDrawn, jpeg: undefined };
+      return view.lastDrawn && { ...view.lastDrawn, jpeg: undefined, data: undefined };
     },
     /** Whether the frame on screen shows every update sent so far. */
     settled() {
@@ -283,8 +310,9 @@ async function boot() {
         flushScheduled,
         lastUnchangedSeq,
         lastFrameInteractive: view.lastDrawn?.interactive ?? null,
-        frame: view.lastDrawn && { number: view.lastDrawn.number, seq: view.lastDrawn.seq },
+        frame: view.lastDrawn && { number: view.lastDrawn.number, seq: view.lastDrawn.seq, codec: view.lastDrawn.codec },
         framesDrawn: view.framesDrawn,
+        video: { decoded: video.decoded, keyframes: video.keyframes, dropped: video.dropped, failures: video.failures },
       };
     },
     /** A 64x36 grey-level thumbnail of the view, for comparing images. */

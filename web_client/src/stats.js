@@ -1,14 +1,17 @@
 // The stats overlay (Pixel Streaming's stats panel, trimmed to what this service has): frames
 // per second shown, update-to-frame latency (time from sending a message with seq N to drawing
 // the first frame whose header carries seq >= N), frame size, bandwidth, the server's render /
-// encode / queue times from the frame header, round-trip time of our pings, session id.
+// encode / queue times from the frame header, round-trip time of our pings, session id, and the
+// codec of the moving view (VP8 through WebCodecs, or JPEG) with the video bitrate and keyframes.
 
 const WINDOW_MS = 2000; // rates are averaged over the last two seconds
 
 export class Stats {
   constructor(el) {
     this.el = el;
-    this.samples = []; // {t, bytes}
+    this.samples = []; // {t, bytes, video}
+    this.codec = null; // what the page asked for: "vp8" or "jpeg"
+    this.keyframes = 0;
     this.latencies = []; // recent update-to-frame latencies, ms
     this.last = null; // header of the last drawn frame
     this.session = null;
@@ -36,7 +39,9 @@ export class Stats {
 
   onFrame(frame) {
     const t = performance.now();
-    this.samples.push({ t, bytes: frame.bytes });
+    const video = frame.codec !== undefined && frame.codec !== "jpeg";
+    this.samples.push({ t, bytes: frame.bytes, video });
+    if (frame.keyframe) this.keyframes += 1;
     this.#trim(t);
     if (frame.latencyMs !== undefined) {
       this.latencies.push(frame.latencyMs);
@@ -58,11 +63,16 @@ export class Stats {
     const span = n >= 2 ? (now - this.samples[0].t) / 1000 : WINDOW_MS / 1000;
     const fps = n >= 2 ? (n - 1) / Math.max(span, 1e-3) : n / span;
     const bytes = this.samples.reduce((s, x) => s + x.bytes, 0);
+    const videoBytes = this.samples.reduce((s, x) => s + (x.video ? x.bytes : 0), 0);
     const lat = [...this.latencies].sort((a, b) => a - b);
     const f = this.last;
     return {
       fps,
       kbps: (bytes * 8) / 1000 / (WINDOW_MS / 1000),
+      videoKbps: (videoBytes * 8) / 1000 / (WINDOW_MS / 1000),
+      codec: this.codec ?? "jpeg",
+      frameCodec: f?.codec ?? "jpeg",
+      keyframes: this.keyframes,
       latencyMs: lat.length ? this.latencies[this.latencies.length - 1] : NaN,
       latencyP50Ms: lat.length ? lat[Math.floor(lat.length / 2)] : NaN,
       frameBytes: f?.bytes ?? 0,
@@ -88,6 +98,7 @@ export class Stats {
       ["latency", `${ms(s.latencyMs)} (p50 ${ms(s.latencyP50Ms)})`],
       ["frame", `${s.width}×${s.height}${s.interactive ? " (interactive)" : ""}, ${(s.frameBytes / 1024).toFixed(1)} KiB`],
       ["bandwidth", `${(s.kbps / 1000).toFixed(2)} Mbit/s`],
+      ["codec", s.codec === "jpeg" ? "jpeg" : `${s.codec} ${(s.videoKbps / 1000).toFixed(2)} Mbit/s, ${s.keyframes} keyframes (stills: jpeg)`],
       ["render", ms(s.renderMs)],
       ["encode", ms(s.encodeMs)],
       ["queue", ms(s.queueMs)],
