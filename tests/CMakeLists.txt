@@ -30,6 +30,10 @@ if(SSS_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeList
   add_subdirectory(integration)
 endif()
 
+if(SSS_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
 if(SSS_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/soak/CMakeLists.txt)
   add_subdirectory(soak)
 endif()

@@ -43,6 +43,9 @@ spec:
           # process would see otherwise).
           args: ["--max-sessions", "4", "--http-queue", "8", "--encode-threads", "2",
                  "--log-level", "info"]
+          # TLS at sssd (instead of at the Ingress, ingress.yaml): append
+          #   "--tls-cert", "/tls/tls.crt", "--tls-key", "/tls/tls.key"
+          # mount the Secret below, and give the three probes `scheme: HTTPS`.
           ports:
             - {name: http, containerPort: 8080, protocol: TCP}
           env:
@@ -82,11 +85,13 @@ spec:
             - {name: tmp, mountPath: /tmp}
             # Assets mounted at run time instead of baked (image built without ASSETS):
             # - {name: assets, mountPath: /assets, readOnly: true}
+            # TLS at sssd: - {name: tls, mountPath: /tls, readOnly: true}
       volumes:
         - name: tmp
           emptyDir: {sizeLimit: 256Mi}
         # - name: assets
         #   persistentVolumeClaim: {claimName: sss-assets, readOnly: true}   # holds LeePerrySmith/
+        # TLS at sssd: - {name: tls, secret: {secretName: sss-tls}}   # tls.crt, tls.key
 ---
 # Voluntary disruptions (node drains) take one pod at a time: its sessions reconnect elsewhere.
 apiVersion: policy/v1

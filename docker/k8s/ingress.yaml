@@ -1,6 +1,12 @@
 # ingress-nginx. A WebSocket session lives on one pod: /ws is sticky by cookie, so a browser
 # that reconnects (the client does, with backoff, and restores its view) returns to the same pod
 # while it is up. /api/render and the static files are stateless and balanced per request.
+#
+# TLS terminates here (spec.tls, the Secret sss-tls: kubectl create secret tls sss-tls
+# --cert=fullchain.pem --key=privkey.pem, or cert-manager): browsers get HTTPS and WSS, which
+# WebCodecs (the video stream) needs on a remote page, and nginx speaks plain HTTP to the pods.
+# For TLS all the way to sssd instead, see docs/video.md and the comments in deployment.yaml
+# (then add nginx.ingress.kubernetes.io/backend-protocol: HTTPS to both Ingresses).
 apiVersion: networking.k8s.io/v1
 kind: Ingress
 metadata:
@@ -18,6 +24,9 @@ metadata:
     nginx.ingress.kubernetes.io/proxy-body-size: 64k
 spec:
   ingressClassName: nginx
+  tls:
+    - hosts: [sss.example.com]
+      secretName: sss-tls
   rules:
     - host: sss.example.com
       http:
@@ -41,6 +50,9 @@ metadata:
     nginx.ingress.kubernetes.io/proxy-next-upstream-tries: "3"
 spec:
   ingressClassName: nginx
+  tls:
+    - hosts: [sss.example.com]
+      secretName: sss-tls
   rules:
     - host: sss.example.com
       http:

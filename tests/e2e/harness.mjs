@@ -70,7 +70,7 @@ export class Sssd {
       s.proc.stdout.setEncoding("utf8");
       s.proc.stdout.on("data", (d) => {
         out += d;
-        const m = out.match(/^sssd listening on (http:\/\/\S+)\n/);
+        const m = out.match(/^sssd listening on (https?:\/\/\S+)\n/);
         if (m) {
           clearTimeout(timer);
           resolveUrl(m[1]);

@@ -57,7 +57,7 @@ SssdProcess::SssdProcess(std::vector<std::string> args, const Options& options) 
   close(out[0]);  // sssd prints exactly one line; nothing else is written to stdout
   firstLine_ = buf.substr(0, buf.find('\n'));
   std::smatch m;
-  static const std::regex re(R"(^sssd listening on http://127\.0\.0\.1:(\d+)/$)");
+  static const std::regex re(R"(^sssd listening on https?://127\.0\.0\.1:(\d+)/$)");
   if (std::regex_match(firstLine_, m, re)) {
     port_ = static_cast<unsigned short>(std::stoi(m[1]));
   } else {

@@ -1,0 +1,5 @@
+# bench/: the video benchmark (docs/video.md) and the VP8 decoder + SSIM it shares with the
+# integration tests. Not a test: run build/bin/sss-video-bench by hand (its command is in docs).
+add_executable(sss-video-bench video_bench.cpp vp8_decoder.cpp ssim.cpp)
+target_include_directories(sss-video-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sss-video-bench PRIVATE sss_server_core PkgConfig::TURBOJPEG PkgConfig::VPX)
