@@ -3,7 +3,7 @@
 // session, update-to-frame latency from the frame header's seq, and bytes per second.
 //
 //   sss-load --url ws://127.0.0.1:8080/ws --sessions 4 --seconds 10 [--width W --height H]
-//            [--interactive-scale S] [--json]
+//            [--interactive-scale S] [--codec jpeg|vp8] [--video-quality Q] [--json]
 //
 // --interactive-scale sets the sessions' stream.interactive_scale (1 = every frame full size:
 // the still-quality limit); the server default applies otherwise. The report adds the render
@@ -48,6 +48,8 @@ struct Options {
   double seconds = 10;
   unsigned width = 1280, height = 720;
   std::optional<double> interactiveScale;
+  std::string codec = "jpeg";
+  std::optional<int> videoQuality;
   bool json = false;
 };
 
@@ -55,6 +57,7 @@ struct Stats {
   uint64_t frames = 0;
   uint64_t bytes = 0;
   uint64_t interactive = 0;
+  uint64_t videoFrames = 0, videoBytes = 0, keyframes = 0;
   std::vector<double> latencyMs, renderMs, encodeMs;
   bool connected = false;
   std::string error;
@@ -75,6 +78,11 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
                                       if (ec2) return self->fail("handshake", ec2);
                                       self->stats_.connected = true;
                                       self->do_read();
+                                      if (self->opts_.codec != "jpeg") {
+                                        json codec = {{"type", "codec"}, {"seq", 0}, {"codec", self->opts_.codec}};
+                                        if (self->opts_.videoQuality) codec["quality"] = *self->opts_.videoQuality;
+                                        self->pendingCodec_ = codec;
+                                      }
                                       if (self->opts_.interactiveScale)
                                         self->pendingStream_ = json{
                                             {"type", "params"},
@@ -114,7 +122,10 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   void tick() {
     if (stopping_) return;
     const double t = std::chrono::duration<double>(Clock::now() - start_).count();
-    if (!writing_ && pendingStream_) {
+    if (!writing_ && pendingCodec_) {
+      send(*pendingCodec_);
+      pendingCodec_.reset();
+    } else if (!writing_ && pendingStream_) {
       send(*pendingStream_);
       pendingStream_.reset();
     } else if (!writing_) {
@@ -161,6 +172,11 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
           ++stats_.frames;
           stats_.bytes += bytes.size();
           if (h->interactive()) ++stats_.interactive;
+          if (h->video()) {
+            ++stats_.videoFrames;
+            stats_.videoBytes += bytes.size();
+            if (h->keyframe()) ++stats_.keyframes;
+          }
           stats_.renderMs.push_back(h->renderMs);
           stats_.encodeMs.push_back(h->encodeMs);
           if (h->seq > lastMeasuredSeq_) {
@@ -191,6 +207,7 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   uint32_t seq_ = 0, lastMeasuredSeq_ = 0;
   std::unordered_map<uint32_t, Clock::time_point> sent_;
   std::optional<json> pendingStream_;  // the --interactive-scale patch, sent after the resize
+  std::optional<json> pendingCodec_;   // the --codec message, sent first
   Clock::time_point start_ = Clock::now(), next_ = Clock::now(), end_;
   Stats stats_;
 };
@@ -207,7 +224,8 @@ double percentile(std::vector<double> v, double p) {
 int usage(const char* why) {
   if (why) std::cerr << "sss-load: " << why << "\n";
   std::cerr << "usage: sss-load --url ws://HOST:PORT/ws [--sessions N] [--seconds T]\n"
-               "                [--width W --height H] [--interactive-scale S] [--json]\n";
+               "                [--width W --height H] [--interactive-scale S]\n"
+               "                [--codec jpeg|vp8] [--video-quality Q] [--json]\n";
   return 2;
 }
 
@@ -230,6 +248,8 @@ int main(int argc, char** argv) {
       else if (a == "--height") o.height = static_cast<unsigned>(std::stoul(value().value()));
       else if (a == "--json") o.json = true;
       else if (a == "--interactive-scale") o.interactiveScale = std::stod(value().value());
+      else if (a == "--codec") o.codec = value().value();
+      else if (a == "--video-quality") o.videoQuality = std::stoi(value().value());
       else if (a == "--help" || a == "-h") return usage(nullptr), 0;
       else return usage(("unknown option " + a).c_str());
     } catch (const std::exception&) {
@@ -239,6 +259,7 @@ int main(int argc, char** argv) {
   if (o.sessions < 1 || o.sessions > 256) return usage("--sessions must be in 1..256");
   if (!(o.seconds > 0 && o.seconds <= 3600)) return usage("--seconds must be in (0, 3600]");
   if (url.rfind("ws://", 0) != 0) return usage("--url must be ws://HOST:PORT/PATH");
+  if (o.codec != "jpeg" && o.codec != "vp8") return usage("--codec must be jpeg or vp8");
   {
     std::string rest = url.substr(5);
     auto slash = rest.find('/');
@@ -283,7 +304,8 @@ int main(int argc, char** argv) {
               std::chrono::seconds(5));
 
   std::vector<double> fps, latency, render, encode;
-  double totalFps = 0, bytes = 0, interactive = 0, frames = 0;
+  double totalFps = 0, bytes = 0, interactive = 0, frames = 0, videoFrames = 0, videoBytes = 0,
+         keyframes = 0;
   std::vector<std::string> errors;
   for (auto& s : sessions) {
     const auto& st = s->stats();
@@ -294,6 +316,9 @@ int main(int argc, char** argv) {
     render.insert(render.end(), st.renderMs.begin(), st.renderMs.end());
     encode.insert(encode.end(), st.encodeMs.begin(), st.encodeMs.end());
     interactive += double(st.interactive);
+    videoFrames += double(st.videoFrames);
+    videoBytes += double(st.videoBytes);
+    keyframes += double(st.keyframes);
     frames += double(st.frames);
     if (!st.error.empty()) errors.push_back(st.error);
   }
@@ -308,6 +333,10 @@ int main(int argc, char** argv) {
               {"per_session_fps", fps},
               {"latency_ms", {{"p50", p50}, {"p95", p95}, {"p99", p99}}},
               {"bytes_per_s", bytes / o.seconds},
+              {"codec", o.codec},
+              {"video_frames", videoFrames},
+              {"video_bytes_per_s", videoBytes / o.seconds},
+              {"keyframes", keyframes},
               {"interactive_fraction", frames > 0 ? interactive / frames : 0.0},
               {"render_ms", {{"p50", percentile(render, 50)}, {"p95", percentile(render, 95)}}},
               {"encode_ms", {{"p50", percentile(encode, 50)}, {"p95", percentile(encode, 95)}}},
@@ -323,6 +352,9 @@ int main(int argc, char** argv) {
                 "fps x render p50 = %.2f\n",
                 frames > 0 ? 100.0 * interactive / frames : 0.0, percentile(render, 50), percentile(render, 95),
                 percentile(encode, 50), totalFps * percentile(render, 50) / 1000.0);
+    std::printf("codec %s: %.0f video frames (%.0f keyframes), video %.0f KB/s of %.0f KB/s\n",
+                o.codec.c_str(), videoFrames, keyframes, videoBytes / o.seconds / 1024.0,
+                bytes / o.seconds / 1024.0);
     for (auto& e : errors) std::printf("  error: %s\n", e.c_str());
   }
   return errors.empty() ? 0 : 1;
