@@ -1,5 +1,7 @@
 #include "ssim.h"
 
+#include <cstddef>
+
 namespace sss::bench {
 
 std::vector<uint8_t> luma(const uint8_t* p, uint32_t width, uint32_t height, int channels) {

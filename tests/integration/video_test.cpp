@@ -58,7 +58,8 @@ class VideoSession {
       return ::testing::AssertionFailure() << "the first frame is not a JPEG";
     c.sendJson({{"type", "resize"}, {"seq", 1}, {"width", kWidth}, {"height", kHeight}});
     c.sendJson({{"type", "codec"}, {"seq", 2}, {"codec", "vp8"}});
-    c.sendJson(paramsMsg(3, {{"light", {{"animate", true}}}}));
+    // still_after_ms 0: no reduced interactive frames, so sizes do not depend on timing.
+    c.sendJson(paramsMsg(3, {{"light", {{"animate", true}}}, {"stream", {{"still_after_ms", 0}}}}));
     return ::testing::AssertionSuccess();
   }
   // The next video frame, decoded; fails the test on a JPEG in between or a decode error.
@@ -142,8 +143,12 @@ TEST_F(VideoStream, HelloOffersVp8AndTheStreamDecodesFromAKeyframe) {
   const auto stillImage = decodeJpeg(still->jpeg);
   ASSERT_TRUE(stillImage);
   // The light moved a little between the last video frame and the still; a broken decode
-  // (wrong planes, garbage references) differs by far more.
-  EXPECT_LT(meanAbsDiff(*stillImage, toImage(later)), 12.0) << "the decoded video does not look like the still";
+  // (wrong planes, garbage references) is no closer to the still than a flat grey picture is.
+  const Image grey{stillImage->width, stillImage->height,
+                   std::vector<uint8_t>(stillImage->rgb.size(), 128)};
+  const double video = meanAbsDiff(*stillImage, toImage(later)), flat = meanAbsDiff(*stillImage, grey);
+  EXPECT_LT(video, 0.5 * flat) << "the decoded video does not look like the still (" << video
+                               << " against " << flat << " for a flat grey picture)";
 }
 
 TEST_F(VideoStream, ResizeAndRequestBringAKeyframe) {
