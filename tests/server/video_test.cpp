@@ -79,9 +79,14 @@ TEST(VideoStream, KeyframesOnStartResizeRequestAndInterval) {
   auto resized = frame(small, 32, 18);
   EXPECT_TRUE(resized.unit.keyframe);
   EXPECT_EQ(resized.index, 9u) << "indexes go on across encoders";
-  // New settings re-create the encoder too.
+  // New settings re-create the encoder too, constant bitrate included.
   settings.quality = 20;
   EXPECT_TRUE(frame(small, 32, 18).unit.keyframe);
+  settings.bitrateKbps = 300;
+  EXPECT_TRUE(frame(small, 32, 18).unit.keyframe);
+  auto delta = frame(small, 32, 18);
+  EXPECT_FALSE(delta.unit.keyframe);
+  EXPECT_FALSE(delta.unit.bytes.empty());
 }
 
 TEST(VideoChannel, NeverAdmitsADeltaFrameAfterASkippedOne) {
