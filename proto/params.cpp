@@ -4,7 +4,9 @@
 // Supported schema subset (everything else in the schema is an annotation and is ignored):
 //   type (object, array, number, integer, boolean, string), minimum, maximum, enum,
 //   properties, additionalProperties: false, required, items (a single schema), minItems,
-//   maxItems.
+//   maxItems, and $ref to a node of the same document ("#/properties/sss"; a node with $ref has
+//   no other validation keywords). "x-patch-of" marks an object that is a merge patch of the
+//   document (compare.b): its members are optional, and a patch merges into it per RFC 7396.
 #include "params.h"
 
 #include <algorithm>
@@ -183,6 +185,22 @@ std::optional<ParamError> validateArray(const json& value, const OrderedJson& ru
 // however deep the input is.
 std::optional<ParamError> validate(const json& value, const OrderedJson& rule,
                                    const std::string& path) {
+  if (const auto ref = rule.find("$ref"); ref != rule.end()) {
+    // A local JSON pointer. The schema's references point at top-level members only (never
+    // back into the node that holds them), so following one keeps the recursion bounded.
+    const std::string target = ref->is_string() ? ref->get<std::string>() : "";
+    const OrderedJson& root = orderedSchema();
+    const OrderedJson* node = nullptr;
+    if (target.starts_with("#/")) {
+      const OrderedJson::json_pointer pointer(target.substr(1));
+      if (root.contains(pointer)) node = &root.at(pointer);
+    }
+    if (!node) {
+      return error("bad_value", path,
+                   label(path) + ": the schema's $ref " + describe(*ref) + " names no node");
+    }
+    return validate(value, *node, path);
+  }
   if (const auto type = rule.find("type"); type != rule.end()) {
     if (auto e = checkType(value, type->get<std::string>(), path)) return e;
   }
@@ -242,6 +260,21 @@ json pointLightJson(const PointLight& l) {
           {"shadow", l.shadow}};
 }
 
+// compare.b as text that is equal for equal patches: keys sorted (as json dumps them) and every
+// whole number written as an integer, so that {"radius": 4} and {"radius": 4.0} give one text.
+std::string canonicalPatchText(json patch) {
+  auto canonical = [](auto& self, json& node) -> void {
+    if (node.is_object() || node.is_array()) {
+      for (auto& child : node) self(self, child);
+    } else if (node.is_number_float()) {
+      const double v = node.get<double>();
+      if (v == std::trunc(v) && std::fabs(v) < 9e15) node = static_cast<int64_t>(v);
+    }
+  };
+  canonical(canonical, patch);
+  return patch.dump();
+}
+
 RenderParams fromValidatedJson(const json& j) {
   RenderParams p;
   const json& camera = j.at("camera");
@@ -294,6 +327,10 @@ RenderParams fromValidatedJson(const json& j) {
   p.stream.interactiveScale = stream.at("interactive_scale").get<double>();
   p.stream.interactiveQuality = stream.at("interactive_quality").get<int>();
   p.stream.stillAfterMs = stream.at("still_after_ms").get<int>();
+  const json& compare = j.at("compare");
+  p.compare.enabled = compare.at("enabled").get<bool>();
+  p.compare.split = compare.at("split").get<double>();
+  p.compare.b = canonicalPatchText(compare.at("b"));
   p.time = j.at("time").get<double>();
   return p;
 }
@@ -301,10 +338,28 @@ RenderParams fromValidatedJson(const json& j) {
 // ---------------------------------------------------------------------------------------------
 // Merge patch
 
+// Plain RFC 7396 MergePatch, for a member that is itself a patch (compare.b, whose default is
+// the empty patch {}): objects merge, null removes a member. Depth is capped: below kMaxDepth a
+// value is copied whole, and the validator rejects it (no schema is that deep).
+void rfc7396Merge(json& target, const json& patch, int depth = 0) {
+  constexpr int kMaxDepth = 16;
+  if (!target.is_object()) target = json::object();
+  for (const auto& [key, value] : patch.items()) {
+    if (value.is_null()) {
+      target.erase(key);
+    } else if (value.is_object() && depth < kMaxDepth) {
+      rfc7396Merge(target[key], value, depth + 1);
+    } else {
+      target[key] = value;
+    }
+  }
+}
+
 // RFC 7396 MergePatch, except that `null` restores the default instead of deleting the member,
 // so the merged state always has every field. It only descends where the defaults have a
 // sub-object; anything else is copied whole and judged by the validator, which keeps the
-// recursion bounded by the schema's depth.
+// recursion bounded by the schema's depth. A member whose default is the empty object is a
+// patch of its own (compare.b) and merges by plain RFC 7396.
 void mergePatch(json& target, const json& patch, const json& defaults) {
   if (!target.is_object()) target = json::object();
   for (const auto& [key, value] : patch.items()) {
@@ -313,6 +368,8 @@ void mergePatch(json& target, const json& patch, const json& defaults) {
     if (value.is_null()) {
       // An unknown key keeps its null so that the validator names it as unknown.
       target[key] = known ? *def : json(nullptr);
+    } else if (value.is_object() && known && def->is_object() && def->empty()) {
+      rfc7396Merge(target[key], value);
     } else if (value.is_object() && known && def->is_object()) {
       mergePatch(target[key], value, *def);
     } else {
@@ -499,6 +556,10 @@ nlohmann::json toJson(const RenderParams& p) {
        {{"interactive_scale", p.stream.interactiveScale},
         {"interactive_quality", p.stream.interactiveQuality},
         {"still_after_ms", p.stream.stillAfterMs}}},
+      {"compare",
+       {{"enabled", p.compare.enabled},
+        {"split", p.compare.split},
+        {"b", json::parse(p.compare.b, nullptr, false)}}},
       {"time", p.time},
   };
 }
@@ -524,6 +585,23 @@ std::optional<ParamError> applyPatch(RenderParams& params, const nlohmann::json&
     // spelling without a C++ value, say): a contract bug, reported rather than thrown.
     return error("bad_value", "", std::string("patch could not be applied: ") + ex.what());
   }
+}
+
+std::optional<ParamError> compareSideB(const RenderParams& a, RenderParams& out) {
+  json patch = json::parse(a.compare.b, nullptr, false);
+  if (!patch.is_object()) return error("bad_value", "compare.b", "compare.b: not a JSON object");
+  // The schema keeps these out of b; removing them anyway makes "always A's" hold for states
+  // built in C++ as well.
+  for (const char* own : {"camera", "stream", "time", "compare"}) patch.erase(own);
+  RenderParams b = a;
+  b.compare = {};
+  if (auto e = applyPatch(b, patch)) {
+    e->field = e->field.empty() ? "compare.b" : "compare.b." + e->field;
+    e->message = "compare.b: " + e->message;
+    return e;
+  }
+  out = std::move(b);
+  return std::nullopt;
 }
 
 std::string toValidUtf8(std::string_view text) {

@@ -119,6 +119,18 @@ struct DebugParams {
   bool operator==(const DebugParams&) const = default;
 };
 
+// A/B comparison (issue 16): A is the state itself, B is A with the merge patch `b` applied.
+// `b` is kept as canonical JSON text (sorted keys, as nlohmann::json dumps it), so that equal
+// patches compare equal and this header needs no JSON library. Camera, stream and time are
+// never in `b`: the schema leaves them out, so both halves show the same view at the same time.
+struct CompareParams {
+  bool enabled = false;
+  double split = 0.5;     // the dividing line, a fraction of the frame width from the left
+  std::string b = "{}";   // a JSON object: B's overrides of A (see compareSideB)
+
+  bool operator==(const CompareParams&) const = default;
+};
+
 struct RenderParams {
   CameraParams camera;
   SssParams sss;
@@ -131,6 +143,7 @@ struct RenderParams {
   DebugParams debug;
   PostParams post;
   StreamParams stream;
+  CompareParams compare;
   double time = 0.0;  // seconds; drives the light animation deterministically
 
   bool operator==(const RenderParams&) const = default;
@@ -151,6 +164,11 @@ nlohmann::json toJson(const RenderParams& params);
 // Applies a merge patch. Returns an error and leaves `params` unchanged when the patch breaks
 // the schema; `null` members reset a field to its default (merge-patch deletion).
 std::optional<ParamError> applyPatch(RenderParams& params, const nlohmann::json& patch);
+
+// The B side of a comparison: `a` with `a.compare.b` applied, and itself no comparison
+// (out.compare is the default). Camera, stream and time stay A's. An error (only possible
+// for a state that did not come through applyPatch) leaves `out` unchanged.
+std::optional<ParamError> compareSideB(const RenderParams& a, RenderParams& out);
 
 // Parses text as JSON without throwing; nesting deeper than `maxDepth` is rejected.
 std::optional<ParamError> parseJson(std::string_view text, nlohmann::json& out,

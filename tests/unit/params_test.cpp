@@ -68,14 +68,16 @@ RenderParams nonDefaultParams() {
   p.stream = {.interactiveScale = 0.25, .interactiveQuality = 30, .stillAfterMs = 400};
   p.scene = {.sphere = true, .teapot = true};
   p.debug = {.view = DebugView::Depth};
+  p.compare = {.enabled = true, .split = 0.25, .b = R"({"sss":{"enabled":true}})"};
   p.time = 12.75;
   return p;
 }
 
-// Calls `visit(path, leafSchema)` for every leaf of the schema (arrays count as leaves).
+// Calls `visit(path, leafSchema)` for every leaf of the schema (arrays count as leaves, and so
+// does a patch object such as compare.b, whose value is one JSON object).
 void forEachLeaf(const json& node, const std::string& path,
                  const std::function<void(const std::string&, const json&)>& visit) {
-  if (node.value("type", "") == "object") {
+  if (node.value("type", "") == "object" && !node.contains("x-patch-of")) {
     for (const auto& [key, child] : node.at("properties").items()) {
       forEachLeaf(child, path.empty() ? key : path + "." + key, visit);
     }
@@ -136,7 +138,7 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
       "$schema",  "title",   "description", "default",
       "x-ui",     "type",    "properties",  "additionalProperties",
       "minimum",  "maximum", "enum",        "items",
-      "minItems", "maxItems", "required"};
+      "minItems", "maxItems", "required", "x-patch-of"};
   int leaves = 0;
   std::function<void(const json&, const std::string&)> check = [&](const json& node,
                                                                    const std::string& path) {
@@ -147,6 +149,18 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
     ASSERT_TRUE(node.contains("type"));
     EXPECT_TRUE(node.contains("description"));
     const std::string type = node.at("type");
+    if (node.contains("x-patch-of")) {
+      // compare.b: a closed object of references to top-level members, empty by default.
+      ++leaves;
+      EXPECT_EQ(node.at("x-patch-of"), "#");
+      EXPECT_EQ(node.at("default"), json::object());
+      EXPECT_EQ(node.at("additionalProperties"), false);
+      for (const auto& [key, child] : node.at("properties").items()) {
+        EXPECT_EQ(child, json({{"$ref", "#/properties/" + key}})) << key;
+        EXPECT_TRUE(paramsSchema().at("properties").contains(key)) << key;
+      }
+      return;
+    }
     if (type == "object") {
       EXPECT_EQ(node.at("additionalProperties"), false);
       ASSERT_FALSE(node.at("properties").empty());
@@ -192,7 +206,7 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
     }
   };
   check(paramsSchema(), "");
-  EXPECT_EQ(leaves, 40);
+  EXPECT_EQ(leaves, 43);
 }
 
 TEST(ParamsSchema, RangesAreTheAgreedOnes) {
@@ -296,8 +310,13 @@ TEST(ParamsJson, FullStateRoundTripsThroughApplyPatch) {
   EXPECT_EQ(params, nonDefaultParams());
   EXPECT_EQ(toJson(params), toJson(nonDefaultParams()));
 
-  // And back again: the defaults, written out in full, restore every field.
-  ASSERT_TRUE(Accepted(applyPatch(params, toJson(RenderParams{}))));
+  // And back again: the defaults, written out in full, restore every field but B's overrides,
+  // which merge into the current ones (compare.b is a patch, RFC 7396): a null clears them.
+  json defaults = toJson(RenderParams{});
+  ASSERT_TRUE(Accepted(applyPatch(params, defaults)));
+  EXPECT_EQ(params.compare.b, nonDefaultParams().compare.b);
+  defaults["compare"]["b"] = nullptr;
+  ASSERT_TRUE(Accepted(applyPatch(params, defaults)));
   EXPECT_EQ(params, RenderParams{});
 }
 
@@ -389,7 +408,7 @@ TEST(ParamsReject, UnknownTopLevelField) {
   expectRejection({{"zoom", 2}}, "unknown_field", "zoom");
   EXPECT_EQ(rejected({{"zoom", 2}}).message,
             "zoom: unknown field (known: camera, sss, bloom, light, lights, shadows, skin, scene, debug, "
-            "post, stream, time)");
+            "post, stream, compare, time)");
 }
 
 TEST(ParamsReject, UnknownNestedField) {
