@@ -133,6 +133,8 @@ paths:
         sssd_sessions_stalled_total, sssd_connections, sssd_connections_rejected_total,
         sssd_access_denied_total, sssd_frames_rendered_total, sssd_frames_sent_total,
         sssd_frames_dropped_total, sssd_updates_coalesced_total, sssd_render_errors_total,
+        sssd_viewers, sssd_viewer_frames_sent_total, sssd_viewer_frames_skipped_total,
+        sssd_viewers_stalled_total, sssd_viewers_rejected_total,
         sssd_protocol_errors_total, sssd_bytes_sent_total, sssd_render_queue_depth,
         sssd_validation_messages, sssd_render_seconds (histogram),
         sssd_encode_seconds (histogram), sssd_http_requests_total{route,status}.
@@ -143,14 +145,24 @@ paths:
         "401": { $ref: "#/components/responses/Unauthorized" }
   /ws:
     get:
-      summary: WebSocket render session (protocol.md)
+      summary: WebSocket render session, or a view-only viewer of one (protocol.md)
       description: |
         With --token, the token comes as "Authorization: Bearer", as the subprotocol
         sss.bearer.<token> (offered beside sss.v1, which the server then selects) or as
         ?token=. A browser Origin must be the Host itself, a --allow-origin entry or (by
         default) a localhost / 127.0.0.1 / [::1] origin.
+        With ?watch=<watch token> (from a driver's "shared" message) the connection watches
+        that session, view only (docs/review.md): it needs no server token (a server token it
+        presents must still be right), takes no --max-sessions slot, and is refused after the
+        handshake with a close code: 4004 unknown or revoked link, 4029 over
+        --max-viewers-per-session or --max-viewers.
       parameters:
         - { name: token, in: query, required: false, schema: { type: string } }
+        - name: watch
+          in: query
+          required: false
+          description: A watch token (43 characters of base64url) of a shared session
+          schema: { type: string }
       responses:
         "101": { description: Switching protocols }
         "401": { $ref: "#/components/responses/Unauthorized" }

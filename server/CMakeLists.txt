@@ -25,15 +25,19 @@ add_library(sss_server_core STATIC
   request_handler.cpp
   server_options.cpp
   session_registry.cpp
+  share_hub.cpp
   static_files.cpp
-  websocket_session.cpp)
+  viewer_session.cpp
+  websocket_session.cpp
+  ws_setup.h)
 target_include_directories(sss_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sss_server_core
   PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW BOOST_ASIO_NO_DEPRECATED
          SSS_FAULT_INJECTION=$<BOOL:${SSS_FAULT_INJECTION}>
   PRIVATE SSS_DEFAULT_WEB_ROOT="${CMAKE_SOURCE_DIR}/web_client")
 target_link_libraries(sss_server_core
-  PUBLIC Boost::boost Threads::Threads sss_proto sss_renderer nlohmann_json::nlohmann_json)
+  PUBLIC Boost::boost Threads::Threads sss_proto sss_renderer nlohmann_json::nlohmann_json
+  PRIVATE OpenSSL::Crypto)  # share_hub.cpp: RAND_bytes and SHA-256 for watch tokens
 
 add_executable(sssd main.cpp)
 target_link_libraries(sssd PRIVATE sss_server_core)

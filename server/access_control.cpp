@@ -122,7 +122,9 @@ std::optional<std::string> queryParameter(std::string_view target, std::string_v
   return std::nullopt;
 }
 
-std::optional<Res> checkToken(const Request& req, const AccessPolicy& policy, bool isUpgrade) {
+namespace {
+std::optional<Res> checkPresentedToken(const Request& req, const AccessPolicy& policy,
+                                       bool isUpgrade, bool required) {
   if (policy.token.empty()) return std::nullopt;
   // Every credential the request presents must be right: a wrong one is never outvoted.
   std::vector<std::string> presented;
@@ -136,10 +138,16 @@ std::optional<Res> checkToken(const Request& req, const AccessPolicy& policy, bo
         presented.emplace_back(p.substr(kBearerSubprotocolPrefix.size()));
     if (auto q = queryParameter(req.target(), "token")) presented.push_back(*q);
   }
-  if (presented.empty()) return unauthorized(req, false);
+  if (presented.empty())
+    return required ? std::optional<Res>(unauthorized(req, false)) : std::nullopt;
   for (const auto& t : presented)
     if (!constantTimeEquals(policy.token, t)) return unauthorized(req, true);
   return std::nullopt;
+}
+}  // namespace
+
+std::optional<Res> checkToken(const Request& req, const AccessPolicy& policy, bool isUpgrade) {
+  return checkPresentedToken(req, policy, isUpgrade, true);
 }
 
 bool originAllowed(std::string_view origin, std::string_view host, const AccessPolicy& policy) {
@@ -171,7 +179,8 @@ std::optional<Res> checkUpgrade(const Request& req, const AccessPolicy& policy) 
     res.keep_alive(false);
     return res;
   }
-  if (auto deny = checkToken(req, policy, true)) {
+  const bool watch = queryParameter(req.target(), "watch").has_value();
+  if (auto deny = checkPresentedToken(req, policy, true, !watch)) {
     deny->keep_alive(false);
     return deny;
   }

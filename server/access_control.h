@@ -48,7 +48,9 @@ std::optional<boost::beast::http::response<boost::beast::http::string_body>> che
 
 bool originAllowed(std::string_view origin, std::string_view host, const AccessPolicy& policy);
 
-// nullopt: the upgrade may proceed. Otherwise 401 (token) or 403 (Origin).
+// nullopt: the upgrade may proceed. Otherwise 401 (token) or 403 (Origin). A watch upgrade
+// (/ws?watch=TOKEN, a viewer of a shared session) needs no server token: the watch token is
+// its credential, checked by the share hub. A server token it presents must still be right.
 std::optional<boost::beast::http::response<boost::beast::http::string_body>> checkUpgrade(
     const boost::beast::http::request<boost::beast::http::string_body>& req,
     const AccessPolicy& policy);

@@ -4,6 +4,7 @@
 #include <boost/beast/websocket/rfc6455.hpp>
 
 #include "log.h"
+#include "viewer_session.h"
 #include "websocket_session.h"
 
 namespace sss::server {
@@ -130,6 +131,17 @@ void HttpSession::on_read(beast::error_code ec, std::size_t) {
 }
 
 void HttpSession::do_upgrade(Request req) {
+  // /ws?watch=TOKEN: a viewer of a shared session. It takes no render slot; the token and the
+  // viewer limits are checked after the handshake, so a browser can read the close reason.
+  if (auto watch = queryParameter(req.target(), "watch")) {
+    ctx_.metrics.countHttp("/ws", 101);
+    endRequest();
+    stream_.expires_never();
+    std::make_shared<ViewerSession>(stream_.release_socket(), ctx_, std::move(slot_),
+                                    std::move(*watch))
+        ->run(std::move(req));
+    return;
+  }
   auto ticket = ctx_.registry.tryReserve();
   if (!ticket) {
     ctx_.metrics.sessionsRejected.inc();

@@ -37,8 +37,8 @@ namespace {
 void drainThenStop(net::io_context& ioc, ServerContext& ctx,
                    std::shared_ptr<net::steady_timer> timer,
                    std::chrono::steady_clock::time_point deadline) {
-  const bool drained =
-      ctx.registry.size() == 0 && ctx.httpInFlight.load() == 0 && ctx.render.idle();
+  const bool drained = ctx.registry.size() == 0 && ctx.viewers->size() == 0 &&
+                       ctx.httpInFlight.load() == 0 && ctx.render.idle();
   if (drained || std::chrono::steady_clock::now() >= deadline) {
     if (!drained)
       log(LogLevel::Warn, "shutdown: giving up on ", ctx.registry.size(), " session(s) and ",
@@ -99,6 +99,10 @@ int main(int argc, char** argv) {
   Metrics metrics;
   SessionRegistry registry(opts.maxSessions);
   registry.onChange([&metrics](size_t n) { metrics.sessions.set(static_cast<int64_t>(n)); });
+  // Viewers of shared sessions: a registry of their own, so they take no render slot.
+  SessionRegistry viewers(opts.maxViewers);
+  viewers.onChange([&metrics](size_t n) { metrics.viewers.set(static_cast<int64_t>(n)); });
+  ShareHub shares(opts.maxViewersPerSession);
 
   // Set once the renderer reports a lost device (render thread); main then shuts down.
   std::function<void()> deviceLost;
@@ -132,6 +136,8 @@ int main(int argc, char** argv) {
   ConnectionLimiter connections(opts.maxConnectionsPerIp);
   ServerContext ctx{opts, metrics, registry, *render, {}, {}};
   ctx.connections = &connections;
+  ctx.shares = &shares;
+  ctx.viewers = &viewers;
   ctx.http.webRoot = webRoot;
   ctx.http.maxBodyBytes = opts.maxBodyBytes;
   ctx.http.maxPixels = opts.maxPixels;
@@ -172,6 +178,7 @@ int main(int argc, char** argv) {
     auto beginShutdown = [&] {
       if (ctx.stopping.exchange(true)) return;
       listener->stop();
+      viewers.closeAll();
       registry.closeAll();
       drainThenStop(ioc, ctx, std::make_shared<net::steady_timer>(ioc),
                     std::chrono::steady_clock::now() + std::chrono::seconds(10));
@@ -220,7 +227,7 @@ int main(int argc, char** argv) {
   }
   // Every connection and session must be gone with the io_context: anything left is a leak.
   const size_t leftConnections = connections.total();
-  const size_t leftSessions = registry.size();
+  const size_t leftSessions = registry.size() + viewers.size();
   log(leftConnections || leftSessions ? LogLevel::Error : LogLevel::Info, "stopped; ",
       metrics.framesRendered.value(), " frames rendered, ", render->validationMessages(),
       " validation messages, ", leftConnections, " connections and ", leftSessions,

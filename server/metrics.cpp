@@ -148,6 +148,18 @@ std::string Metrics::prometheusText(const MetricsExtras& extras) const {
   writeScalar(out, "sssd_access_denied_total", "counter",
               "Requests refused for a missing or wrong token (401) or a foreign Origin (403).",
               u(accessDenied.value()));
+  writeScalar(out, "sssd_viewers", "gauge", "Open view-only viewers of shared sessions.",
+              std::to_string(viewers.value()));
+  writeScalar(out, "sssd_viewer_frames_sent_total", "counter", "Frames written to viewers.",
+              u(viewerFramesSent.value()));
+  writeScalar(out, "sssd_viewer_frames_skipped_total", "counter",
+              "Frames a slow viewer missed because a newer frame replaced them.",
+              u(viewerFramesSkipped.value()));
+  writeScalar(out, "sssd_viewers_stalled_total", "counter",
+              "Viewers closed because they stopped reading.", u(viewersStalled.value()));
+  writeScalar(out, "sssd_viewers_rejected_total", "counter",
+              "Viewers refused: unknown or revoked link, or a viewer limit.",
+              u(viewersRejected.value()));
   writeScalar(out, "sssd_bytes_sent_total", "counter",
               "Payload bytes sent (WebSocket frames and messages, HTTP bodies).",
               u(wsBytesSent.value() + httpBytesSent.value()));

@@ -80,6 +80,11 @@ class Metrics {
   Counter wsBytesSent;
   Counter httpBytesSent;
   Counter scenesReused;       // frames that reused the G-buffer and SSS (post-only change)
+  Gauge viewers;               // open view-only viewers of shared sessions
+  Counter viewerFramesSent;    // frames written to viewers
+  Counter viewerFramesSkipped;  // frames a slow viewer missed (a newer one replaced them)
+  Counter viewersStalled;      // viewers closed because they stopped reading
+  Counter viewersRejected;     // viewers refused: unknown link or a viewer limit
   Histogram renderSeconds;
   Histogram encodeSeconds;
   Histogram queueSeconds;

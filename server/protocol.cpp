@@ -108,21 +108,25 @@ ClientMessage parseClientMessage(std::string_view text, const ProtocolLimits& li
     if (auto e = readInt(j, "jpeg", 1, 100, q)) return MessageError{useq, *e};
     return QualityMessage{useq, static_cast<int>(q)};
   }
-  if (t == "ping") {
+  if (t == "ping" || t == "share" || t == "revoke") {
     if (auto e = onlyFields(j, {"type", "seq"})) return MessageError{useq, *e};
+    if (t == "share") return ShareMessage{useq};
+    if (t == "revoke") return RevokeMessage{useq};
     return PingMessage{useq};
   }
   return MessageError{useq, err("bad_enum", "type",
                                 "unknown message type '" + t +
-                                    "' (expected params, resize, quality or ping)")};
+                                    "' (expected params, resize, quality, ping, share or revoke)")};
 }
 
 std::string helloMessage(uint64_t session, const RenderParams& params, uint32_t width,
-                         uint32_t height, int quality, const ProtocolLimits& limits) {
+                         uint32_t height, int quality, const ProtocolLimits& limits,
+                         std::string_view role) {
   nlohmann::json j = {
       {"type", "hello"},
       {"session", session},
       {"protocol", 1},
+      {"role", role},
       {"params", toJson(params)},
       {"width", width},
       {"height", height},
@@ -152,6 +156,29 @@ std::string errorMessage(std::optional<uint32_t> seq, const ParamError& error) {
 
 std::string pongMessage(uint32_t seq, double serverTimeMs) {
   return nlohmann::json{{"type", "pong"}, {"seq", seq}, {"server_time_ms", serverTimeMs}}.dump();
+}
+
+std::string sharedMessage(uint32_t seq, std::string_view token, size_t viewers,
+                          size_t maxViewers) {
+  // A fragment, not a query: browsers send neither to the server (no token in access logs)
+  // nor in a Referer; the viewer page reads it from location.hash.
+  return nlohmann::json{{"type", "shared"},
+                        {"seq", seq},
+                        {"token", token},
+                        {"url", "viewer.html#watch=" + std::string(token)},
+                        {"viewers", viewers},
+                        {"max_viewers", maxViewers}}
+      .dump();
+}
+
+std::string revokedMessage(uint32_t seq, size_t viewersClosed) {
+  return nlohmann::json{{"type", "revoked"}, {"seq", seq}, {"viewers_closed", viewersClosed}}
+      .dump();
+}
+
+std::string viewersMessage(size_t viewers, size_t maxViewers) {
+  return nlohmann::json{{"type", "viewers"}, {"viewers", viewers}, {"max_viewers", maxViewers}}
+      .dump();
 }
 
 std::string unchangedMessage(uint32_t seq) {

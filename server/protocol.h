@@ -41,6 +41,13 @@ struct QualityMessage {
 struct PingMessage {
   uint32_t seq = 0;
 };
+// Sharing (docs/review.md): the driver asks for a view-only link, or revokes it.
+struct ShareMessage {
+  uint32_t seq = 0;
+};
+struct RevokeMessage {
+  uint32_t seq = 0;
+};
 
 // Valid JSON that breaks the message schema: answered with {"type":"error"}, session stays.
 struct MessageError {
@@ -53,13 +60,23 @@ struct NotJson {
 };
 
 using ClientMessage = std::variant<ParamsMessage, ResizeMessage, QualityMessage, PingMessage,
-                                   MessageError, NotJson>;
+                                   ShareMessage, RevokeMessage, MessageError, NotJson>;
 
 ClientMessage parseClientMessage(std::string_view text, const ProtocolLimits& limits);
 
-// Server -> client messages, serialised.
+// Server -> client messages, serialised. `role` is "driver" (the session's own client, which
+// steers it) or "viewer" (a view-only watcher of a shared session, docs/review.md).
 std::string helloMessage(uint64_t session, const RenderParams& params, uint32_t width,
-                         uint32_t height, int quality, const ProtocolLimits& limits);
+                         uint32_t height, int quality, const ProtocolLimits& limits,
+                         std::string_view role = "driver");
+// {"type":"shared"}: the answer to share: the watch token and the viewer page's URL (relative
+// to the web client's root), the viewers watching now and the limit.
+std::string sharedMessage(uint32_t seq, std::string_view token, size_t viewers,
+                          size_t maxViewers);
+// {"type":"revoked"}: the answer to revoke; `viewers` were closed.
+std::string revokedMessage(uint32_t seq, size_t viewersClosed);
+// {"type":"viewers"}: the driver's viewer count changed.
+std::string viewersMessage(size_t viewers, size_t maxViewers);
 std::string errorMessage(std::optional<uint32_t> seq, const ParamError& error);
 std::string pongMessage(uint32_t seq, double serverTimeMs);
 // {"type":"unchanged","seq":N}: message N changed nothing, so it gets no frame of its own.

@@ -12,6 +12,7 @@
 #include "request_handler.h"
 #include "server_options.h"
 #include "session_registry.h"
+#include "share_hub.h"
 
 namespace sss::server {
 
@@ -27,6 +28,10 @@ struct ServerContext {
   std::atomic<int> httpInFlight{0};
   std::atomic<bool> stopping{false};
   ConnectionLimiter* connections = nullptr;  // --max-connections-per-ip; null = no limit
+  // Shared sessions (docs/review.md): watch tokens, and the viewers (--max-viewers); null =
+  // no sharing (a viewer is refused, a share request answered with an error).
+  ShareHub* shares = nullptr;
+  SessionRegistry* viewers = nullptr;
 
   // Seconds on the server clock: drives params.time for the animated light.
   double clockSeconds() const {

@@ -65,6 +65,10 @@ std::string serverUsage() {
          "  --ws-idle-timeout SEC  close a WebSocket peer silent for SEC s (default 30)\n"
          "  --max-connections-per-ip N  open connections per client address (default 32)\n"
          "  --max-pixels N         largest width x height of a frame (default 2073600)\n"
+         "shared sessions:\n"
+         "  --max-viewers-per-session N  view-only viewers of one session (default 16)\n"
+         "  --max-viewers N        viewers on the server in all; they take no --max-sessions\n"
+         "                         slot (default 64)\n"
          "access:\n"
          "  --token TOKEN          require 'Authorization: Bearer TOKEN' on /api/* and /metrics\n"
          "                         and the token on /ws (default $SSS_TOKEN; empty = open)\n"
@@ -153,6 +157,8 @@ OptionsResult parseServerOptions(const std::vector<std::string>& args) {
       {"--max-header-bytes", sizeOpt(o.maxHeaderBytes, 1024, 1u << 20)},
       {"--max-body-bytes", sizeOpt(o.maxBodyBytes, 1024, 64u << 20)},
       {"--max-connections-per-ip", unsignedOpt(o.maxConnectionsPerIp, 1, 100000)},
+      {"--max-viewers-per-session", unsignedOpt(o.maxViewersPerSession, 1, 1024)},
+      {"--max-viewers", unsignedOpt(o.maxViewers, 1, 100000)},
       {"--max-pixels", sizeOpt(o.maxPixels, 640ull * 360, 4096ull * 4096)},
       {"--token", [&](const std::string& v) -> std::optional<std::string> {
          if (auto problem = tokenProblem(v); !problem.empty()) return problem;

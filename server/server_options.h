@@ -46,6 +46,10 @@ struct ServerOptions {
   // A WebSocket peer that sends nothing (not even a pong to our pings) for this long is gone.
   std::chrono::milliseconds wsIdleTimeout{30000};
   unsigned maxConnectionsPerIp = 32;  // open TCP connections from one client address
+  // Shared sessions (docs/review.md): viewers of one driver, and viewers on the server in all.
+  // Viewers take no --max-sessions slot; their connections count under --max-connections-per-ip.
+  unsigned maxViewersPerSession = 16;
+  unsigned maxViewers = 64;
   uint64_t maxPixels = 1920ull * 1080;  // width x height of one frame (pixel budget)
 
   // Access model.

@@ -7,6 +7,7 @@
 
 #include "frame_header.h"
 #include "log.h"
+#include "ws_setup.h"
 
 namespace sss::server {
 namespace {
@@ -28,7 +29,8 @@ WebSocketSession::WebSocketSession(tcp::socket&& socket, ServerContext& ctx,
       paceTimer_(ws_.get_executor()),
       stillTimer_(ws_.get_executor()),
       width_(std::min(kDefaultWidth, ctx.protocol.maxWidth)),
-      height_(std::min(kDefaultHeight, ctx.protocol.maxHeight)) {}
+      height_(std::min(kDefaultHeight, ctx.protocol.maxHeight)),
+      share_(ctx.shares, ticket_.id()) {}
 
 WebSocketSession::~WebSocketSession() {
   ctx_.render.closeClient(client_);
@@ -36,24 +38,7 @@ WebSocketSession::~WebSocketSession() {
 }
 
 void WebSocketSession::run(Request upgrade) {
-  if (ctx_.options.wsSendBuffer > 0) {
-    beast::error_code ec;  // best effort: the kernel may clamp it
-    beast::get_lowest_layer(ws_).socket().set_option(
-        net::socket_base::send_buffer_size(static_cast<int>(ctx_.options.wsSendBuffer)), ec);
-  }
-  websocket::stream_base::timeout timeouts;
-  timeouts.handshake_timeout = ctx_.options.wsHandshakeTimeout;  // also bounds the close
-  // A peer that sends nothing (not even a pong to our pings) for this long is gone.
-  timeouts.idle_timeout = ctx_.options.wsIdleTimeout;
-  timeouts.keep_alive_pings = true;
-  ws_.set_option(timeouts);
-  ws_.set_option(websocket::stream_base::decorator(
-      [protocol = selectSubprotocol(upgrade)](websocket::response_type& res) {
-        res.set(http::field::server, "sssd");
-        if (!protocol.empty()) res.set(http::field::sec_websocket_protocol, protocol);
-      }));
-  // A backstop only: we read in chunks and close at maxMessageBytes ourselves, with a reason.
-  ws_.read_message_max(1024 * 1024);
+  configureWebSocket(ws_, ctx_.options, upgrade);
   ws_.async_accept(upgrade,
                    beast::bind_front_handler(&WebSocketSession::on_accept, shared_from_this()));
 }
@@ -102,14 +87,9 @@ void WebSocketSession::on_read(beast::error_code ec, std::size_t) {
     return;
   }
   if (closeRequested_) return;  // the close handshake reads the rest
-  if (ws_.got_binary())
-    return beginClose(websocket::close_code::unknown_data,
-                      "binary messages are not accepted: send JSON text messages");
-  if (buffer_.size() > ctx_.protocol.maxMessageBytes)
-    return beginClose(websocket::close_code::too_big,
-                      "message exceeds the " + std::to_string(ctx_.protocol.maxMessageBytes) +
-                          "-byte limit");
-  if (!ws_.is_message_done()) return do_read();
+  auto chunk = examineChunk(ws_, buffer_, ctx_.protocol.maxMessageBytes);
+  if (chunk.close) return beginClose(chunk.close->first, std::move(chunk.close->second));
+  if (!chunk.complete) return do_read();
 
   const auto data = buffer_.data();
   handleText(std::string_view(static_cast<const char*>(data.data()), data.size()));
@@ -145,6 +125,16 @@ void WebSocketSession::handleText(std::string_view text) {
             markDirty();
           },
           [&](PingMessage& m) { sendText(pongMessage(m.seq, ctx_.clockSeconds() * 1000.0)); },
+          [&](ShareMessage& m) {
+            // Viewer-count messages come from viewers' strands: post them onto ours.
+            auto notify = [self = weak_from_this(), ex = ws_.get_executor()](std::string text) {
+              net::post(ex, [self, text = std::move(text)]() mutable {
+                if (auto s = self.lock()) s->sendText(std::move(text));
+              });
+            };
+            sendText(share_.share(m.seq, {params_, width_, height_, quality_}, std::move(notify)));
+          },
+          [&](RevokeMessage& m) { sendText(share_.revoke(m.seq)); },
           [&](MessageError& m) { reject(m.seq, m.error); },
           [&](NotJson& m) {
             beginClose(websocket::close_code::bad_payload, "message is not JSON: " + m.reason);
@@ -196,6 +186,7 @@ void WebSocketSession::maybe_render() {
   // Interactive frames: reduced size and quality (at least the renderer's minimum size).
   FrameState state{params_, width_, height_, quality_};
   state.params.stream = {};  // how frames are streamed does not change what they show
+  state.params.compare = {};  // phase 1 of issue 16: frames do not show the comparison yet
   const bool interactive = interacting_ && params_.stream.interactiveScale < 1.0;
   if (interactive) {
     const double scale = params_.stream.interactiveScale;
@@ -301,8 +292,10 @@ void WebSocketSession::on_frame(RenderResult result, uint32_t seq, bool interact
     h.viewWidth = view.first;
     h.viewHeight = view.second;
     (interactive ? ctx_.metrics.framesInteractive : ctx_.metrics.framesStill).inc();
-    enqueue({std::make_shared<const std::vector<uint8_t>>(encodeFrameMessage(h, result.image)),
-             true});
+    auto message =
+        std::make_shared<const std::vector<uint8_t>>(encodeFrameMessage(h, result.image));
+    share_.publish(message, params_, width_, height_, quality_);  // viewers get the same bytes
+    enqueue({std::move(message), true});
   }
   // The animated light moves on the server clock: there is always a newer state.
   if (params_.light.animate) dirty_ = true;

@@ -37,6 +37,7 @@
 
 #include "server_context.h"
 #include "session_registry.h"
+#include "share_hub.h"
 
 namespace sss::server {
 
@@ -139,6 +140,10 @@ class WebSocketSession : public Closable,
   bool closeRequested_ = false;
   bool closeStarted_ = false;
   websocket::close_reason closeReason_;
+
+  // View-only viewers of this session (share / revoke messages); destroyed with the session,
+  // which ends the share.
+  DriverShare share_;
 };
 
 }  // namespace sss::server

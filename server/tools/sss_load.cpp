@@ -3,11 +3,14 @@
 // session, update-to-frame latency from the frame header's seq, and bytes per second.
 //
 //   sss-load --url ws://127.0.0.1:8080/ws --sessions 4 --seconds 10 [--width W --height H]
-//            [--interactive-scale S] [--json]
+//            [--interactive-scale S] [--viewers N] [--json]
 //
 // --interactive-scale sets the sessions' stream.interactive_scale (1 = every frame full size:
 // the still-quality limit); the server default applies otherwise. The report adds the render
 // and encode times the frame headers carry, so fps can be compared with 1 / (render time).
+// --viewers N shares every session (docs/review.md) and opens N view-only viewers on each
+// (/ws?watch=TOKEN) that read every frame: the drivers' fps and latency with and without
+// viewers show what the fan-out costs; the report adds the viewers' frame rates.
 //
 // A benchmark, not a test: it never fails on slow numbers. It only connects to loopback
 // addresses, and it always ends: after --seconds it closes every session (and gives up on
@@ -16,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -48,6 +52,7 @@ struct Options {
   double seconds = 10;
   unsigned width = 1280, height = 720;
   std::optional<double> interactiveScale;
+  int viewers = 0;  // per session
   bool json = false;
 };
 
@@ -60,13 +65,76 @@ struct Stats {
   std::string error;
 };
 
+// A view-only viewer of a shared session: reads and counts frames, sends nothing.
+class ViewerLoad : public std::enable_shared_from_this<ViewerLoad> {
+ public:
+  ViewerLoad(net::io_context& ioc, const Options& o) : opts_(o), ws_(ioc) {}
+
+  void start(const tcp::resolver::results_type& endpoints, const std::string& token,
+             Clock::time_point end) {
+    end_ = end;
+    beast::get_lowest_layer(ws_).async_connect(
+        endpoints, [self = shared_from_this(), token](beast::error_code ec, const tcp::endpoint&) {
+          if (ec) return self->fail("viewer connect", ec);
+          self->ws_.async_handshake(self->opts_.host + ":" + self->opts_.port,
+                                    self->opts_.path + "?watch=" + token,
+                                    [self](beast::error_code ec2) {
+                                      if (ec2) return self->fail("viewer handshake", ec2);
+                                      self->connected_ = true;
+                                      self->do_read();
+                                    });
+        });
+  }
+  void stop() {
+    stopping_ = true;
+    if (connected_ && !closing_) {
+      closing_ = true;
+      ws_.async_close(websocket::close_code::normal, [self = shared_from_this()](auto) {});
+    }
+  }
+  void kill() {
+    beast::error_code ec;
+    beast::get_lowest_layer(ws_).socket().close(ec);
+  }
+  uint64_t frames() const { return frames_; }
+  const std::string& error() const { return error_; }
+
+ private:
+  void fail(const char* what, beast::error_code ec) {
+    if (!stopping_ && error_.empty()) error_ = std::string(what) + ": " + ec.message();
+  }
+  void do_read() {
+    ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, size_t) {
+      if (ec) {
+        if (ec == websocket::error::closed && !self->stopping_)
+          self->error_ = "viewer closed by the server: " + std::string(self->ws_.reason().reason);
+        else
+          self->fail("viewer read", ec);
+        return;
+      }
+      if (self->ws_.got_binary() && Clock::now() < self->end_) ++self->frames_;
+      self->buffer_.consume(self->buffer_.size());
+      self->do_read();
+    });
+  }
+
+  const Options& opts_;
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer buffer_;
+  bool connected_ = false, stopping_ = false, closing_ = false;
+  uint64_t frames_ = 0;
+  std::string error_;
+  Clock::time_point end_;
+};
+
 class LoadSession : public std::enable_shared_from_this<LoadSession> {
  public:
   LoadSession(net::io_context& ioc, const Options& o, int index)
-      : opts_(o), index_(index), resolver_(ioc), ws_(ioc), ticker_(ioc) {}
+      : opts_(o), index_(index), ioc_(ioc), resolver_(ioc), ws_(ioc), ticker_(ioc) {}
 
   void start(const tcp::resolver::results_type& endpoints, Clock::time_point end) {
     end_ = end;
+    endpoints_ = endpoints;
     beast::get_lowest_layer(ws_).async_connect(
         endpoints, [self = shared_from_this()](beast::error_code ec, const tcp::endpoint&) {
           if (ec) return self->fail("connect", ec);
@@ -76,10 +144,13 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
                                       self->stats_.connected = true;
                                       self->do_read();
                                       if (self->opts_.interactiveScale)
-                                        self->pendingStream_ = json{
+                                        self->control_.push_back(json{
                                             {"type", "params"},
                                             {"seq", 0},
-                                            {"params", {{"stream", {{"interactive_scale", *self->opts_.interactiveScale}}}}}};
+                                            {"params", {{"stream", {{"interactive_scale", *self->opts_.interactiveScale}}}}}});
+                                      if (self->opts_.viewers > 0)
+                                        self->control_.push_back(
+                                            json{{"type", "share"}, {"seq", 0}});
                                       self->send(json{{"type", "resize"},
                                                       {"seq", ++self->seq_},
                                                       {"width", self->opts_.width},
@@ -92,6 +163,7 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   void stop() {
     stopping_ = true;
     ticker_.cancel();
+    for (auto& v : viewers_) v->stop();
     if (stats_.connected && !closing_) {
       closing_ = true;
       ws_.async_close(websocket::close_code::normal, [self = shared_from_this()](auto) {});
@@ -100,8 +172,10 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   void kill() {
     beast::error_code ec;
     beast::get_lowest_layer(ws_).socket().close(ec);
+    for (auto& v : viewers_) v->kill();
   }
   const Stats& stats() const { return stats_; }
+  const std::vector<std::shared_ptr<ViewerLoad>>& viewers() const { return viewers_; }
 
  private:
   void fail(const char* what, beast::error_code ec) {
@@ -114,9 +188,9 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   void tick() {
     if (stopping_) return;
     const double t = std::chrono::duration<double>(Clock::now() - start_).count();
-    if (!writing_ && pendingStream_) {
-      send(*pendingStream_);
-      pendingStream_.reset();
+    if (!writing_ && !control_.empty()) {
+      send(control_.front());
+      control_.pop_front();
     } else if (!writing_) {
       send(json{{"type", "params"},
                 {"seq", ++seq_},
@@ -176,12 +250,27 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
         for (auto it = sent_.begin(); it != sent_.end();)
           it = it->first <= h->seq ? sent_.erase(it) : std::next(it);
       }
+    } else if (opts_.viewers > 0 && viewers_.empty()) {
+      // The answer to our share: open the viewers on its token.
+      auto data = buffer_.data();
+      auto j = json::parse(std::string_view(static_cast<const char*>(data.data()), data.size()),
+                           nullptr, false);
+      if (j.is_object() && j.value("type", "") == "shared") {
+        for (int i = 0; i < opts_.viewers; ++i) {
+          viewers_.push_back(std::make_shared<ViewerLoad>(ioc_, opts_));
+          viewers_.back()->start(endpoints_, j.value("token", ""), end_);
+        }
+      } else if (j.is_object() && j.value("type", "") == "error") {
+        stats_.error = "share refused: " + j.dump();
+      }
     }
     buffer_.consume(buffer_.size());
   }
 
   const Options& opts_;
   const int index_;
+  net::io_context& ioc_;
+  tcp::resolver::results_type endpoints_;
   tcp::resolver resolver_;
   websocket::stream<beast::tcp_stream> ws_;
   net::steady_timer ticker_;
@@ -190,7 +279,8 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   bool writing_ = false, stopping_ = false, closing_ = false;
   uint32_t seq_ = 0, lastMeasuredSeq_ = 0;
   std::unordered_map<uint32_t, Clock::time_point> sent_;
-  std::optional<json> pendingStream_;  // the --interactive-scale patch, sent after the resize
+  std::deque<json> control_;  // the --interactive-scale patch and the share, sent after the resize
+  std::vector<std::shared_ptr<ViewerLoad>> viewers_;
   Clock::time_point start_ = Clock::now(), next_ = Clock::now(), end_;
   Stats stats_;
 };
@@ -207,7 +297,8 @@ double percentile(std::vector<double> v, double p) {
 int usage(const char* why) {
   if (why) std::cerr << "sss-load: " << why << "\n";
   std::cerr << "usage: sss-load --url ws://HOST:PORT/ws [--sessions N] [--seconds T]\n"
-               "                [--width W --height H] [--interactive-scale S] [--json]\n";
+               "                [--width W --height H] [--interactive-scale S] [--viewers N]\n"
+               "                [--json]\n";
   return 2;
 }
 
@@ -230,6 +321,7 @@ int main(int argc, char** argv) {
       else if (a == "--height") o.height = static_cast<unsigned>(std::stoul(value().value()));
       else if (a == "--json") o.json = true;
       else if (a == "--interactive-scale") o.interactiveScale = std::stod(value().value());
+      else if (a == "--viewers") o.viewers = std::stoi(value().value());
       else if (a == "--help" || a == "-h") return usage(nullptr), 0;
       else return usage(("unknown option " + a).c_str());
     } catch (const std::exception&) {
@@ -237,6 +329,7 @@ int main(int argc, char** argv) {
     }
   }
   if (o.sessions < 1 || o.sessions > 256) return usage("--sessions must be in 1..256");
+  if (o.viewers < 0 || o.viewers > 1024) return usage("--viewers must be in 0..1024");
   if (!(o.seconds > 0 && o.seconds <= 3600)) return usage("--seconds must be in (0, 3600]");
   if (url.rfind("ws://", 0) != 0) return usage("--url must be ws://HOST:PORT/PATH");
   {
@@ -282,7 +375,7 @@ int main(int argc, char** argv) {
   ioc.run_for(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds)) +
               std::chrono::seconds(5));
 
-  std::vector<double> fps, latency, render, encode;
+  std::vector<double> fps, latency, render, encode, viewerFps;
   double totalFps = 0, bytes = 0, interactive = 0, frames = 0;
   std::vector<std::string> errors;
   for (auto& s : sessions) {
@@ -296,6 +389,14 @@ int main(int argc, char** argv) {
     interactive += double(st.interactive);
     frames += double(st.frames);
     if (!st.error.empty()) errors.push_back(st.error);
+    for (const auto& v : s->viewers()) {
+      viewerFps.push_back(v->frames() / o.seconds);
+      if (!v->error().empty()) errors.push_back(v->error());
+    }
+    if (o.viewers > 0 && int(s->viewers().size()) < o.viewers)
+      errors.push_back("session " + std::to_string(&s - &sessions[0]) + ": only " +
+                       std::to_string(s->viewers().size()) + " of " + std::to_string(o.viewers) +
+                       " viewers started (no share answer)");
   }
   const double p50 = percentile(latency, 50), p95 = percentile(latency, 95),
                p99 = percentile(latency, 99);
@@ -311,6 +412,8 @@ int main(int argc, char** argv) {
               {"interactive_fraction", frames > 0 ? interactive / frames : 0.0},
               {"render_ms", {{"p50", percentile(render, 50)}, {"p95", percentile(render, 95)}}},
               {"encode_ms", {{"p50", percentile(encode, 50)}, {"p95", percentile(encode, 95)}}},
+              {"viewers_per_session", o.viewers},
+              {"viewer_fps", {{"min", percentile(viewerFps, 0)}, {"p50", percentile(viewerFps, 50)}}},
               {"errors", errors}};
     std::cout << j.dump() << "\n";
   } else {
@@ -323,6 +426,9 @@ int main(int argc, char** argv) {
                 "fps x render p50 = %.2f\n",
                 frames > 0 ? 100.0 * interactive / frames : 0.0, percentile(render, 50), percentile(render, 95),
                 percentile(encode, 50), totalFps * percentile(render, 50) / 1000.0);
+    if (o.viewers > 0)
+      std::printf("viewers: %d per session, %zu in all; viewer fps p50 %.1f, min %.1f\n", o.viewers,
+                  viewerFps.size(), percentile(viewerFps, 50), percentile(viewerFps, 0));
     for (auto& e : errors) std::printf("  error: %s\n", e.c_str());
   }
   return errors.empty() ? 0 : 1;

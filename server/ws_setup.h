@@ -1,0 +1,67 @@
+// What every /ws connection shares, a driver's (websocket_session.h) and a viewer's
+// (viewer_session.h) alike: the WebSocket options (send buffer, handshake / idle timeouts with
+// keep-alive pings, the Server header and subprotocol of the handshake answer, the message-size
+// backstop) and the checks on each chunk read. Templates over the stream, so a TLS stream can
+// use them too.
+#pragma once
+
+#include <boost/beast/core.hpp>
+#include <boost/beast/websocket.hpp>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "access_control.h"
+#include "request_handler.h"
+#include "server_options.h"
+
+namespace sss::server {
+
+template <class WebSocketStream>
+void configureWebSocket(WebSocketStream& ws, const ServerOptions& options, const Request& upgrade) {
+  namespace beast = boost::beast;
+  namespace websocket = beast::websocket;
+  if (options.wsSendBuffer > 0) {
+    beast::error_code ec;  // best effort: the kernel may clamp it
+    beast::get_lowest_layer(ws).socket().set_option(
+        boost::asio::socket_base::send_buffer_size(static_cast<int>(options.wsSendBuffer)), ec);
+  }
+  websocket::stream_base::timeout timeouts;
+  timeouts.handshake_timeout = options.wsHandshakeTimeout;  // also bounds the close
+  // A peer that sends nothing (not even a pong to our pings) for this long is gone.
+  timeouts.idle_timeout = options.wsIdleTimeout;
+  timeouts.keep_alive_pings = true;
+  ws.set_option(timeouts);
+  ws.set_option(websocket::stream_base::decorator(
+      [protocol = selectSubprotocol(upgrade)](websocket::response_type& res) {
+        res.set(http::field::server, "sssd");
+        if (!protocol.empty()) res.set(http::field::sec_websocket_protocol, protocol);
+      }));
+  // A backstop only: sessions read in chunks and close at maxMessageBytes themselves, with a
+  // reason.
+  ws.read_message_max(1024 * 1024);
+}
+
+// What a chunk just read means. Sessions read in chunks so that an oversized message is
+// refused by their own limit, with a close reason, instead of by Beast's backstop.
+struct ChunkVerdict {
+  bool complete = false;  // a whole text message is in the buffer
+  std::optional<std::pair<boost::beast::websocket::close_code, std::string>> close;  // refuse it
+};
+
+template <class WebSocketStream>
+ChunkVerdict examineChunk(const WebSocketStream& ws, const boost::beast::flat_buffer& buffer,
+                          size_t maxMessageBytes) {
+  using boost::beast::websocket::close_code;
+  if (ws.got_binary())
+    return {
+        false,
+        {{close_code::unknown_data, "binary messages are not accepted: send JSON text messages"}}};
+  if (buffer.size() > maxMessageBytes)
+    return {false,
+            {{close_code::too_big,
+              "message exceeds the " + std::to_string(maxMessageBytes) + "-byte limit"}}};
+  return {ws.is_message_done(), std::nullopt};
+}
+
+}  // namespace sss::server
