@@ -17,14 +17,24 @@ if(TARGET sssd)
     ENVIRONMENT "SSSD_BIN=$<TARGET_FILE:sssd>;SSS_WEB_ROOT=${SSS_E2E_REPO}/web_client;TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output;${SSS_TEST_ENV}"
     TIMEOUT 300
     LABELS "e2e;browser")
+  # Compare and share (issue 16): its own server, so it can run beside e2e_browser.
+  add_test(NAME e2e_review
+           COMMAND ${SSS_NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/review.test.mjs
+           WORKING_DIRECTORY ${SSS_E2E_REPO})
+  set_tests_properties(e2e_review PROPERTIES
+    ENVIRONMENT "SSSD_BIN=$<TARGET_FILE:sssd>;SSS_WEB_ROOT=${SSS_E2E_REPO}/web_client;TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output;${SSS_TEST_ENV}"
+    TIMEOUT 300
+    LABELS "e2e;browser")
 else()
   # Without the server there is nothing to test against: a failing test, not a missing one.
   message(WARNING "tests/e2e: no 'sssd' target (SSS_BUILD_SERVER=OFF?); e2e_browser will fail")
   add_test(NAME e2e_browser COMMAND ${CMAKE_COMMAND} -E false)
+  add_test(NAME e2e_review COMMAND ${CMAKE_COMMAND} -E false)
 endif()
 
 # The client's DOM-free modules (frame header, schema, URL hash, store) under plain node.
 add_test(NAME web_client_modules
          COMMAND ${SSS_NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/client_modules.test.mjs
+                 ${CMAKE_CURRENT_SOURCE_DIR}/review_modules.test.mjs
          WORKING_DIRECTORY ${SSS_E2E_REPO})
 set_tests_properties(web_client_modules PROPERTIES TIMEOUT 60 LABELS "web")

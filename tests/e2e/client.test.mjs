@@ -75,8 +75,10 @@ describe("web client in Chromium", { concurrency: false }, () => {
     assert.ok(max - min > 60, `the first frame looks blank (grey ${min}..${max})`);
     assert.equal(await page.getAttribute("#status", "data-state"), "connected");
     assert.match(await page.textContent("#credit"), /Lee Perry-Smith.*Infinite-Realities.*CC BY 3\.0/s);
-    // The panel is built from the schema: every leaf parameter has a control.
+    // The panel is built from the schema: every leaf parameter has a control. (compare.b, a
+    // patch of the other parameters, has its own section: tests/e2e/review.test.mjs.)
     const walk = (node, path, out) => {
+      if (node["x-patch-of"]) return out;
       if (node.type === "object" && node.properties)
         for (const [k, v] of Object.entries(node.properties)) walk(v, [...path, k], out);
       else out.push(path.join("."));

@@ -3,11 +3,13 @@
 //
 // Events (all DetailEvent, data in `detail`):
 //   state  { state, attempt, delayMs, reason }   state: connecting | connected | reconnecting |
-//                                                 server-full | disconnected
+//                                                 server-full | disconnected | ended (closed
+//                                                 with one of finalCloseCodes: no reconnect)
 //   hello  the server's hello message             (a fresh session: restore everything now)
 //   frame  decoded frame (frame_header.js)
 //   error  a server error message ({seq, error:{code,message,field}})
 //   pong   { seq, rttMs, serverTimeMs }
+//   shared, revoked, viewers  the server's answers about sharing (docs/review.md)
 import { DetailEvent } from "./events.js";
 import { decodeFrame } from "./frame_header.js";
 
@@ -25,9 +27,12 @@ export class Connection extends EventTarget {
    * @param {number} o.maxAttempts  attempts before giving up ("disconnected")
    * @param {string} o.healthUrl    probed after a refused handshake to tell "full" from "down"
    * @param {string[]} o.protocols  WebSocket subprotocols (the access token, auth.js)
+   * @param {number[]} o.finalCloseCodes  close codes after which reconnecting is pointless
+   *        (a viewer's revoked or unknown share link)
    */
-  constructor(url, { baseDelayMs = 250, maxDelayMs = 5000, maxAttempts = 60, healthUrl, protocols = [] } = {}) {
+  constructor(url, { baseDelayMs = 250, maxDelayMs = 5000, maxAttempts = 60, healthUrl, protocols = [], finalCloseCodes = [] } = {}) {
     super();
+    this.finalCloseCodes = finalCloseCodes;
     this.url = url;
     this.protocols = protocols;
     this.baseDelayMs = baseDelayMs;
@@ -117,6 +122,11 @@ export class Connection extends EventTarget {
       this.#stopPings();
       if (this.stopped) return;
       const reason = ev.reason || closeCodeText(ev.code);
+      if (this.finalCloseCodes.includes(ev.code)) {
+        this.stopped = true;
+        this.#setState("ended", { reason, code: ev.code });
+        return;
+      }
       this.#scheduleRetry(opened, reason, ev.code);
     };
     // onerror is always followed by onclose, which handles it; the browser already logs why.
@@ -153,7 +163,7 @@ export class Connection extends EventTarget {
     if (msg.type === "hello") {
       this.hello = msg;
       this.attempt = 0;
-      this.#setState("connected", { session: msg.session });
+      this.#setState("connected", { session: msg.session, role: msg.role });
       this.#startPings();
       this.dispatchEvent(new DetailEvent("hello", msg));
     } else if (msg.type === "pong") {
@@ -167,8 +177,8 @@ export class Connection extends EventTarget {
       // The message changed nothing: the frame on screen already answers it.
       for (const s of this.sentAt.keys()) if (s <= msg.seq) this.sentAt.delete(s);
       this.dispatchEvent(new DetailEvent("unchanged", msg));
-    } else if (msg.type === "error") {
-      this.dispatchEvent(new DetailEvent("error", msg));
+    } else if (["error", "shared", "revoked", "viewers"].includes(msg.type)) {
+      this.dispatchEvent(new DetailEvent(msg.type, msg));
     }
   }
 

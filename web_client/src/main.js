@@ -1,5 +1,6 @@
 // Wires the client together: schema + defaults from the server, the ParamStore, the panel,
-// camera controls, the WebSocket, the view, stats, URL hash, Save PNG, help.
+// camera controls, the WebSocket, the view, stats, URL hash, Save PNG, help, and the A/B
+// comparison and sharing of docs/review.md (compare_panel.js, compare_overlay.js, share.js).
 //
 // Sending rule: every change lands in the store's pending merge patch; one requestAnimationFrame
 // callback sends it, so there is at most one params message per displayed frame however fast
@@ -8,12 +9,15 @@
 // remember anything about us.
 import { authHeaders, wsProtocols } from "./auth.js";
 import { CameraControls } from "./camera_controls.js";
+import { CompareOverlay } from "./compare_overlay.js";
+import { buildComparePanel } from "./compare_panel.js";
 import { Connection } from "./connection.js";
 import { FrameView, throttle } from "./frame_view.js";
 import { Panel } from "./panel.js";
 import { ParamStore } from "./params_store.js";
 import { pngFileName, savePng } from "./save_png.js";
-import { mergePatch, schemaDefaults } from "./schema.js";
+import { mergePatch, resolveRefs, schemaDefaults } from "./schema.js";
+import { ShareControl } from "./share.js";
 import { Stats } from "./stats.js";
 import { StatusLine, Toast } from "./status.js";
 import { UrlState } from "./url_state.js";
@@ -57,6 +61,7 @@ async function boot() {
         loadJson("api/params/schema"),
         loadJson("api/params"),
       ]);
+      schema = resolveRefs(schema); // compare.b's members are A's nodes
       break;
     } catch (e) {
       const delayMs = Math.min(5000, 250 * 2 ** attempt);
@@ -75,8 +80,11 @@ async function boot() {
   const view = new FrameView(canvas);
   const stats = new Stats($("stats"));
   const controls = new CameraControls(canvas, store);
+  const overlay = new CompareOverlay($("compare"), canvas, store);
+  view.addEventListener("drawn", () => overlay.update()); // a frame may change the picture's box
 
   conn = new Connection(wsUrl(), { healthUrl: "healthz", protocols: wsProtocols() });
+  const sharing = new ShareControl(conn);
 
   // ---- sending ------------------------------------------------------------------------------
   let flushScheduled = false;
@@ -139,7 +147,7 @@ async function boot() {
     sendResize();
     store.takePending(); // whatever was pending is part of the full state sent below
     flush(); // the quality
-    lastStateSeq = conn.send({ type: "params", params: store.fullPatch() });
+    lastStateSeq = conn.send({ type: "params", params: store.fullPatch({ resync: true }) });
     view.acceptFromSeq(lastStateSeq);
   });
   conn.addEventListener("frame", (e) => {
@@ -194,6 +202,23 @@ async function boot() {
         toast.show(`Link to this view: ${link}`, 10000);
       }
     },
+    share: async () => {
+      try {
+        const link = await sharing.share();
+        try {
+          await navigator.clipboard.writeText(link);
+          toast.show("View-only link copied: whoever opens it watches this view", 6000);
+        } catch {
+          toast.show(`View-only link: ${link}`, 15000);
+        }
+      } catch (err) {
+        toast.show(err.message, 6000);
+      }
+    },
+    stopSharing: () => {
+      if (!sharing.link) return toast.show("This view is not shared");
+      sharing.revoke();
+    },
     toggleStats: () => stats.toggle(),
     help: () => toggleHelp(),
     resetAll: () => store.reset([], { source: "reset" }),
@@ -206,12 +231,28 @@ async function boot() {
       { id: "resetCamera", label: "Reset camera", run: actions.resetCamera, title: "R" },
       { id: "savePng", label: "Save PNG", run: actions.savePng, title: "Full-quality PNG of this view (P)" },
       { id: "copyLink", label: "Copy link", run: actions.copyLink, title: "Link that reopens this view (L)" },
+      { id: "share", label: "Share (view only)", run: actions.share, title: "Copy a link others can watch this view with, view only" },
+      { id: "stopSharing", label: "Stop sharing", run: actions.stopSharing, title: "Revoke the view-only link: its viewers are disconnected" },
       { id: "toggleStats", label: "Stats", run: actions.toggleStats, title: "Stream statistics (S)" },
       { id: "help", label: "Help", run: actions.help, title: "Mouse and keyboard controls (?)" },
       { id: "resetAll", label: "Reset all", run: actions.resetAll, title: "Every parameter back to its default" },
     ],
     folderActions: { camera: [{ id: "resetCameraFolder", label: "Reset", run: actions.resetCamera }] },
   });
+  const comparePanel = panel.folders.compare && buildComparePanel({ schema, store, folder: panel.folders.compare });
+  const shareButton = panel.gui.controllersRecursive().find((c) => c.domElement.dataset.action === "share");
+  let watching = 0;
+  sharing.addEventListener("change", (e) => {
+    const { link, viewers } = e.detail;
+    shareButton?.name(link ? `Share (view only) · ${viewers} watching` : "Share (view only)");
+    stats.viewers = link ? viewers : null;
+    // Tell the driver when someone starts or stops watching; a revoke says so itself.
+    if (link && viewers !== watching) toast.show(`${viewers} watching this view (view only)`);
+    watching = viewers;
+  });
+  conn.addEventListener("revoked", (e) =>
+    toast.show(`Sharing stopped; ${e.detail.viewers_closed} viewer(s) disconnected`),
+  );
 
   const help = $("help");
   const toggleHelp = () => (help.open ? help.close() : help.showModal());
@@ -250,6 +291,9 @@ async function boot() {
     view,
     stats,
     panel,
+    comparePanel,
+    overlay,
+    sharing,
     url,
     get state() {
       return store.state;

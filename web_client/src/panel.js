@@ -6,8 +6,13 @@
 // lil-gui binds controls to plain objects, so each folder gets a small "model" object; the
 // ParamStore stays the single truth, and the models are refreshed from it when anything else
 // (a drag, the URL, a reset) changes the state.
+//
+// The same builder makes the B section of a comparison (compare_panel.js): built into a
+// folder of this panel (`gui`), over a store-like view of B (`store`), with its data-param and
+// data-folder names under a prefix ("compare.b."). A patch node (compare.b) gets no controls
+// here: its controls are that B section.
 import GUI from "../vendor/lil-gui.esm.js";
-import { titleFor } from "./schema.js";
+import { isPatchNode, titleFor } from "./schema.js";
 
 // A slider over more steps than this is useless (yaw spans ten turns, time a million
 // seconds): such numbers get a plain number field.
@@ -21,11 +26,15 @@ export class Panel {
    * @param {Array<{label:string, run:Function, id:string, title?:string}>} o.actions
    *        buttons at the top (Save PNG, Reset, ...)
    * @param {Object<string, Array>} o.folderActions  extra buttons per folder: {camera: [...]}
+   * @param {object} o.gui     build into this lil-gui folder instead of a new panel
+   * @param {string} o.prefix  prepended to data-param / data-folder names
    */
-  constructor({ schema, store, actions = [], folderActions = {}, container }) {
+  constructor({ schema, store, actions = [], folderActions = {}, container, gui, prefix = "" }) {
     this.store = store;
-    this.gui = new GUI({ title: "Controls", container, width: 290 });
-    this.gui.domElement.id = "panel";
+    this.prefix = prefix;
+    this.folders = {}; // dotted path -> lil-gui folder, for sections built into them later
+    this.gui = gui ?? new GUI({ title: "Controls", container, width: 290 });
+    if (!gui) this.gui.domElement.id = "panel";
     this.bindings = []; // { path, index?, model, prop, controller }
     for (const a of actions) this.#button(this.gui, a);
     this.#build(this.gui, schema, [], folderActions);
@@ -37,7 +46,7 @@ export class Panel {
     });
     // A phone starts with the panel folded so the view is visible (a small desktop window
     // keeps it open: a mouse can reach the view beside it).
-    if (window.matchMedia?.("(max-width: 600px) and (pointer: coarse)").matches) this.gui.close();
+    if (!gui && window.matchMedia?.("(max-width: 600px) and (pointer: coarse)").matches) this.gui.close();
   }
 
   refresh(paths) {
@@ -61,9 +70,11 @@ export class Panel {
   #build(folder, node, path, folderActions) {
     for (const [name, child] of Object.entries(node.properties ?? {})) {
       const p = [...path, name];
+      if (isPatchNode(child)) continue;
       if (child.type === "object" && child.properties) {
         const sub = folder.addFolder(titleFor(child, name));
-        sub.domElement.dataset.folder = p.join(".");
+        sub.domElement.dataset.folder = this.prefix + p.join(".");
+        this.folders[p.join(".")] = sub;
         this.#build(sub, child, p, folderActions);
         for (const a of folderActions[p.join(".")] ?? []) this.#button(sub, a);
         // The camera is steered with the mouse, and time by the server while animating:
@@ -77,7 +88,7 @@ export class Panel {
 
   #leaf(folder, node, path) {
     const ui = node["x-ui"] ?? {};
-    const key = path.join(".");
+    const key = this.prefix + path.join(".");
     const label = ui.label ?? path[path.length - 1];
     const withUnit = (s) => (ui.unit ? `${s} (${ui.unit})` : s);
     const model = {};
@@ -160,7 +171,7 @@ export class Panel {
   // is built, a control per member; every change sends the whole list (merge patches replace
   // arrays). The number of elements is changed through the URL or the API, not here.
   #records(folder, node, path, label) {
-    const key = path.join(".");
+    const key = this.prefix + path.join(".");
     const list = this.store.get(path) ?? [];
     list.forEach((_, i) => {
       const sub = folder.addFolder(`${label} ${i + 1}`);

@@ -2,16 +2,36 @@
 // the server's session dies with a restart, so on every (re)connect the whole state is sent
 // again. Edits between two animation frames accumulate in one merge patch, which main.js
 // sends at most once per frame (vtk.js RemoteView coalesces camera updates the same way).
+//
+// A patch leaf (compare.b, B's overrides) is held whole in the state, but the server merges
+// what it receives into its own copy (RFC 7396), so it is sent as the difference from what the
+// server has: changed members, and null for an override that was removed.
 import { DetailEvent } from "./events.js";
-import { clone, equalValues, getIn, leaves, mergePatch, nodeAt, sanitize, setIn } from "./schema.js";
+import {
+  clone,
+  deleteIn,
+  equalValues,
+  getIn,
+  isPatchNode,
+  leaves,
+  mergePatch,
+  nodeAt,
+  patchDiff,
+  resolveRefs,
+  sanitize,
+  setIn,
+} from "./schema.js";
 
 export class ParamStore extends EventTarget {
   constructor(schema, defaults) {
     super();
-    this.schema = schema;
+    this.schema = resolveRefs(schema);
     this.defaults = clone(defaults);
     this.state = clone(defaults);
     this.pending = null; // merge patch not yet sent
+    this.patchLeaves = leaves(this.schema).filter((l) => isPatchNode(l.node));
+    // Each patch leaf as the server has it: a fresh session starts from the defaults.
+    this.sentPatches = new Map(this.patchLeaves.map((l) => [l.key, clone(getIn(defaults, l.path)) ?? {}]));
   }
 
   get(path) {
@@ -70,11 +90,23 @@ export class ParamStore extends EventTarget {
   takePending() {
     const p = this.pending;
     this.pending = null;
-    return p;
+    if (!p) return p;
+    for (const leaf of this.patchLeaves) {
+      if (getIn(p, leaf.path) === undefined) continue;
+      const now = this.get(leaf.path) ?? {};
+      const diff = patchDiff(this.sentPatches.get(leaf.key), now);
+      this.sentPatches.set(leaf.key, clone(now));
+      if (Object.keys(diff).length) setIn(p, leaf.path, diff);
+      else deleteIn(p, leaf.path);
+    }
+    return Object.keys(p).length ? p : null;
   }
 
-  /** The whole state as a patch: what a fresh server session needs to show our view. */
-  fullPatch() {
+  /** The whole state as a patch: what a fresh server session needs to show our view. With
+   *  `resync`, the caller sends it to a fresh session (after a (re)connect), which then holds
+   *  the patch leaves exactly as we do. */
+  fullPatch({ resync = false } = {}) {
+    if (resync) for (const leaf of this.patchLeaves) this.sentPatches.set(leaf.key, clone(this.get(leaf.path)) ?? {});
     return clone(this.state);
   }
 
@@ -93,3 +125,4 @@ export class ParamStore extends EventTarget {
     return new ParamStore(schema, mergePatch(clone(schemaDefs), serverDefaults ?? {}));
   }
 }
+

@@ -1,13 +1,45 @@
 // Helpers over render_params.schema.json (served at /api/params/schema). The schema is the one
 // list of parameters: the panel, the URL hash and the client-side clamping all walk it, so a
 // parameter added on the server shows up here without a second list to edit.
+//
+// A patch node ("x-patch-of", compare.b) is a merge patch of the render parameters: its members
+// refer to A's ("$ref"), are all optional, and count as ONE leaf whose value is the patch
+// object. resolveRefs() replaces the references by the nodes they name.
 
-/** Every leaf parameter (number, integer, boolean, string, fixed-size number array), in schema
- *  order: { path: ["light", "position"], key: "light.position", node, ui }. */
+/** Whether `node` is a patch of the document (compare.b): one leaf, a partial object. */
+export const isPatchNode = (node) => node?.["x-patch-of"] !== undefined;
+
+/** A copy of the schema with every local "$ref" ("#/properties/sss") replaced by the very node
+ *  it names, so B's members and A's are the same objects. Idempotent. */
+export function resolveRefs(schema) {
+  const copy = structuredClone(schema); // keeps shared nodes shared
+  const target = (ref) =>
+    ref.startsWith("#/")
+      ? ref
+          .slice(2)
+          .split("/")
+          .reduce((n, k) => (n == null ? undefined : n[k.replaceAll("~1", "/").replaceAll("~0", "~")]), copy)
+      : undefined;
+  const walk = (node) => {
+    for (const [k, v] of Object.entries(node)) {
+      if (typeof v !== "object" || v === null) continue;
+      if (typeof v.$ref === "string") {
+        const t = target(v.$ref);
+        if (!t) throw new Error(`schema: $ref ${v.$ref} names no node`);
+        node[k] = t; // the schema's references point at top-level members: no cycles
+      } else walk(v);
+    }
+  };
+  walk(copy);
+  return copy;
+}
+
+/** Every leaf parameter (number, integer, boolean, string, fixed-size number array, patch), in
+ *  schema order: { path: ["light", "position"], key: "light.position", node, ui }. */
 export function leaves(schema) {
   const out = [];
   const walk = (node, path) => {
-    if (node.type === "object" && node.properties) {
+    if (node.type === "object" && node.properties && !isPatchNode(node)) {
       for (const [name, child] of Object.entries(node.properties)) walk(child, [...path, name]);
       return;
     }
@@ -40,6 +72,22 @@ export function setIn(obj, path, value) {
   o[path[path.length - 1]] = value;
 }
 
+/** Removes the member at `path` and every object left empty above it. */
+export function deleteIn(obj, path) {
+  const parents = [];
+  let o = obj;
+  for (const k of path.slice(0, -1)) {
+    if (typeof o?.[k] !== "object") return;
+    parents.push([o, k]);
+    o = o[k];
+  }
+  delete o[path[path.length - 1]];
+  for (let i = parents.length - 1; i >= 0; i--) {
+    const [parent, k] = parents[i];
+    if (Object.keys(parent[k]).length === 0) delete parent[k];
+  }
+}
+
 export const clone = (v) => (v === undefined ? undefined : structuredClone(v));
 
 const isPlainObject = (v) => typeof v === "object" && v !== null && !Array.isArray(v);
@@ -69,10 +117,43 @@ function clampNumber(node, v, integer) {
   return integer ? Math.round(v) : round6(v);
 }
 
+/** A valid partial object for the object node `node` (members optional, each sanitized; empty
+ *  sub-objects dropped), or undefined when a member is unknown or cannot be made valid. */
+function sanitizePartial(node, value) {
+  if (!isPlainObject(value)) return undefined;
+  const props = node.properties ?? {};
+  const out = {};
+  for (const [k, v] of Object.entries(value)) {
+    const child = props[k];
+    if (!child) return undefined;
+    const nested = child.type === "object" && child.properties;
+    const s = nested ? sanitizePartial(child, v) : sanitize(child, v);
+    if (s === undefined) return undefined;
+    if (!(nested && Object.keys(s).length === 0)) out[k] = s;
+  }
+  return out;
+}
+
+/** The RFC 7396 merge patch that turns `before` into `after` (both plain objects): changed
+ *  members, null for removed ones, nested objects as patches of their own; {} when equal. */
+export function patchDiff(before, after) {
+  const out = {};
+  for (const k of Object.keys(before ?? {})) if (!(k in (after ?? {}))) out[k] = null;
+  for (const [k, v] of Object.entries(after ?? {})) {
+    const old = before?.[k];
+    if (isPlainObject(v) && isPlainObject(old)) {
+      const d = patchDiff(old, v);
+      if (Object.keys(d).length) out[k] = d;
+    } else if (!equalValues(old, v)) out[k] = clone(v);
+  }
+  return out;
+}
+
 /** `value` made valid for `node` (clamped, rounded, coerced), or undefined if it cannot be.
  *  The server rejects a whole patch when one member is out of range, so the client never sends
  *  one: a slider dragged past the end or a hand-edited URL just sticks at the limit. */
 export function sanitize(node, value) {
+  if (isPatchNode(node)) return sanitizePartial(node, value);
   switch (node.type) {
     case "number":
       return clampNumber(node, typeof value === "string" ? Number(value) : value, false);

@@ -14,6 +14,7 @@ export class Stats {
     this.session = null;
     this.rttMs = NaN;
     this.quality = null;
+    this.viewers = null; // view-only viewers of this session while it is shared (share.js)
     this.timer = 0;
   }
 
@@ -77,6 +78,7 @@ export class Stats {
       rttMs: this.rttMs,
       session: this.session,
       quality: this.quality,
+      viewers: this.viewers,
     };
   }
 
@@ -96,6 +98,7 @@ export class Stats {
       ["frame #", `${s.frame} (seq ${s.seq})`],
       ["session", s.session ?? "–"],
     ];
+    if (s.viewers !== null) rows.push(["viewers", s.viewers]);
     // textContent only: nothing from the network becomes markup.
     const frag = document.createDocumentFragment();
     for (const [k, v] of rows) {

@@ -13,7 +13,7 @@ export class StatusLine {
 
   /** detail: the Connection's state event ({state, attempt, delayMs, reason, session}). */
   show(detail) {
-    const { state, attempt, delayMs, reason, session } = detail;
+    const { state, attempt, delayMs, reason, session, role } = detail;
     clearInterval(this.countdown);
     this.el.dataset.state = state;
     this.el.dataset.attempt = String(attempt ?? 0);
@@ -25,6 +25,7 @@ export class StatusLine {
         case "connecting":
           return "Connecting…";
         case "connected":
+          if (role === "viewer") return `Watching session ${session} · view only`;
           return session != null ? `Connected · session ${session}` : "Connected";
         case "reconnecting":
           return `Reconnecting (attempt ${attempt})${detail.connecting ? "…" : wait}${detail.connecting ? "" : because}`;
@@ -32,6 +33,8 @@ export class StatusLine {
           return `Server full — no free session; retrying (attempt ${attempt})${wait}`;
         case "disconnected":
           return `Disconnected${because}`;
+        case "ended":
+          return `Ended${because}`;
         default:
           return state;
       }

@@ -2,25 +2,39 @@
 // that differ from the defaults, as readable dotted keys, e.g.
 //   #camera.yaw=30&camera.target=0,0.02,0&sss.enabled=false&debug.view=depth
 // Keys come from the schema, values are checked against it; unknown keys are ignored, so old
-// links keep working after a parameter is renamed or removed.
-import { leaves, sanitize } from "./schema.js";
+// links keep working after a parameter is renamed or removed. A comparison's B overrides (the
+// patch leaf compare.b) travel leaf by leaf below its key: #compare.b.sss.enabled=false.
+import { isPatchNode, leaves, nodeAt, resolveRefs, sanitize, setIn } from "./schema.js";
+
+/** The leaf a hash key names: a leaf of the schema, or one below a patch leaf (compare.b.x.y). */
+function leafFor(key, byKey, patchLeaves) {
+  const leaf = byKey.get(key);
+  if (leaf && !isPatchNode(leaf.node)) return leaf;
+  for (const p of patchLeaves) {
+    if (!key.startsWith(`${p.key}.`)) continue;
+    const rest = key.slice(p.key.length + 1).split(".");
+    const node = nodeAt(p.node, rest);
+    if (node && !(node.type === "object" && node.properties)) return { path: [...p.path, ...rest], node };
+  }
+  return undefined;
+}
 
 /** Parses a hash into a nested patch of valid values: { camera: { yaw: 30 }, ... }. */
 export function parseHash(hash, schema) {
   const text = hash.startsWith("#") ? hash.slice(1) : hash;
-  const byKey = new Map(leaves(schema).map((l) => [l.key, l]));
+  const all = leaves(resolveRefs(schema));
+  const byKey = new Map(all.map((l) => [l.key, l]));
+  const patchLeaves = all.filter((l) => isPatchNode(l.node));
   const patch = {};
   const ignored = [];
   for (const [key, raw] of new URLSearchParams(text)) {
-    const leaf = byKey.get(key);
+    const leaf = leafFor(key, byKey, patchLeaves);
     const value = leaf && sanitize(leaf.node, raw);
     if (value === undefined) {
       ignored.push(key);
       continue;
     }
-    let o = patch;
-    for (const k of leaf.path.slice(0, -1)) o = o[k] ??= {};
-    o[leaf.path[leaf.path.length - 1]] = value;
+    setIn(patch, leaf.path, value);
   }
   return { patch, ignored };
 }
@@ -30,9 +44,15 @@ export function formatHash(changed) {
   const q = new URLSearchParams();
   // Number arrays read well as "1,2,3"; lists of records (the lights) travel as JSON.
   const text = (v) =>
-    Array.isArray(v) && v.every((x) => typeof x === "number") ? v.join(",")
+    Array.isArray(v) && v.length > 0 && v.every((x) => typeof x === "number") ? v.join(",")
     : typeof v === "object" ? JSON.stringify(v) : String(v);
-  for (const [k, v] of Object.entries(changed)) q.set(k, text(v));
+  // A patch leaf's value is an object: its own leaves get dotted keys below the patch's key.
+  const add = (k, v) => {
+    if (typeof v === "object" && v !== null && !Array.isArray(v))
+      for (const [sub, w] of Object.entries(v)) add(`${k}.${sub}`, w);
+    else q.set(k, text(v));
+  };
+  for (const [k, v] of Object.entries(changed)) add(k, v);
   // URLSearchParams escapes "," as %2C; the arrays read better unescaped and parse the same.
   const s = q.toString().replaceAll("%2C", ",");
   return s ? `#${s}` : "";
