@@ -144,6 +144,7 @@ std::optional<Frame> WsClient::readFrameWithSeq(uint32_t seq, std::chrono::milli
       Frame f;
       f.header = *h;
       f.jpeg.assign(bytes.begin() + server::FrameHeader::kSize, bytes.end());
+      f.message.assign(bytes.begin(), bytes.end());
       return f;
     }
   }

@@ -32,6 +32,7 @@ struct WsMessage {
 struct Frame {
   server::FrameHeader header;
   std::vector<uint8_t> jpeg;
+  std::vector<uint8_t> message;  // the whole binary message, header included
 };
 
 class WsClient {

@@ -1,12 +1,12 @@
 // params.compare (issue 16): the schema's restricted copy of the render parameters for B, its
 // merge-patch semantics, its validation by the same schema-driven code, and compareSideB.
-#include "params.h"
-
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+
+#include "params.h"
 
 namespace sss {
 namespace {
@@ -67,12 +67,16 @@ TEST(CompareParams, BMembersAreValidatedByTheRulesOfAsMembers) {
     const char* field;
   };
   for (const Case& c : {
-           Case{R"({"compare": {"b": {"camera": {"yaw": 10}}}})", "unknown_field", "compare.b.camera"},
+           Case{R"({"compare": {"b": {"camera": {"yaw": 10}}}})", "unknown_field",
+                "compare.b.camera"},
            Case{R"({"compare": {"b": {"stream": {}}}})", "unknown_field", "compare.b.stream"},
            Case{R"({"compare": {"b": {"time": 3}}})", "unknown_field", "compare.b.time"},
-           Case{R"({"compare": {"b": {"sss": {"width": 0.5}}}})", "out_of_range", "compare.b.sss.width"},
-           Case{R"({"compare": {"b": {"sss": {"mode": "fast"}}}})", "bad_enum", "compare.b.sss.mode"},
-           Case{R"({"compare": {"b": {"sss": {"widht": 0.01}}}})", "unknown_field", "compare.b.sss.widht"},
+           Case{R"({"compare": {"b": {"sss": {"width": 0.5}}}})", "out_of_range",
+                "compare.b.sss.width"},
+           Case{R"({"compare": {"b": {"sss": {"mode": "fast"}}}})", "bad_enum",
+                "compare.b.sss.mode"},
+           Case{R"({"compare": {"b": {"sss": {"widht": 0.01}}}})", "unknown_field",
+                "compare.b.sss.widht"},
            Case{R"({"compare": {"b": {"lights": [{"position": [0, 0, 0]}]}}})", "bad_value",
                 "compare.b.lights[0].temperature"},
            Case{R"({"compare": {"b": 3}})", "wrong_type", "compare.b"},
@@ -96,23 +100,29 @@ TEST(CompareParams, BMergesAcrossPatchesAndNullRemovesAnOverride) {
   RenderParams p = patched(R"({"compare": {"b": {"sss": {"enabled": false}}}})");
   ASSERT_TRUE(Accepted(applyPatch(p, json::parse(R"({"compare": {"b": {"sss": {"width": 0.02},
                                                                          "bloom": {"enabled": false}}}})"))));
-  EXPECT_EQ(bOf(p), json::parse(R"({"sss": {"enabled": false, "width": 0.02}, "bloom": {"enabled": false}})"))
+  EXPECT_EQ(
+      bOf(p),
+      json::parse(R"({"sss": {"enabled": false, "width": 0.02}, "bloom": {"enabled": false}})"))
       << "objects inside b merge (RFC 7396), they are not replaced";
-  ASSERT_TRUE(Accepted(applyPatch(p, json::parse(R"({"compare": {"b": {"sss": {"enabled": null}}}})"))));
+  ASSERT_TRUE(
+      Accepted(applyPatch(p, json::parse(R"({"compare": {"b": {"sss": {"enabled": null}}}})"))));
   EXPECT_EQ(bOf(p), json::parse(R"({"sss": {"width": 0.02}, "bloom": {"enabled": false}})"))
       << "null inside b removes the override (B follows A again)";
   ASSERT_TRUE(Accepted(applyPatch(p, json::parse(R"({"compare": {"b": {"bloom": null}}})"))));
   EXPECT_EQ(bOf(p), json::parse(R"({"sss": {"width": 0.02}})"));
   ASSERT_TRUE(Accepted(applyPatch(p, json::parse(R"({"compare": {"b": null}})"))));
   EXPECT_EQ(bOf(p), json::object()) << "null for b clears every override";
-  ASSERT_TRUE(Accepted(applyPatch(p, json::parse(R"({"compare": {"b": {"sss": {"enabled": false}}, "split": 0.7}})"))));
+  ASSERT_TRUE(Accepted(applyPatch(
+      p, json::parse(R"({"compare": {"b": {"sss": {"enabled": false}}, "split": 0.7}})"))));
   ASSERT_TRUE(Accepted(applyPatch(p, json::parse(R"({"compare": null})"))));
   EXPECT_EQ(p.compare, CompareParams{}) << "null for compare restores its defaults";
 }
 
 TEST(CompareParams, EqualPatchesGiveEqualStatesWhateverTheirSpelling) {
-  const RenderParams a = patched(R"({"compare": {"b": {"sss": {"enabled": false}, "bloom": {"radius": 4}}}})");
-  const RenderParams b = patched(R"({"compare": {"b": {"bloom": {"radius": 4.0}, "sss": {"enabled": false}}}})");
+  const RenderParams a =
+      patched(R"({"compare": {"b": {"sss": {"enabled": false}, "bloom": {"radius": 4}}}})");
+  const RenderParams b =
+      patched(R"({"compare": {"b": {"bloom": {"radius": 4.0}, "sss": {"enabled": false}}}})");
   EXPECT_EQ(a, b) << a.compare.b << " vs " << b.compare.b;
   EXPECT_NE(a, RenderParams{});
 }
