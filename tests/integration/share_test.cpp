@@ -97,6 +97,14 @@ class SssdShare : public ::testing::Test {
     return v.readType("hello", 10s);
   }
 
+  // A driver that shares, and `viewer` watching it; returns the watch token ("" on failure).
+  static std::string driverWithViewer(WsClient& driver, WsClient& viewer) {
+    if (!openDriver(driver)) return "";
+    const std::string token = share(driver, 3).value("token", "");
+    if (!openViewer(viewer, token)) ADD_FAILURE() << "the viewer was refused: " << viewer.error();
+    return token;
+  }
+
   // Waits for the driver's viewer count to become `n` (the server tells it on every change).
   static bool awaitViewerCount(WsClient& driver, int n) {
     const auto deadline = std::chrono::steady_clock::now() + 10s;
@@ -108,13 +116,18 @@ class SssdShare : public ::testing::Test {
     return false;
   }
 
+  // The server closes `v` with `code` and a reason that contains `reasonPart`.
+  static void expectClosed(WsClient& v, uint16_t code, const std::string& reasonPart) {
+    auto reason = v.awaitClose(10s);
+    ASSERT_TRUE(reason) << "no close: " << v.error();
+    EXPECT_EQ(reason->code, code) << reason->reason;
+    EXPECT_TRUE(contains(std::string(reason->reason), reasonPart)) << reason->reason;
+  }
+
   static void expectRefused(WsClient& v, const std::string& path, uint16_t code,
                             const std::string& reasonPart) {
     ASSERT_TRUE(v.connect(path)) << "refusals come after the handshake: " << v.error();
-    auto reason = v.awaitClose(10s);
-    ASSERT_TRUE(reason) << "no close for " << path << ": " << v.error();
-    EXPECT_EQ(reason->code, code) << reason->reason;
-    EXPECT_TRUE(contains(std::string(reason->reason), reasonPart)) << reason->reason;
+    expectClosed(v, code, reasonPart);
   }
 
   static inline std::unique_ptr<SssdProcess> server_;
@@ -210,11 +223,9 @@ TEST_F(SssdShare, ViewersReceiveByteIdenticalFrames) {
 }
 
 TEST_F(SssdShare, ViewerStateMessagesAreRefusedReadOnly) {
-  WsClient driver(port());
-  ASSERT_TRUE(openDriver(driver));
-  const std::string token = share(driver, 3)["token"];
-  WsClient viewer(port());
-  ASSERT_TRUE(openViewer(viewer, token));
+  WsClient driver(port()), viewer(port());
+  const std::string token = driverWithViewer(driver, viewer);
+  ASSERT_FALSE(token.empty());
   const double rendered = metricValue(metrics(), "sssd_frames_rendered_total");
 
   const std::vector<json> refused = {
@@ -305,11 +316,9 @@ TEST_F(SssdShare, ANonReadingViewerDoesNotChangeTheDriversFrameRate) {
 }
 
 TEST_F(SssdShare, RevokeEndsTheViewersAndTheLink) {
-  WsClient driver(port());
-  ASSERT_TRUE(openDriver(driver));
-  const std::string token = share(driver, 3)["token"];
-  WsClient viewer(port());
-  ASSERT_TRUE(openViewer(viewer, token));
+  WsClient driver(port()), viewer(port());
+  const std::string token = driverWithViewer(driver, viewer);
+  ASSERT_FALSE(token.empty());
   ASSERT_TRUE(awaitViewerCount(driver, 1));
 
   ASSERT_TRUE(driver.sendJson({{"type", "revoke"}, {"seq", 4}}));
@@ -317,10 +326,7 @@ TEST_F(SssdShare, RevokeEndsTheViewersAndTheLink) {
   ASSERT_TRUE(r) << driver.error();
   EXPECT_EQ((*r)["seq"], 4);
   EXPECT_EQ((*r)["viewers_closed"], 1);
-  auto reason = viewer.awaitClose();
-  ASSERT_TRUE(reason) << viewer.error();
-  EXPECT_EQ(reason->code, kRevoked);
-  EXPECT_TRUE(contains(std::string(reason->reason), "revoked")) << reason->reason;
+  expectClosed(viewer, kRevoked, "revoked");
 
   WsClient late(port());
   expectRefused(late, watchPath(token), kUnknown, "unknown share link");
@@ -335,15 +341,11 @@ TEST_F(SssdShare, TheDriverClosingEndsItsViewers) {
   WsClient viewer(port());
   {
     WsClient driver(port());
-    ASSERT_TRUE(openDriver(driver));
-    token = share(driver, 3)["token"];
-    ASSERT_TRUE(openViewer(viewer, token));
+    token = driverWithViewer(driver, viewer);
+    ASSERT_FALSE(token.empty());
     driver.close();
   }
-  auto reason = viewer.awaitClose();
-  ASSERT_TRUE(reason) << viewer.error();
-  EXPECT_EQ(reason->code, kEnded);
-  EXPECT_TRUE(contains(std::string(reason->reason), "driver left")) << reason->reason;
+  expectClosed(viewer, kEnded, "driver left");
   WsClient late(port());
   expectRefused(late, watchPath(token), kUnknown, "unknown share link");
 }
