@@ -96,14 +96,6 @@ vk::raii::Sampler makeCompareSampler(const vk::raii::Device& device) {
                                                          .maxLod = 0.0f});
 }
 
-ImageData flipRows(ImageData image) {
-  const size_t row = size_t(image.width) * 4;
-  for (uint32_t y = 0; y < image.height / 2; ++y)
-    std::swap_ranges(image.rgba.begin() + y * row, image.rgba.begin() + (y + 1) * row,
-                     image.rgba.begin() + (image.height - 1 - y) * row);
-  return image;
-}
-
 vk::raii::Sampler makeSampler(const vk::raii::Device& device, vk::Filter filter, vk::SamplerAddressMode mode,
                               bool mipmaps) {
   return vk::raii::Sampler(device, vk::SamplerCreateInfo{

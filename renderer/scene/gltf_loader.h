@@ -1,5 +1,6 @@
-// Loads the head mesh from a glTF 2.0 binary (tinygltf): positions, normals and UVs of the
-// mesh nodes in the default scene, node transforms applied, tangents computed.
+// Loads the head mesh from a glTF 2.0 binary through the model import (model_import.h):
+// positions, normals and UVs of every triangle primitive in the default scene, node
+// transforms applied, tangents computed, merged into one indexed mesh.
 #pragma once
 
 #include <filesystem>

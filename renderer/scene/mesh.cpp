@@ -4,6 +4,7 @@
 // directions area-weighted) with Gram-Schmidt orthogonalisation and a handedness sign in w.
 #include "scene/mesh.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -190,5 +191,13 @@ void computeTangents(MeshData& mesh) {
   }
 }
 
+
+ImageData flipRows(ImageData image) {
+  const size_t row = size_t(image.width) * 4;
+  for (uint32_t y = 0; y < image.height / 2; ++y)
+    std::swap_ranges(image.rgba.begin() + y * row, image.rgba.begin() + (y + 1) * row,
+                     image.rgba.begin() + (image.height - 1 - y) * row);
+  return image;
+}
 
 }  // namespace sss

@@ -29,7 +29,11 @@ struct ImageData {
   uint32_t width = 0;
   uint32_t height = 0;
   std::vector<uint8_t> rgba;
+  bool operator==(const ImageData&) const = default;
 };
+
+// The image upside down (rows reversed): maps authored for three.js's flipY (see renderer.cpp).
+ImageData flipRows(ImageData image);
 
 // Recomputes boundsMin/boundsMax from the vertices.
 void computeBounds(MeshData& mesh);
