@@ -3,8 +3,8 @@
 //
 // Supported schema subset (everything else in the schema is an annotation and is ignored):
 //   type (object, array, number, integer, boolean, string), minimum, maximum, enum,
-//   properties, additionalProperties: false, required, items (a single schema), minItems,
-//   maxItems.
+//   minLength, maxLength, properties, additionalProperties: false, required, items (a single
+//   schema), minItems, maxItems.
 #include "params.h"
 
 #include <algorithm>
@@ -198,6 +198,20 @@ std::optional<ParamError> validate(const json& value, const OrderedJson& rule,
                    label(path) + ": " + describe(value) + " is not one of " + list);
     }
   }
+  if (value.is_string()) {
+    // JSON Schema counts characters (code points): UTF-8 continuation bytes do not count.
+    const std::string& text = value.get_ref<const std::string&>();
+    const auto length = static_cast<std::size_t>(
+        std::count_if(text.begin(), text.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+    if (const auto min = rule.find("minLength"); min != rule.end() && length < min->get<std::size_t>()) {
+      return error("bad_value", path,
+                   label(path) + ": expected at least " + min->dump() + " characters, got " + std::to_string(length));
+    }
+    if (const auto max = rule.find("maxLength"); max != rule.end() && length > max->get<std::size_t>()) {
+      return error("bad_value", path,
+                   label(path) + ": expected at most " + max->dump() + " characters, got " + std::to_string(length));
+    }
+  }
   if (value.is_number()) {
     const double v = value.get<double>();
     if (const auto min = rule.find("minimum"); min != rule.end() && v < min->get<double>()) {
@@ -286,6 +300,9 @@ RenderParams fromValidatedJson(const json& j) {
   const json& scene = j.at("scene");
   p.scene.sphere = scene.at("sphere").get<bool>();
   p.scene.teapot = scene.at("teapot").get<bool>();
+  p.scene.model = scene.at("model").get<std::string>();
+  p.scene.skinMaterials = scene.at("skin_materials").get<std::vector<std::string>>();
+  p.scene.modelScale = scene.at("model_scale").get<double>();
 
   p.debug.view = enumFromString(j.at("debug").at("view"), kDebugViews);
   p.post.tonemap = enumFromString(j.at("post").at("tonemap"), kTonemaps);
@@ -492,7 +509,12 @@ nlohmann::json toJson(const RenderParams& p) {
         {"normal_strength", p.skin.normalStrength},
         {"specular_map", p.skin.specularMap},
         {"specular", p.skin.specular}}},
-      {"scene", {{"sphere", p.scene.sphere}, {"teapot", p.scene.teapot}}},
+      {"scene",
+       {{"sphere", p.scene.sphere},
+        {"teapot", p.scene.teapot},
+        {"model", p.scene.model},
+        {"skin_materials", p.scene.skinMaterials},
+        {"model_scale", p.scene.modelScale}}},
       {"debug", {{"view", toString(p.debug.view)}}},
       {"post", {{"tonemap", toString(p.post.tonemap)}, {"exposure", p.post.exposure}}},
       {"stream",

@@ -83,9 +83,18 @@ struct SkinParams {
   bool operator==(const SkinParams&) const = default;
 };
 
+// The built-in head's id (scene.model's default; renderer/scene/builtin_head.h agrees).
+inline constexpr const char* kDefaultModel = "lee-perry-smith";
+
 struct SceneParams {
   bool sphere = false;
   bool teapot = false;
+  // A model of the library (/api/models) by id or name. The schema checks the spelling only;
+  // the server refuses an id or name it does not know.
+  std::string model = kDefaultModel;
+  // Materials shaded as skin (SSS, transmittance) unless the file's extras.skin says; "*" = all.
+  std::vector<std::string> skinMaterials{"*"};
+  double modelScale = 1.0;  // multiplies the model's size (a model authored in cm: 0.01)
 
   bool operator==(const SceneParams&) const = default;
 };

@@ -66,7 +66,7 @@ RenderParams nonDefaultParams() {
             .specular = 2.0};
   p.post = {.tonemap = Tonemap::Filmic, .exposure = 2.0};
   p.stream = {.interactiveScale = 0.25, .interactiveQuality = 30, .stillAfterMs = 400};
-  p.scene = {.sphere = true, .teapot = true};
+  p.scene = {.sphere = true, .teapot = true, .model = "0123abcd", .skinMaterials = {"Face", "Ears"}, .modelScale = 0.01};
   p.debug = {.view = DebugView::Depth};
   p.time = 12.75;
   return p;
@@ -136,7 +136,7 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
       "$schema",  "title",   "description", "default",
       "x-ui",     "type",    "properties",  "additionalProperties",
       "minimum",  "maximum", "enum",        "items",
-      "minItems", "maxItems", "required"};
+      "minItems", "maxItems", "required", "minLength", "maxLength"};
   int leaves = 0;
   std::function<void(const json&, const std::string&)> check = [&](const json& node,
                                                                    const std::string& path) {
@@ -162,6 +162,12 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
       ASSERT_TRUE(node.contains("maximum"));
       EXPECT_LE(node.at("minimum"), node.at("default"));
       EXPECT_LE(node.at("default"), node.at("maximum"));
+    } else if (type == "string" && !node.contains("enum")) {
+      // A free string (scene.model): bounded, its default within the bounds.
+      ASSERT_TRUE(node.contains("minLength"));
+      ASSERT_TRUE(node.contains("maxLength"));
+      EXPECT_GE(node.at("default").get<std::string>().size(), node.at("minLength").get<std::size_t>());
+      EXPECT_LE(node.at("default").get<std::string>().size(), node.at("maxLength").get<std::size_t>());
     } else if (type == "string") {
       ASSERT_TRUE(node.contains("enum"));
       EXPECT_NE(std::find(node["enum"].begin(), node["enum"].end(), node["default"]),
@@ -181,6 +187,11 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
           EXPECT_TRUE(child.contains("type")) << key;
           EXPECT_TRUE(child.contains("description")) << key;
         }
+      } else if (items.at("type") == "string") {
+        // A list of names (scene.skin_materials): each bounded, the default within the counts.
+        EXPECT_TRUE(items.contains("maxLength"));
+        EXPECT_GE(node.at("default").size(), node.at("minItems").get<std::size_t>());
+        EXPECT_LE(node.at("default").size(), node.at("maxItems").get<std::size_t>());
       } else {
         EXPECT_EQ(items.at("type"), "number");
         EXPECT_TRUE(items.contains("minimum"));
@@ -192,7 +203,7 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
     }
   };
   check(paramsSchema(), "");
-  EXPECT_EQ(leaves, 40);
+  EXPECT_EQ(leaves, 43);
 }
 
 TEST(ParamsSchema, RangesAreTheAgreedOnes) {
@@ -421,6 +432,41 @@ TEST(ParamsReject, WrongTypeForBoolean) {
   expectRejection({{"scene", {{"teapot", "true"}}}}, "wrong_type", "scene.teapot");
   EXPECT_TRUE(ContainsText("sss.enabled: expected a boolean",
                            rejected({{"sss", {{"enabled", 1}}}}).message));
+}
+
+TEST(ParamsModel, SceneModelFields) {
+  RenderParams p;
+  EXPECT_EQ(p.scene.model, "lee-perry-smith");
+  EXPECT_EQ(p.scene.skinMaterials, std::vector<std::string>{"*"});
+  EXPECT_EQ(p.scene.modelScale, 1.0);
+  ASSERT_TRUE(Accepted(applyPatch(
+      p, {{"scene", {{"model", "my-head"}, {"skin_materials", {"Face", "Ears"}}, {"model_scale", 0.01}}}})));
+  EXPECT_EQ(p.scene.model, "my-head");
+  EXPECT_EQ(p.scene.skinMaterials, (std::vector<std::string>{"Face", "Ears"}));
+  EXPECT_EQ(p.scene.modelScale, 0.01);
+  ASSERT_TRUE(Accepted(applyPatch(p, {{"scene", {{"skin_materials", json::array()}}}})));
+  EXPECT_TRUE(p.scene.skinMaterials.empty());
+  ASSERT_TRUE(Accepted(applyPatch(p, {{"scene", {{"model", nullptr}, {"skin_materials", nullptr}}}})));
+  EXPECT_EQ(p.scene.model, "lee-perry-smith");
+  EXPECT_EQ(p.scene.skinMaterials, std::vector<std::string>{"*"});
+}
+
+TEST(ParamsReject, SceneModelBounds) {
+  expectRejection({{"scene", {{"model", ""}}}}, "bad_value", "scene.model");
+  expectRejection({{"scene", {{"model", std::string(129, 'x')}}}}, "bad_value", "scene.model");
+  EXPECT_TRUE(ContainsText("at most 128 characters", rejected({{"scene", {{"model", std::string(129, 'x')}}}}).message));
+  // Characters, not bytes: 128 two-byte characters fit.
+  RenderParams p;
+  std::string accented;
+  for (int i = 0; i < 128; ++i) accented += "\xc3\xa9";
+  EXPECT_TRUE(Accepted(applyPatch(p, {{"scene", {{"model", accented}}}})));
+  expectRejection({{"scene", {{"model", 7}}}}, "wrong_type", "scene.model");
+  expectRejection({{"scene", {{"skin_materials", {"Face", 3}}}}}, "wrong_type", "scene.skin_materials[1]");
+  expectRejection({{"scene", {{"skin_materials", {""}}}}}, "bad_value", "scene.skin_materials[0]");
+  expectRejection({{"scene", {{"skin_materials", std::vector<std::string>(65, "m")}}}}, "bad_value",
+                  "scene.skin_materials");
+  expectRejection({{"scene", {{"model_scale", 0.0}}}}, "out_of_range", "scene.model_scale");
+  expectRejection({{"scene", {{"model_scale", 1e5}}}}, "out_of_range", "scene.model_scale");
 }
 
 TEST(ParamsReject, WrongTypeForString) {
