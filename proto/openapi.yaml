@@ -125,6 +125,118 @@ paths:
             application/json:
               schema: { $ref: "#/components/schemas/Error" }
         "503": { $ref: "#/components/responses/Busy" }
+  /api/models:
+    get:
+      summary: The model library (docs/models.md)
+      description: |
+        The built-in Lee Perry-Smith head first, then the uploads, newest first. The models
+        folder is rescanned, so models uploaded through another sssd sharing it are listed.
+      responses:
+        "200":
+          description: Every model
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [models, bytes_on_disk, quota_bytes, max_model_bytes, uploads]
+                properties:
+                  models: { type: array, items: { $ref: "#/components/schemas/Model" } }
+                  bytes_on_disk: { type: integer, description: Bytes the models folder holds }
+                  quota_bytes: { type: integer, description: "--models-quota" }
+                  max_model_bytes: { type: integer, description: "--max-model-bytes" }
+                  uploads: { type: boolean, description: Whether uploads and deletes are allowed }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+    post:
+      summary: Upload a model
+      description: |
+        A .glb, or a .gltf whose buffers and images are all data: URIs (no path or URL is
+        ever opened). It is imported in full (every mesh, material and image checked and
+        decoded) before anything is stored; then stored content-addressed (its id is the
+        SHA-256 of the bytes: the same bytes again answer 200 with the stored model) and
+        atomically. One import runs at a time (503 with Retry-After meanwhile). Allowed by
+        default only while sssd listens on loopback alone (--allow-uploads, --no-uploads).
+        A Content-Length above --max-model-bytes is answered 413 before the body is read.
+      parameters:
+        - name: name
+          in: query
+          required: true
+          description: |
+            1..128 characters, no control characters, not the built-in head's id or name,
+            not 64 hex digits. scene.model may name the model by it (the newest upload wins).
+          schema: { type: string }
+      requestBody:
+        required: true
+        content:
+          model/gltf-binary: {}
+          application/octet-stream: {}
+      responses:
+        "201":
+          description: Stored
+          headers:
+            Location: { schema: { type: string }, description: "/api/models/{id}" }
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/UploadedModel" }
+        "200":
+          description: These bytes were already stored (the stored model, name included)
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/UploadedModel" }
+        "400":
+          description: |
+            invalid_model (the file is malformed: the message names the mesh, primitive,
+            accessor, buffer view, material or image), unsupported_model (a required
+            extension, an external URI, points or lines, an image that is not PNG or JPEG),
+            bad_value (the name)
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Error" }
+        "413":
+          description: |
+            model_too_large (over --max-model-bytes) or model_limit (over
+            --max-model-triangles, --max-texture-size, --max-texture-bytes); the flag is named
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
+        "415": { $ref: "#/components/responses/Error" }
+        "503": { $ref: "#/components/responses/Busy" }
+        "507":
+          description: models_quota (over --models-quota) or storage_failed
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
+  /api/models/{id}:
+    parameters:
+      - { name: id, in: path, required: true, schema: { type: string } }
+    get:
+      summary: One model, by id or name
+      responses:
+        "200":
+          description: The model
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Model" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/Error" }
+    delete:
+      summary: Delete an upload
+      description: |
+        Removes its files: no process lists or finds it any more. A session that already has
+        it loaded keeps it until it lets go (docs/models.md). Needs uploads to be allowed.
+      responses:
+        "200":
+          description: Deleted
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [deleted]
+                properties: { deleted: { type: string } }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { description: "uploads_disabled, or builtin_model (the built-in head)", content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } } }
+        "404": { $ref: "#/components/responses/Error" }
   /metrics:
     get:
       summary: Prometheus metrics
@@ -178,9 +290,53 @@ components:
                 unsupported_media_type, upgrade_required, render_queue_full,
                 too_many_sessions, render_failed, bad_request, too_many_pixels,
                 unauthorized, invalid_token, origin_not_allowed, request_timeout,
-                too_many_connections, encode_failed, out_of_memory, device_lost
+                too_many_connections, encode_failed, out_of_memory, device_lost,
+                invalid_model, unsupported_model, model_limit, model_too_large,
+                models_quota, storage_failed, uploads_disabled, import_busy,
+                unknown_model, builtin_model, import_failed
             message: { type: string, description: Names the field or limit }
             field: { type: string, description: "Dotted path (params.camera.fovy), or empty" }
+    Model:
+      type: object
+      required: [id, name, source, triangles, vertices, meshes, materials, textures, bounds,
+                 suggested_scale, bytes, extensions, warnings]
+      properties:
+        id: { type: string, description: "SHA-256 of the file (64 hex digits); lee-perry-smith for the built-in head" }
+        name: { type: string }
+        source: { type: string, enum: [builtin, upload] }
+        triangles: { type: integer }
+        vertices: { type: integer }
+        meshes: { type: integer, description: glTF meshes drawn (instances count once) }
+        materials:
+          type: array
+          items:
+            type: object
+            required: [name, skin, skin_from, alpha_mode]
+            properties:
+              name: { type: string }
+              skin: { type: boolean, description: "Skin with the default scene.skin_materials ([\"*\"])" }
+              skin_from: { type: string, enum: [file, skin_materials], description: "extras.skin of the file, or the list" }
+              alpha_mode: { type: string, enum: [OPAQUE, MASK, BLEND] }
+        textures: { type: integer }
+        bounds:
+          type: object
+          description: World-space box in metres at scene.model_scale 1
+          properties:
+            min: { type: array, items: { type: number }, minItems: 3, maxItems: 3 }
+            max: { type: array, items: { type: number }, minItems: 3, maxItems: 3 }
+        suggested_scale: { type: number, description: "scene.model_scale that brings the model to head size (1 when it is)" }
+        bytes: { type: integer, description: Bytes on disk (0 for the built-in head) }
+        extensions: { type: array, items: { type: string } }
+        warnings: { type: array, items: { type: string }, description: What was read but ignored }
+        file: { type: string, description: "uploads: the file in the models folder" }
+        uploaded_at: { type: string, description: "uploads: ISO 8601 UTC" }
+    UploadedModel:
+      allOf:
+        - { $ref: "#/components/schemas/Model" }
+        - type: object
+          required: [created]
+          properties:
+            created: { type: boolean, description: false when the bytes were already stored }
   responses:
     Error:
       description: An error

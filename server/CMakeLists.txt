@@ -20,6 +20,9 @@ add_library(sss_server_core STATIC
   listener.cpp
   log.cpp
   metrics.cpp
+  model_import_service.cpp
+  model_library.cpp
+  model_routes.cpp
   protocol.cpp
   render_service.cpp
   request_handler.cpp
@@ -31,7 +34,8 @@ target_include_directories(sss_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sss_server_core
   PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW BOOST_ASIO_NO_DEPRECATED
          SSS_FAULT_INJECTION=$<BOOL:${SSS_FAULT_INJECTION}>
-  PRIVATE SSS_DEFAULT_WEB_ROOT="${CMAKE_SOURCE_DIR}/web_client")
+  PRIVATE SSS_DEFAULT_WEB_ROOT="${CMAKE_SOURCE_DIR}/web_client"
+          SSS_DEFAULT_MODELS_DIR="${CMAKE_SOURCE_DIR}/.data/models")
 target_link_libraries(sss_server_core
   PUBLIC Boost::boost Threads::Threads sss_proto sss_renderer nlohmann_json::nlohmann_json)
 

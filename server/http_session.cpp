@@ -1,9 +1,14 @@
 #include "http_session.h"
 
+#include <cstdint>
+#include <limits>
+
 #include <boost/asio/dispatch.hpp>
 #include <boost/beast/websocket/rfc6455.hpp>
 
 #include "log.h"
+#include "model_routes.h"
+#include "static_files.h"
 #include "websocket_session.h"
 
 namespace sss::server {
@@ -40,7 +45,10 @@ void HttpSession::do_read() {
   if (ctx_.stopping) return do_close();  // keep-alive ends with the server
   parser_.emplace();
   parser_->header_limit(static_cast<uint32_t>(ctx_.options.maxHeaderBytes));
-  parser_->body_limit(ctx_.http.maxBodyBytes);
+  // Beast would check Content-Length against the body limit when the header completes, before
+  // we know the route: no limit until then; on_header sets the route's own (and answers a
+  // Content-Length above it itself).
+  parser_->body_limit(std::numeric_limits<std::uint64_t>::max());
   if (buffer_.size() > 0) return read_request();  // the next request is already here
   // Keep-alive idle (or a connection that never speaks): closed without an answer.
   stream_.expires_after(ctx_.options.keepAliveTimeout);
@@ -65,6 +73,42 @@ void HttpSession::read_request() {
     self->requestTimedOut_ = true;
     self->stream_.cancel();
   });
+  // The header first: an upload (POST /api/models) is screened before its body is read.
+  http::async_read_header(stream_, buffer_, *parser_,
+                          beast::bind_front_handler(&HttpSession::on_header, shared_from_this()));
+}
+
+void HttpSession::on_header(beast::error_code ec, std::size_t bytes) {
+  if (ec || parser_->is_done()) return on_read(ec, bytes);
+  const Request& header = parser_->get();
+  if (header.method() == http::verb::post && isModelRoute(targetPath(header.target()))) {
+    std::optional<Response> refused = checkToken(header, ctx_.http.access, false);
+    if (!refused)
+      refused = screenModelUpload(header, ctx_.http, ctx_.imports == nullptr || ctx_.imports->busy());
+    if (refused) {
+      // The body is not read: answer at once and close (the lingering close drains it).
+      reading_ = false;
+      requestTimer_.cancel();
+      inRequest_ = true;
+      ++ctx_.httpInFlight;
+      refused->keep_alive(false);
+      return send(std::move(*refused), routeLabel(header.target()));
+    }
+    parser_->body_limit(ctx_.http.modelAccess.maxModelBytes);  // chunked bodies
+    // curl asks before sending a large body and would otherwise wait a second for this.
+    if (beast::iequals(header[http::field::expect], "100-continue")) {
+      auto cont = std::make_shared<http::response<http::empty_body>>(http::status::continue_, header.version());
+      return http::async_write(stream_, *cont, [self = shared_from_this(), cont](beast::error_code wec, size_t) {
+        if (wec) return self->do_close();
+        http::async_read(self->stream_, self->buffer_, *self->parser_,
+                         beast::bind_front_handler(&HttpSession::on_read, self));
+      });
+    }
+  } else {
+    if (const auto length = parser_->content_length(); length && *length > ctx_.http.maxBodyBytes)
+      return on_read(http::error::body_limit, bytes);
+    parser_->body_limit(ctx_.http.maxBodyBytes);  // chunked bodies
+  }
   http::async_read(stream_, buffer_, *parser_,
                    beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
 }
@@ -92,6 +136,12 @@ void HttpSession::on_read(beast::error_code ec, std::size_t) {
     inRequest_ = true;
     ++ctx_.httpInFlight;
     const auto route = parser_->is_header_done() ? routeLabel(parser_->get().target()) : "other";
+    if (ec == http::error::body_limit && route == "/api/models")
+      return send(errorResponse(http::status::payload_too_large, "model_too_large",
+                                "the model exceeds " + std::to_string(ctx_.http.modelAccess.maxModelBytes) +
+                                    " bytes (server limit --max-model-bytes)",
+                                "", 11, false),
+                  route);
     if (ec == http::error::body_limit)
       return send(errorResponse(http::status::payload_too_large, "body_too_large",
                                 "request body exceeds " +
@@ -126,6 +176,7 @@ void HttpSession::on_read(beast::error_code ec, std::size_t) {
 
   HandlerResult result = handleRequest(req, ctx_.http);
   if (result.render) return do_render(std::move(req), std::move(*result.render), result.route);
+  if (result.upload) return do_import(std::move(req), std::move(result.upload->name), result.route);
   send(std::move(*result.response), result.route);
 }
 
@@ -171,6 +222,24 @@ void HttpSession::do_render(Request req, RenderRequest render, std::string route
                       ctx_.stopping ? "the server is shutting down"
                                     : "the render queue is full; retry after a second"),
          route);
+}
+
+void HttpSession::do_import(Request req, std::string name, std::string route) {
+  // The import service owns the bytes from here; the answer comes back on its thread and hops
+  // onto this connection's strand, as a render's does.
+  std::string bytes = std::move(req.body());
+  auto reqPtr = std::make_shared<Request>(std::move(req));
+  stream_.expires_never();
+  const bool started =
+      ctx_.imports != nullptr &&
+      ctx_.imports->trySubmit(std::move(bytes), std::move(name),
+                              [self = shared_from_this(), reqPtr, route](ModelImportService::Result result) {
+                                net::post(self->stream_.get_executor(), [self, reqPtr, route,
+                                                                         result = std::move(result)]() {
+                                  self->send(uploadResponse(*reqPtr, result), route);
+                                });
+                              });
+  if (!started) send(busyImportResponse(*reqPtr), route);
 }
 
 void HttpSession::send(Response res, const std::string& route) {

@@ -41,9 +41,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
  private:
   void do_read();
   void read_request();
+  void on_header(beast::error_code ec, std::size_t bytes);
   void on_read(beast::error_code ec, std::size_t bytes);
   void do_upgrade(Request req);
   void do_render(Request req, RenderRequest render, std::string route);
+  void do_import(Request req, std::string name, std::string route);
   void send(Response res, const std::string& route);
   void on_write(bool close, beast::error_code ec, std::size_t bytes);
   void do_close();

@@ -129,9 +129,36 @@ int main(int argc, char** argv) {
   }
   log(LogLevel::Info, "renderer on ", render->deviceName());
 
+  // The model library: the built-in head plus the uploads in --models (docs/models.md).
+  std::unique_ptr<ModelLibrary> models;
+  try {
+    ModelLibrary::Config mc;
+    mc.dir = opts.modelsDir;
+    mc.assetDir = resolveAssetDir(opts.assets);
+    mc.quotaBytes = opts.modelsQuota;
+    mc.limits.maxTriangles = opts.maxModelTriangles;
+    mc.limits.maxTextureSide = opts.maxTextureSize;
+    mc.limits.maxTextureBytes = opts.maxTextureBytes;
+    models = std::make_unique<ModelLibrary>(mc);
+  } catch (const std::exception& e) {
+    std::cerr << "sssd: cannot open the model library: " << e.what() << "\n";
+    return 1;
+  }
+  ModelImportService imports(*models);
+
   ConnectionLimiter connections(opts.maxConnectionsPerIp);
   ServerContext ctx{opts, metrics, registry, *render, {}, {}};
   ctx.connections = &connections;
+  ctx.imports = &imports;
+  ctx.http.models = models.get();
+  ctx.http.modelAccess.maxModelBytes = opts.maxModelBytes;
+  ctx.http.modelAccess.uploadsAllowed = opts.uploads.value_or(address.is_loopback()) && models->writable();
+  ctx.http.modelAccess.whyNot =
+      !models->writable() ? "model uploads and deletes are off: " + models->problem()
+      : opts.uploads      ? "model uploads and deletes are off on this server (--no-uploads)"
+                          : "model uploads and deletes are off: sssd listens on " + opts.host +
+                                ", not on loopback alone; start it with --allow-uploads to allow them";
+  if (!models->writable()) log(LogLevel::Warn, models->problem(), ": model uploads are off");
   ctx.http.webRoot = webRoot;
   ctx.http.maxBodyBytes = opts.maxBodyBytes;
   ctx.http.maxPixels = opts.maxPixels;
@@ -212,6 +239,7 @@ int main(int argc, char** argv) {
     // Drain the renderer while the io_context still exists: late results are posted to it
     // (and destroyed with it) instead of to a dead executor.
     render->stop();
+    imports.stop();  // an import in flight finishes; its answer dies with the io_context
     {
       std::lock_guard lock(deviceLostMutex);
       deviceLost = nullptr;  // refers to the io_context that ends here

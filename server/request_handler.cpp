@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "model_routes.h"
 #include "protocol.h"
 #include "static_files.h"
 
@@ -21,6 +22,8 @@ std::string dumpForClient(const json& j) {
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
+}  // namespace
+
 Response jsonResponse(const Request& req, http::status status, const json& body) {
   Response res{status, req.version()};
   res.set(http::field::server, "sssd");
@@ -32,6 +35,8 @@ Response jsonResponse(const Request& req, http::status status, const json& body)
   res.prepare_payload();
   return res;
 }
+
+namespace {
 
 Response textResponse(const Request& req, std::string_view contentType, std::string body) {
   Response res{http::status::ok, req.version()};
@@ -55,6 +60,8 @@ Response forMethod(const Request& req, Response res) {
   return res;
 }
 
+}  // namespace
+
 Response methodNotAllowed(const Request& req, std::string_view allow) {
   auto res = errorResponse(req, http::status::method_not_allowed, "method_not_allowed",
                            std::string(req.method_string()) + " is not allowed here; use " +
@@ -62,6 +69,8 @@ Response methodNotAllowed(const Request& req, std::string_view allow) {
   res.set(http::field::allow, allow);
   return res;
 }
+
+namespace {
 
 bool isGetOrHead(const Request& req) {
   return req.method() == http::verb::get || req.method() == http::verb::head;
@@ -115,6 +124,7 @@ std::string routeLabel(std::string_view target) {
   for (std::string_view r :
        {"/healthz", "/metrics", "/api/params", "/api/params/schema", "/api/render", "/ws"})
     if (path == r) return std::string(r);
+  if (isModelRoute(path)) return path == "/api/models" ? "/api/models" : "/api/models/{id}";
   if (path.rfind("/api/", 0) == 0) return "/api/other";
   return "static";
 }
@@ -159,6 +169,7 @@ std::variant<RenderRequest, ParamError> parseRenderBody(std::string_view body,
   if (auto p = j.find("params"); p != j.end() && !p->is_null()) {
     if (!p->is_object()) return perr("wrong_type", "params", "'params' must be an object");
     if (auto e = applyPatch(r.params, *p)) return prefixField(*e, "params");
+    if (auto e = checkSceneModel(env.models, *p, r.params)) return prefixField(*e, "params");
   }
   if (auto e = readSize(j, "width", env.minSize, env.maxWidth, r.width)) return *e;
   if (auto e = readSize(j, "height", env.minSize, env.maxHeight, r.height)) return *e;
@@ -270,6 +281,7 @@ HandlerResult route(const Request& req, const HandlerEnv& env) {
     out.response->set(http::field::upgrade, "websocket");
     return out;
   }
+  if (isModelRoute(path)) return routeModels(req, env);
   if (out.route == "/api/other") {
     out.response = errorResponse(req, http::status::not_found, "not_found",
                                  "no API route " + std::string(path));

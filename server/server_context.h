@@ -7,6 +7,7 @@
 
 #include "connection_limiter.h"
 #include "metrics.h"
+#include "model_import_service.h"
 #include "protocol.h"
 #include "render_service.h"
 #include "request_handler.h"
@@ -27,6 +28,7 @@ struct ServerContext {
   std::atomic<int> httpInFlight{0};
   std::atomic<bool> stopping{false};
   ConnectionLimiter* connections = nullptr;  // --max-connections-per-ip; null = no limit
+  ModelImportService* imports = nullptr;     // uploads (POST /api/models); null = refused
 
   // Seconds on the server clock: drives params.time for the animated light.
   double clockSeconds() const {

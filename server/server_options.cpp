@@ -69,7 +69,17 @@ std::string serverUsage() {
          "  --token TOKEN          require 'Authorization: Bearer TOKEN' on /api/* and /metrics\n"
          "                         and the token on /ws (default $SSS_TOKEN; empty = open)\n"
          "  --allow-origin ORIGIN  a browser Origin allowed to open /ws (repeatable; '*' = any;\n"
-         "                         default: the Host itself, localhost and 127.0.0.1)\n";
+         "                         default: the Host itself, localhost and 127.0.0.1)\n"
+         "model library (docs/models.md):\n"
+         "  --models DIR           uploaded models (default: the repo's .data/models, created)\n"
+         "  --allow-uploads        allow uploads and deletes on any address (default: only\n"
+         "                         while --host is a loopback address)\n"
+         "  --no-uploads           no uploads or deletes at all\n"
+         "  --max-model-bytes N    largest upload, else 413 (default 67108864)\n"
+         "  --models-quota N       bytes the models folder may hold, else 507 (default 1073741824)\n"
+         "  --max-model-triangles N  triangles of one model (default 2000000)\n"
+         "  --max-texture-size N   pixels per side of one texture (default 4096)\n"
+         "  --max-texture-bytes N  decoded RGBA8 bytes of one model's textures (default 268435456)\n";
 }
 
 OptionsResult parseServerOptions(const std::vector<std::string>& args) {
@@ -167,6 +177,16 @@ OptionsResult parseServerOptions(const std::vector<std::string>& args) {
          o.allowOrigins.push_back(origin);
          return std::nullopt;
        }},
+      {"--models", [&](const std::string& v) -> std::optional<std::string> {
+         if (v.empty()) return "must not be empty";
+         o.modelsDir = v;
+         return std::nullopt;
+       }},
+      {"--max-model-bytes", sizeOpt(o.maxModelBytes, 1024, (4ull << 30) - 1)},
+      {"--models-quota", sizeOpt(o.modelsQuota, 1ull << 20, 1ull << 50)},
+      {"--max-model-triangles", sizeOpt(o.maxModelTriangles, 1, 100'000'000)},
+      {"--max-texture-size", sizeOpt(o.maxTextureSize, 16, 16384)},
+      {"--max-texture-bytes", sizeOpt(o.maxTextureBytes, 1ull << 20, 16ull << 30)},
       {"--http-queue", unsignedOpt(o.httpQueue, 1, 1024)},
       {"--ws-send-buffer", unsignedOpt(o.wsSendBuffer, 0, 64u << 20)},
       {"--io-threads", unsignedOpt(o.ioThreads, 1, 64)},
@@ -176,6 +196,12 @@ OptionsResult parseServerOptions(const std::vector<std::string>& args) {
   for (size_t i = 0; i < args.size(); ++i) {
     std::string name = args[i];
     if (name == "--help" || name == "-h") return OptionsHelp{serverUsage()};
+    // Switches without a value; the last one wins, like every option (an image's entrypoint
+    // may say one and `docker run IMAGE --allow-uploads` the other).
+    if (name == "--allow-uploads" || name == "--no-uploads") {
+      o.uploads = name == "--allow-uploads";
+      continue;
+    }
     std::optional<std::string> value;
     if (auto eq = name.find('='); name.rfind("--", 0) == 0 && eq != std::string::npos) {
       value = name.substr(eq + 1);
@@ -191,6 +217,7 @@ OptionsResult parseServerOptions(const std::vector<std::string>& args) {
       return OptionsError{"option " + name + " '" + *value + "' " + *err};
   }
   if (o.webRoot.empty()) o.webRoot = SSS_DEFAULT_WEB_ROOT;
+  if (o.modelsDir.empty()) o.modelsDir = SSS_DEFAULT_MODELS_DIR;
   return o;
 }
 

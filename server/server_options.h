@@ -51,6 +51,17 @@ struct ServerOptions {
   // Access model.
   std::string token;                     // non-empty: API and /ws need it (also $SSS_TOKEN)
   std::vector<std::string> allowOrigins;  // --allow-origin; "*" = any
+
+  // Model library (docs/models.md).
+  std::filesystem::path modelsDir;  // empty: the repository's .data/models
+  // Uploads and deletes: --allow-uploads (true), --no-uploads (false); unset: on only while
+  // --host is a loopback address.
+  std::optional<bool> uploads;
+  size_t maxModelBytes = 64u << 20;          // POST /api/models body
+  uint64_t modelsQuota = 1ull << 30;         // bytes the models folder may hold
+  uint64_t maxModelTriangles = 2'000'000;
+  uint32_t maxTextureSize = 4096;            // pixels per side of one texture
+  uint64_t maxTextureBytes = 256ull << 20;   // decoded RGBA8 of one model's textures
 };
 
 struct OptionsHelp {

@@ -126,8 +126,11 @@ void WebSocketSession::handleText(std::string_view text) {
   std::visit(
       Overloaded{
           [&](ParamsMessage& m) {
-            // applyPatch is atomic: on error params_ is untouched and the session goes on.
-            if (auto e = applyPatch(params_, m.patch)) return reject(m.seq, prefixField(*e, "params"));
+            // applyPatch is atomic: on error the copy is dropped and the session goes on.
+            RenderParams next = params_;
+            if (auto e = applyPatch(next, m.patch)) return reject(m.seq, prefixField(*e, "params"));
+            if (auto e = checkSceneModel(ctx_.http.models, m.patch, next)) return reject(m.seq, prefixField(*e, "params"));
+            params_ = std::move(next);
             lastSeq_ = m.seq;
             noteInteraction();
             markDirty();

@@ -134,3 +134,32 @@ TEST(ServerOptions, LimitAndAccessErrorsNameTheOption) {
   EXPECT_NE(tokenProblem("abc"), "");
   EXPECT_NE(tokenProblem("abcdefgh,x"), "") << "a comma would split the subprotocol list";
 }
+
+TEST(ServerOptions, ModelLibraryOptions) {
+  auto d = parse({});
+  const auto& def = std::get<ServerOptions>(d);
+  EXPECT_FALSE(def.uploads);  // decided by --host
+  EXPECT_EQ(def.modelsDir.filename(), "models");
+  EXPECT_EQ(def.modelsDir.parent_path().filename(), ".data");
+  EXPECT_EQ(def.maxModelBytes, 64u << 20);
+  EXPECT_EQ(def.modelsQuota, 1ull << 30);
+  EXPECT_EQ(def.maxModelTriangles, 2000000u);
+  EXPECT_EQ(def.maxTextureSize, 4096u);
+  EXPECT_EQ(def.maxTextureBytes, 256ull << 20);
+  auto r = parse({"--models", "/m", "--no-uploads", "--max-model-bytes", "2048", "--models-quota", "2097152",
+                  "--max-model-triangles", "10", "--max-texture-size", "512", "--max-texture-bytes", "1048576"});
+  ASSERT_TRUE(std::holds_alternative<ServerOptions>(r));
+  const auto& o = std::get<ServerOptions>(r);
+  EXPECT_EQ(o.modelsDir, "/m");
+  EXPECT_EQ(o.uploads, false);
+  EXPECT_EQ(o.maxModelBytes, 2048u);
+  EXPECT_EQ(o.modelsQuota, 2097152u);
+  EXPECT_EQ(o.maxModelTriangles, 10u);
+  EXPECT_EQ(o.maxTextureSize, 512u);
+  EXPECT_EQ(o.maxTextureBytes, 1048576u);
+  // The last of --no-uploads / --allow-uploads wins (an image's entrypoint, then run arguments).
+  EXPECT_EQ(std::get<ServerOptions>(parse({"--no-uploads", "--allow-uploads"})).uploads, true);
+  auto bad = parse({"--max-texture-size", "8"});
+  ASSERT_TRUE(std::holds_alternative<OptionsError>(bad));
+  EXPECT_NE(std::get<OptionsError>(bad).message.find("--max-texture-size"), std::string::npos);
+}
