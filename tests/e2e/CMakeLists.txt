@@ -17,6 +17,13 @@ if(TARGET sssd)
     ENVIRONMENT "SSSD_BIN=$<TARGET_FILE:sssd>;SSS_WEB_ROOT=${SSS_E2E_REPO}/web_client;TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output;${SSS_TEST_ENV}"
     TIMEOUT 300
     LABELS "e2e;browser")
+  add_test(NAME e2e_models
+           COMMAND ${SSS_NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/models.test.mjs
+           WORKING_DIRECTORY ${SSS_E2E_REPO})
+  set_tests_properties(e2e_models PROPERTIES
+    ENVIRONMENT "SSSD_BIN=$<TARGET_FILE:sssd>;SSS_WEB_ROOT=${SSS_E2E_REPO}/web_client;TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output;${SSS_TEST_ENV}"
+    TIMEOUT 180
+    LABELS "e2e;browser")
 else()
   # Without the server there is nothing to test against: a failing test, not a missing one.
   message(WARNING "tests/e2e: no 'sssd' target (SSS_BUILD_SERVER=OFF?); e2e_browser will fail")

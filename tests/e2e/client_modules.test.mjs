@@ -141,3 +141,24 @@ test("a list of records (the lights) survives the URL hash and is validated", as
   assert.equal(sanitize(node, [{ position: [0, 0, 0] }]), undefined, "a record missing a required member");
   assert.equal(sanitize(node, [{ position: [0, 0, 0], shadow: true, extra: 1 }]), undefined, "an unknown member");
 });
+
+test("model library helpers: upload names, the skin list, the server's error words; scene.model bounds", async () => {
+  const { modelNameOf, parseSkinList, serverError } = await import(join(src, "model_library.js"));
+  assert.equal(modelNameOf("C:\\scans\\my head.GLB"), "my head");
+  assert.equal(modelNameOf("/tmp/face.gltf"), "face");
+  assert.equal(modelNameOf(".glb"), "upload");
+  assert.deepEqual(parseSkinList(" Face, Ears ,,"), ["Face", "Ears"]);
+  assert.deepEqual(parseSkinList("*"), ["*"]);
+  assert.deepEqual(parseSkinList(""), []);
+  const body = JSON.stringify({ error: { code: "model_limit", message: "x: 2 triangles (--max-model-triangles)", field: "" } });
+  assert.equal(serverError(413, body), "x: 2 triangles (--max-model-triangles)");
+  assert.equal(serverError(502, "<html>bad gateway</html>"), "upload failed: HTTP 502");
+  // The schema's string bounds hold in the client too.
+  const model = schema.properties.scene.properties.model;
+  assert.equal(sanitize(model, "my-head"), "my-head");
+  assert.equal(sanitize(model, ""), undefined);
+  assert.equal(sanitize(model, "x".repeat(129)), undefined);
+  const skin = schema.properties.scene.properties.skin_materials;
+  assert.deepEqual(sanitize(skin, ["Face"]), ["Face"]);
+  assert.equal(sanitize(skin, ["Face", 3]), undefined);
+});

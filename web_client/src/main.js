@@ -10,6 +10,7 @@ import { authHeaders, wsProtocols } from "./auth.js";
 import { CameraControls } from "./camera_controls.js";
 import { Connection } from "./connection.js";
 import { FrameView, throttle } from "./frame_view.js";
+import { ModelLibrary } from "./model_library.js";
 import { Panel } from "./panel.js";
 import { ParamStore } from "./params_store.js";
 import { pngFileName, savePng } from "./save_png.js";
@@ -213,6 +214,10 @@ async function boot() {
     folderActions: { camera: [{ id: "resetCameraFolder", label: "Reset", run: actions.resetCamera }] },
   });
 
+  // The model menu, the skin-materials choice and uploads (drop a .glb onto the view).
+  const models = new ModelLibrary({ gui: panel.gui, store, toast, dropTarget: canvas });
+  models.refresh().catch((e) => console.warn(`sss: ${e.message}`));
+
   const help = $("help");
   const toggleHelp = () => (help.open ? help.close() : help.showModal());
   $("help-open").addEventListener("click", toggleHelp);
@@ -251,6 +256,7 @@ async function boot() {
     stats,
     panel,
     url,
+    models,
     get state() {
       return store.state;
     },

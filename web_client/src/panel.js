@@ -77,6 +77,7 @@ export class Panel {
 
   #leaf(folder, node, path) {
     const ui = node["x-ui"] ?? {};
+    if (ui.panel === false) return; // its control lives elsewhere (the model menu)
     const key = path.join(".");
     const label = ui.label ?? path[path.length - 1];
     const withUnit = (s) => (ui.unit ? `${s} (${ui.unit})` : s);

@@ -86,6 +86,8 @@ export function sanitize(node, value) {
     case "string":
       if (typeof value !== "string") return undefined;
       if (node.enum && !node.enum.includes(value)) return undefined;
+      if (node.maxLength !== undefined && [...value].length > node.maxLength) return undefined;
+      if (node.minLength !== undefined && [...value].length < node.minLength) return undefined;
       return value;
     case "array": {
       let items = value;

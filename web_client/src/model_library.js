@@ -1,0 +1,210 @@
+// The model library in the client (docs/models.md): a "Model" folder in the panel with a menu
+// of the server's models (GET api/models), the skin-materials choice and an upload button; a
+// .glb dropped onto the view is uploaded too (POST api/models?name=..., with a progress bar,
+// the server's error shown as the server words it), then shown (scene.model set to its id).
+//
+// scene.model and scene.skin_materials are hidden from the generic panel (x-ui panel: false)
+// because their choices come from the library, not from the schema.
+import { authHeaders } from "./auth.js";
+
+const SKIN_ALL = "*";
+
+/** The name sent as ?name=: the file's name without its extension. */
+export function modelNameOf(fileName) {
+  const base = String(fileName).replace(/^.*[\\/]/, "").replace(/\.(glb|gltf)$/i, "");
+  return base.trim() || "upload";
+}
+
+/** "Face, Ears" <-> ["Face", "Ears"]; "*" means every material. */
+export function parseSkinList(text) {
+  const names = String(text)
+    .split(",")
+    .map((s) => s.trim())
+    .filter((s) => s.length > 0);
+  return names;
+}
+
+/** The message of a {"error":{...}} body, as the server words it (else the status line). */
+export function serverError(status, bodyText) {
+  try {
+    const j = JSON.parse(bodyText);
+    if (j?.error?.message) return j.error.message;
+  } catch {
+    /* not JSON */
+  }
+  return `upload failed: HTTP ${status}`;
+}
+
+export class ModelLibrary {
+  /**
+   * @param {object} o
+   * @param {object} o.gui        the panel's lil-gui root
+   * @param {import('./params_store.js').ParamStore} o.store
+   * @param {{show(msg:string, ms?:number):void}} o.toast
+   * @param {HTMLElement} o.dropTarget  where a dropped .glb is uploaded
+   */
+  constructor({ gui, store, toast, dropTarget }) {
+    this.store = store;
+    this.toast = toast;
+    this.models = [];
+    this.uploading = false;
+    this.folder = gui.addFolder("Model");
+    this.folder.domElement.dataset.folder = "model";
+    this.menuModel = { model: store.get(["scene", "model"]) };
+    this.menu = this.#addMenu({});
+    this.skinModel = { skin: (store.get(["scene", "skin_materials"]) ?? [SKIN_ALL]).join(", ") };
+    const skin = this.folder.add(this.skinModel, "skin").name("Skin materials");
+    skin.domElement.dataset.param = "scene.skin_materials";
+    skin.domElement.title =
+      'Materials shaded as skin, comma separated ("*" = all); a material whose file says extras.skin keeps it';
+    skin.onFinishChange((v) => this.store.set(["scene", "skin_materials"], parseSkinList(v), { source: "panel" }));
+    this.info = document.createElement("div");
+    this.info.className = "model-info";
+    this.folder.$children.append(this.info);
+    const upload = this.folder.add({ upload: () => this.#pick() }, "upload").name("Upload .glb…");
+    upload.domElement.dataset.action = "uploadModel";
+
+    this.progress = document.createElement("div");
+    this.progress.id = "upload";
+    this.progress.hidden = true;
+    this.progress.innerHTML = '<span class="upload-label"></span><progress max="1" value="0"></progress>';
+    document.body.append(this.progress);
+
+    this.input = document.createElement("input");
+    this.input.type = "file";
+    this.input.accept = ".glb,.gltf,model/gltf-binary";
+    this.input.hidden = true;
+    this.input.addEventListener("change", () => this.input.files[0] && this.upload(this.input.files[0]));
+    document.body.append(this.input);
+
+    dropTarget.addEventListener("dragover", (e) => {
+      if ([...(e.dataTransfer?.types ?? [])].includes("Files")) {
+        e.preventDefault();
+        dropTarget.classList.add("drop-target");
+      }
+    });
+    dropTarget.addEventListener("dragleave", () => dropTarget.classList.remove("drop-target"));
+    dropTarget.addEventListener("drop", (e) => {
+      e.preventDefault();
+      dropTarget.classList.remove("drop-target");
+      const file = e.dataTransfer?.files?.[0];
+      if (file) this.upload(file);
+    });
+
+    store.addEventListener("change", (e) => {
+      const keys = new Set(e.detail.paths.map((p) => p.join(".")));
+      if (keys.has("scene.model")) this.#showSelection();
+      if (keys.has("scene.skin_materials")) {
+        this.skinModel.skin = (store.get(["scene", "skin_materials"]) ?? []).join(", ");
+        skin.updateDisplay();
+      }
+    });
+  }
+
+  /** Reloads the menu from GET api/models. */
+  async refresh() {
+    const res = await fetch("api/models", { cache: "no-store", headers: authHeaders() });
+    if (!res.ok) throw new Error(`api/models: ${res.status} ${res.statusText}`);
+    const listing = await res.json();
+    this.models = listing.models ?? [];
+    this.uploadsAllowed = listing.uploads === true;
+    const options = {};
+    for (const m of this.models) options[m.source === "builtin" ? `${m.name} (built-in)` : m.name] = m.id;
+    this.menu = this.#addMenu(options);
+    this.#showSelection();
+    return this.models;
+  }
+
+  /** Uploads a File (or Blob with a name), then switches the view to it. Resolves to the
+   *  model's summary, or null after showing the server's error. */
+  async upload(file) {
+    if (this.uploading) {
+      this.toast.show("An upload is already running", 4000);
+      return null;
+    }
+    this.uploading = true;
+    const name = modelNameOf(file.name);
+    const label = this.progress.querySelector(".upload-label");
+    const bar = this.progress.querySelector("progress");
+    label.textContent = `Uploading ${name}…`;
+    bar.value = 0;
+    this.progress.hidden = false;
+    this.progress.dataset.state = "uploading";
+    try {
+      // XMLHttpRequest, not fetch: only it reports upload progress.
+      const { status, text } = await new Promise((resolve, reject) => {
+        const xhr = new XMLHttpRequest();
+        xhr.open("POST", `api/models?name=${encodeURIComponent(name)}`);
+        xhr.setRequestHeader("Content-Type", "model/gltf-binary");
+        for (const [k, v] of Object.entries(authHeaders())) xhr.setRequestHeader(k, v);
+        xhr.upload.onprogress = (e) => {
+          if (e.lengthComputable) bar.value = e.loaded / e.total;
+        };
+        xhr.upload.onload = () => {
+          bar.removeAttribute("value"); // indeterminate while the server imports it
+          label.textContent = `Importing ${name}…`;
+        };
+        xhr.onload = () => resolve({ status: xhr.status, text: xhr.responseText });
+        xhr.onerror = () => reject(new Error("the upload failed: the server could not be reached"));
+        xhr.send(file);
+      });
+      if (status !== 200 && status !== 201) {
+        const message = serverError(status, text);
+        this.progress.dataset.state = "error";
+        label.textContent = message;
+        this.toast.show(message, 10000);
+        setTimeout(() => this.#hideProgressIf("error"), 10000);
+        return null;
+      }
+      const model = JSON.parse(text);
+      this.progress.dataset.state = "done";
+      this.progress.hidden = true;
+      await this.refresh();
+      this.store.set(["scene", "model"], model.id, { source: "models" });
+      const scale = model.suggested_scale !== 1 ? `; suggested scale ${model.suggested_scale}` : "";
+      this.toast.show(`${status === 201 ? "Uploaded" : "Already in the library:"} ${model.name} (${model.triangles} triangles${scale})`);
+      return model;
+    } catch (e) {
+      this.progress.dataset.state = "error";
+      label.textContent = e.message;
+      this.toast.show(e.message, 10000);
+      return null;
+    } finally {
+      this.uploading = false;
+    }
+  }
+
+  #hideProgressIf(state) {
+    if (this.progress.dataset.state === state) this.progress.hidden = true;
+  }
+
+  #pick() {
+    this.input.value = "";
+    this.input.click();
+  }
+
+  #addMenu(options) {
+    this.menu?.destroy();
+    const c = this.folder.add(this.menuModel, "model", options).name("Model");
+    c.domElement.dataset.param = "scene.model";
+    c.onChange((id) => this.store.set(["scene", "model"], id, { source: "panel" }));
+    // First in the folder.
+    this.folder.$children.prepend(c.domElement);
+    return c;
+  }
+
+  #showSelection() {
+    const id = this.store.get(["scene", "model"]);
+    const m = this.models.find((x) => x.id === id || x.name === id);
+    this.menuModel.model = m ? m.id : id;
+    this.menu.updateDisplay();
+    if (!m) {
+      this.info.textContent = "";
+      return;
+    }
+    const skin = m.materials.filter((x) => x.skin).map((x) => x.name);
+    this.info.textContent =
+      `${m.triangles.toLocaleString("en")} triangles · ${m.materials.length} material(s)` +
+      ` · skin by default: ${skin.length ? skin.join(", ") : "none"}`;
+  }
+}
