@@ -72,7 +72,8 @@ RUN apt-get update -qq \
       libvulkan1 mesa-vulkan-drivers python3-minimal \
  && apt-get clean \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/* /var/log/apt /var/log/dpkg.log /tmp/runtime-packages.txt \
- && useradd --uid 10001 --user-group --no-log-init --home-dir /home/sss --create-home --shell /usr/sbin/nologin sss
+ && useradd --uid 10001 --user-group --no-log-init --home-dir /home/sss --create-home --shell /usr/sbin/nologin sss \
+ && install -d -o 10001 -g 10001 /data/models
 
 COPY --from=builder /out/bin/ /usr/local/bin/
 COPY docker/healthcheck.sh /usr/local/bin/sss-healthcheck
@@ -98,7 +99,12 @@ HEALTHCHECK --interval=10s --timeout=5s --start-period=30s --retries=3 \
 # sssd handles SIGTERM itself (drains sessions and HTTP renders for up to 10 s), so it runs as
 # PID 1 with no init. Arguments after the image name are appended, and later options win:
 #   docker run IMAGE --max-sessions 8 --log-level debug
-ENTRYPOINT ["/usr/local/bin/sssd", "--host", "0.0.0.0", "--port", "8080", "--web-root", "/app/web_client"]
+# Model uploads (docs/models.md) are OFF in the image: it binds 0.0.0.0, where sssd allows
+# them only with --allow-uploads. The library lives in /data/models (mount a volume there to
+# keep uploads; a read-only folder keeps uploads off):
+#   docker run -v sss-models:/data/models IMAGE --allow-uploads --token "$TOKEN"
+ENTRYPOINT ["/usr/local/bin/sssd", "--host", "0.0.0.0", "--port", "8080", "--web-root", "/app/web_client", \
+            "--models", "/data/models"]
 CMD []
 
 LABEL org.opencontainers.image.title="sssd" \

@@ -20,7 +20,9 @@ API = {
     "Ingress": "networking.k8s.io/v1",
     "HorizontalPodAutoscaler": "autoscaling/v2",
     "PodDisruptionBudget": "policy/v1",
+    "PersistentVolumeClaim": "v1",
 }
+MODELS_DIR = "/data/models"  # docker/Dockerfile: --models /data/models
 SERVER_DRAIN_S = 10  # server/main.cpp: drainThenStop deadline after SIGTERM
 IMAGE_PORT = 8080  # docker/Dockerfile: EXPOSE 8080, --port 8080
 
@@ -121,6 +123,21 @@ def main(paths):
         grace = spec.get("terminationGracePeriodSeconds", 30)
         if grace < pre_s + SERVER_DRAIN_S:
             err(where, f"terminationGracePeriodSeconds {grace} < preStop {pre_s} s + drain {SERVER_DRAIN_S} s")
+        # The model library: mounted from a ReadWriteMany claim (every pod reads and writes
+        # it); with uploads on, the API needs a token.
+        mounts = {m.get("mountPath"): m.get("name") for m in c.get("volumeMounts", [])}
+        volumes = {v.get("name"): v for v in spec.get("volumes", [])}
+        claim = ((volumes.get(mounts.get(MODELS_DIR)) or {}).get("persistentVolumeClaim") or {}).get("claimName")
+        pvc = by_kind.get("PersistentVolumeClaim", {}).get(claim)
+        if not claim:
+            err(where, f"{MODELS_DIR} is not mounted from a PersistentVolumeClaim")
+        elif not pvc:
+            err(where, f"PersistentVolumeClaim {claim!r} does not exist")
+        elif "ReadWriteMany" not in (need(pvc[1], "spec.accessModes", pvc[0]) or []):
+            err(pvc[0], "the models claim must be ReadWriteMany (every pod writes it)")
+        args = c.get("args", [])
+        if "--allow-uploads" in args and not any(e.get("name") == "SSS_TOKEN" for e in c.get("env", [])):
+            err(where, "--allow-uploads without SSS_TOKEN: anyone reaching the Ingress could upload")
         sc = c.get("securityContext") or {}
         psc = spec.get("securityContext") or {}
         if not (sc.get("runAsNonRoot") or psc.get("runAsNonRoot")):

@@ -41,8 +41,13 @@ spec:
           # appended. 4 sessions share ~4 frames/s on 2 lavapipe cores (docker/README.md).
           # Thread counts follow the CPU limit, not the node's cores (which is what the
           # process would see otherwise).
+          # Model uploads are on (--allow-uploads, docs/models.md): every pod reads and writes
+          # the library on the ReadWriteMany claim sss-models (models-pvc.yaml), so a model
+          # uploaded through one pod renders on all. Because uploads are on, the API needs the
+          # token of the Secret sss-token:
+          #   kubectl create secret generic sss-token --from-literal=token="$(openssl rand -hex 24)"
           args: ["--max-sessions", "4", "--http-queue", "8", "--encode-threads", "2",
-                 "--log-level", "info"]
+                 "--log-level", "info", "--allow-uploads"]
           ports:
             - {name: http, containerPort: 8080, protocol: TCP}
           env:
@@ -51,6 +56,8 @@ spec:
             - {name: XDG_CACHE_HOME, value: /tmp/cache}
             # lavapipe renders with one thread per CPU it sees (all of the node's); match the limit.
             - {name: LP_NUM_THREADS, value: "2"}
+            - name: SSS_TOKEN
+              valueFrom: {secretKeyRef: {name: sss-token, key: token}}
           resources:
             # ~150 MB resident after renders at up to 1280x720 (measured); frames up to
             # --max-resolution 1920x1080 and 4 sessions' buffers fit well inside 1 GiB.
@@ -80,11 +87,15 @@ spec:
             capabilities: {drop: [ALL]}
           volumeMounts:
             - {name: tmp, mountPath: /tmp}
+            # The model library (the image's --models /data/models), shared by every pod.
+            - {name: models, mountPath: /data/models}
             # Assets mounted at run time instead of baked (image built without ASSETS):
             # - {name: assets, mountPath: /assets, readOnly: true}
       volumes:
         - name: tmp
           emptyDir: {sizeLimit: 256Mi}
+        - name: models
+          persistentVolumeClaim: {claimName: sss-models}
         # - name: assets
         #   persistentVolumeClaim: {claimName: sss-assets, readOnly: true}   # holds LeePerrySmith/
 ---

@@ -53,3 +53,27 @@ spec:
             pathType: Prefix
             backend:
               service: {name: sssd-http, port: {name: http}}
+---
+# Model uploads (POST /api/models, docs/models.md): a body up to sssd's --max-model-bytes
+# (64 MiB), buffered by nginx so a 503 (this pod is importing another model) is retried on the
+# next pod; every pod writes the same ReadWriteMany library.
+apiVersion: networking.k8s.io/v1
+kind: Ingress
+metadata:
+  name: sssd-models
+  annotations:
+    nginx.ingress.kubernetes.io/proxy-body-size: 64m
+    nginx.ingress.kubernetes.io/proxy-request-buffering: "on"
+    nginx.ingress.kubernetes.io/proxy-read-timeout: "120"
+    nginx.ingress.kubernetes.io/proxy-next-upstream: "error timeout http_503"
+    nginx.ingress.kubernetes.io/proxy-next-upstream-tries: "3"
+spec:
+  ingressClassName: nginx
+  rules:
+    - host: sss.example.com
+      http:
+        paths:
+          - path: /api/models
+            pathType: Prefix
+            backend:
+              service: {name: sssd-http, port: {name: http}}
