@@ -14,12 +14,13 @@ target_link_libraries(fuzz_params PRIVATE sss_proto nlohmann_json::nlohmann_json
 
 set(SSS_FUZZ_SERVER_SOURCES ${CMAKE_SOURCE_DIR}/server/protocol.cpp
     ${CMAKE_SOURCE_DIR}/server/request_handler.cpp ${CMAKE_SOURCE_DIR}/server/static_files.cpp
-    ${CMAKE_SOURCE_DIR}/server/access_control.cpp)
+    ${CMAKE_SOURCE_DIR}/server/access_control.cpp ${CMAKE_SOURCE_DIR}/server/model_routes.cpp
+    ${CMAKE_SOURCE_DIR}/server/model_library.cpp)
 add_library(sss_fuzz_server STATIC ${SSS_FUZZ_SERVER_SOURCES})
 target_include_directories(sss_fuzz_server PUBLIC ${CMAKE_SOURCE_DIR}/server)
 target_compile_definitions(sss_fuzz_server PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW
                            BOOST_ASIO_NO_DEPRECATED)
-target_link_libraries(sss_fuzz_server PUBLIC sss_proto Boost::boost nlohmann_json::nlohmann_json)
+target_link_libraries(sss_fuzz_server PUBLIC sss_proto sss_scene Boost::boost nlohmann_json::nlohmann_json)
 
 sss_fuzz_target(fuzz_ws_message ws_message_fuzz.cpp)
 target_link_libraries(fuzz_ws_message PRIVATE sss_fuzz_server)
@@ -29,3 +30,10 @@ target_link_libraries(fuzz_http PRIVATE sss_fuzz_server)
 
 sss_fuzz_target(fuzz_gltf gltf_fuzz.cpp tinygltf_impl.cpp)
 target_link_libraries(fuzz_gltf PRIVATE sss_scene PkgConfig::STB nlohmann_json::nlohmann_json)
+
+# The whole model import of an upload, with tinygltf compiled in as for fuzz_gltf. Its seeds are
+# written at run time by make_model_seeds (the test glTF writer): no model file is committed.
+sss_fuzz_target(fuzz_model_import model_import_fuzz.cpp tinygltf_impl.cpp)
+target_link_libraries(fuzz_model_import PRIVATE sss_scene PkgConfig::STB nlohmann_json::nlohmann_json)
+add_executable(make_model_seeds make_model_seeds.cpp)
+target_link_libraries(make_model_seeds PRIVATE sss_test_glb)

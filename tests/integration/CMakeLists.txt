@@ -4,6 +4,7 @@ find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 file(GLOB SSS_INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(integration_tests ${SSS_INTEGRATION_TESTS} sssd_process.cpp clients.cpp images.cpp
+               model_client.cpp
                ${CMAKE_SOURCE_DIR}/server/frame_header.cpp)
 target_include_directories(integration_tests PRIVATE ${CMAKE_SOURCE_DIR}/server
                            ${CMAKE_CURRENT_SOURCE_DIR})
@@ -11,7 +12,8 @@ target_compile_definitions(integration_tests PRIVATE SSSD_PATH="$<TARGET_FILE:ss
                            BOOST_BEAST_USE_STD_STRING_VIEW
                            SSS_FAULT_INJECTION=$<BOOL:${SSS_FAULT_INJECTION}>)
 target_link_libraries(integration_tests PRIVATE GTest::gtest_main Boost::boost Threads::Threads
-                      nlohmann_json::nlohmann_json PkgConfig::TURBOJPEG PkgConfig::STB)
+                      nlohmann_json::nlohmann_json PkgConfig::TURBOJPEG PkgConfig::STB
+                      sss_test_glb OpenSSL::Crypto)
 add_dependencies(integration_tests sssd)
 gtest_discover_tests(integration_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS integration
                      DISCOVERY_TIMEOUT 60 TIMEOUT 120)

@@ -57,7 +57,8 @@ SssdProcess::SssdProcess(std::vector<std::string> args, const Options& options) 
   close(out[0]);  // sssd prints exactly one line; nothing else is written to stdout
   firstLine_ = buf.substr(0, buf.find('\n'));
   std::smatch m;
-  static const std::regex re(R"(^sssd listening on http://127\.0\.0\.1:(\d+)/$)");
+  // 0.0.0.0: tests of the non-loopback defaults bind every address and still connect to 127.0.0.1.
+  static const std::regex re(R"(^sssd listening on http://(?:127\.0\.0\.1|0\.0\.0\.0):(\d+)/$)");
   if (std::regex_match(firstLine_, m, re)) {
     port_ = static_cast<unsigned short>(std::stoi(m[1]));
   } else {

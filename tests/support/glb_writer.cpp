@@ -382,4 +382,14 @@ GltfBuilder testScene(const TestSceneOptions& o) {
 
 std::string testSceneGlb(const TestSceneOptions& o) { return testScene(o).glb(); }
 
+std::string corruptDracoSceneGlb() {
+  TestSceneOptions o;
+  o.draco = true;
+  GltfBuilder b = testScene(o);
+  const int view = b.doc()["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["bufferView"];
+  const size_t at = b.doc()["bufferViews"][view]["byteOffset"];
+  for (size_t i = 0; i < 24; ++i) b.bin()[at + i] = char(0x5A);
+  return b.glb();
+}
+
 }  // namespace sss::test

@@ -81,5 +81,7 @@ GltfBuilder testScene(const TestSceneOptions& options = {});
 // KHR_draco_mesh_compression: the mesh encoded with Draco into `b`, as a primitive whose
 // accessors carry only counts (Draco may reorder and weld vertices; the counts match its output).
 nlohmann::json dracoPrimitive(GltfBuilder& b, const MeshArrays& mesh, int material);
+// The test scene with a Draco sphere whose bitstream starts with 24 garbage bytes.
+std::string corruptDracoSceneGlb();
 
 }  // namespace sss::test

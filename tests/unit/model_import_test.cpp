@@ -442,13 +442,7 @@ TEST(ModelImport, RequiredExtensionsAreNamed) {
 }
 
 TEST(ModelImport, CorruptDracoBitstreamIsRefused) {
-  TestSceneOptions o;
-  o.draco = true;
-  GltfBuilder b = testScene(o);
-  const int view = b.doc()["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["bufferView"];
-  const size_t at = b.doc()["bufferViews"][view]["byteOffset"];
-  for (size_t i = 0; i < 24; ++i) b.bin()[at + i] = char(0x5A);
-  expectRefusal(b.glb(), ModelImportError::Kind::Invalid, {"mesh 0 'Sphere' primitive 0", "Draco"});
+  expectRefusal(corruptDracoSceneGlb(), ModelImportError::Kind::Invalid, {"mesh 0 'Sphere' primitive 0", "Draco"});
 }
 
 // ---- scale, skin rule, built-in head --------------------------------------------------------
