@@ -7,6 +7,7 @@
 
 #include "connection_limiter.h"
 #include "metrics.h"
+#include "model_import_service.h"
 #include "protocol.h"
 #include "render_service.h"
 #include "request_handler.h"
@@ -37,6 +38,7 @@ struct ServerContext {
   // no sharing (a viewer is refused, a share request answered with an error).
   ShareHub* shares = nullptr;
   SessionRegistry* viewers = nullptr;
+  ModelImportService* imports = nullptr;     // uploads (POST /api/models); null = refused
 
   // Seconds on the server clock: drives params.time for the animated light.
   double clockSeconds() const {

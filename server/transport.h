@@ -58,6 +58,11 @@ class HttpTransport {
   virtual void readSome(net::mutable_buffer buffer, IoHandler done) = 0;
   virtual void read(beast::flat_buffer& buffer, http::request_parser<http::string_body>& parser,
                     IoHandler done) = 0;
+  // The request's header only (the body follows with read()): an upload is screened first.
+  virtual void readHeader(beast::flat_buffer& buffer, http::request_parser<http::string_body>& parser,
+                          IoHandler done) = 0;
+  // "100 Continue", for a client that waits for it before sending a large body.
+  virtual void writeContinue(unsigned version, IoHandler done) = 0;
   virtual void write(Response& response, IoHandler done) = 0;
   // Ends what we send: TLS close_notify (bounded by the caller's expiry), TCP shutdown(send).
   virtual void shutdown(DoneHandler done) = 0;

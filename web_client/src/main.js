@@ -13,6 +13,7 @@ import { CompareOverlay } from "./compare_overlay.js";
 import { buildComparePanel } from "./compare_panel.js";
 import { Connection } from "./connection.js";
 import { FrameView, throttle } from "./frame_view.js";
+import { ModelLibrary } from "./model_library.js";
 import { Panel } from "./panel.js";
 import { ParamStore } from "./params_store.js";
 import { pngFileName, savePng } from "./save_png.js";
@@ -280,6 +281,10 @@ async function boot() {
     toast.show(`Sharing stopped; ${e.detail.viewers_closed} viewer(s) disconnected`),
   );
 
+  // The model menu, the skin-materials choice and uploads (drop a .glb onto the view).
+  const models = new ModelLibrary({ gui: panel.gui, store, toast, dropTarget: canvas });
+  models.refresh().catch((e) => console.warn(`sss: ${e.message}`));
+
   const help = $("help");
   const toggleHelp = () => (help.open ? help.close() : help.showModal());
   $("help-open").addEventListener("click", toggleHelp);
@@ -322,6 +327,7 @@ async function boot() {
     overlay,
     sharing,
     url,
+    models,
     get state() {
       return store.state;
     },
