@@ -217,7 +217,7 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
     }
   };
   check(paramsSchema(), "");
-  EXPECT_EQ(leaves, 43);
+  EXPECT_EQ(leaves, 46);
 }
 
 TEST(ParamsSchema, RangesAreTheAgreedOnes) {
