@@ -43,6 +43,9 @@ add_dependencies(cli_tests sss-render)
 gtest_discover_tests(cli_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS cli
                      DISCOVERY_TIMEOUT 60)
 
+# bench/: sss-converge (issue 13's convergence measurement) and its tests.
+add_subdirectory(bench)
+
 # e2e/: the web client in headless Chromium against a real sssd.
 if(SSS_BUILD_SERVER)
   add_subdirectory(e2e)

@@ -1,0 +1,411 @@
+// sss-converge: how far a frame is from the converged image (issue 13). For a view it renders
+// the reference, the frame under test at N samples, and the masks from the renderer's own debug
+// views, and prints the PSNR (8-bit sRGB) in the edge band, on the inner skin and over the whole
+// frame. docs/convergence.md has the definitions and the commands behind the figures.
+//
+//   sss-converge [--view NAME] [--set KEY=VALUE]... [--width W] [--height H] [--samples 1,16]
+//                [--scale S] [--against KEY=VALUE]... [--reference-samples N]
+//                [--variant NAME=PATCH]... [--variants kernels] [--edge-band PX] [--inner-margin PX]
+//                [--crops DIR] [--crop X,Y] [--crop-size PX] [--zoom Z] [--json] [--device D] [--assets DIR]
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "converge_views.h"
+#include "frame_masks.h"
+#include "image_codec.h"
+#include "image_difference.h"
+#include "params.h"
+#include "renderer.h"
+#include "srgb_image.h"
+
+namespace {
+
+using sss::bench::RgbaImage;
+
+constexpr const char* kUsage =
+    "usage: sss-converge [--view NAME] [--set KEY=VALUE]... [--width W] [--height H] [--samples 1,16]\n"
+    "                    [--scale S] [--against KEY=VALUE]... [--reference-samples N]\n"
+    "                    [--variant NAME=PATCH]... [--variants kernels] [--edge-band PX] [--inner-margin PX]\n"
+    "                    [--crops DIR] [--crop X,Y]... [--crop-size PX] [--zoom Z] [--json]\n"
+    "                    [--device INDEX|NAME] [--assets DIR]\n"
+    "  --view NAME        default, closeup, side_lit or back_lit (default: default)\n"
+    "  --set K=V          patches the view, as sss-render's --set (frames, reference and masks)\n"
+    "  --width/--height   the frame under test (default 640x360)\n"
+    "  --samples LIST     sample counts of the frames under test, ascending (default 1,16)\n"
+    "  --scale S          1..8: the reference is rendered at S times the size per side and each SxS\n"
+    "                     block averaged in linear light (default 4); 1 compares two renders of the\n"
+    "                     same size, the reference with the --against patches at each frame's samples\n"
+    "  --against K=V      patches the reference only (e.g. sss.quality=reference)\n"
+    "  --reference-samples N  samples of the reference (default 1 with S > 1, each frame's with S = 1)\n"
+    "  --variant NAME=PATCH   a frame under test: the view plus a JSON merge patch (repeatable;\n"
+    "                     default one variant \"frame\" = the view)\n"
+    "  --variants kernels six_gaussian and separable 11, 17 and 25 taps\n"
+    "  --edge-band PX     half width of the edge band (default 2); --inner-margin PX: distance of the\n"
+    "                     inner skin from any edge (default 4)\n"
+    "  --crops DIR        writes the reference's and every frame's crops (PNG) and the masks there\n"
+    "  --crop X,Y         top-left of a crop in frame pixels (repeatable; default the view's regions)\n"
+    "  --crop-size PX     side of a crop in frame pixels (default 160); --zoom Z: nearest, default 3\n"
+    "  --json             prints the figures as JSON instead of a table\n";
+
+int fail(const std::string& message) {
+  std::cerr << "sss-converge: " << message << "\n";
+  return 2;
+}
+
+bool parseLong(const std::string& text, long lo, long hi, long& out) {
+  char* end = nullptr;
+  out = std::strtol(text.c_str(), &end, 10);
+  return !text.empty() && *end == '\0' && out >= lo && out <= hi;
+}
+
+struct Variant {
+  std::string name;
+  nlohmann::json patch;
+};
+
+struct CropAt {
+  std::string name;
+  uint32_t x = 0, y = 0;
+};
+
+struct Options {
+  std::string view = "default", device, assets, cropsDir;
+  std::vector<std::string> sets, against;
+  long width = 640, height = 360, scale = 4, edgeBand = 2, innerMargin = 4, depthStep = 3, cropSize = 160, zoom = 3;
+  std::optional<long> referenceSamples;
+  std::vector<uint32_t> samples{1, 16};
+  std::vector<Variant> variants;
+  std::vector<CropAt> crops;
+  bool json = false;
+};
+
+std::optional<std::string> parseSampleList(const std::string& text, std::vector<uint32_t>& out) {
+  out.clear();
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t comma = text.find(',', start);
+    std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    long n = 0;
+    if (!parseLong(item, 1, sss::Renderer::kMaxSamples, n))
+      return "--samples: \"" + item + "\" is not an integer 1.." + std::to_string(sss::Renderer::kMaxSamples);
+    if (!out.empty() && uint32_t(n) <= out.back()) return "--samples: the counts must ascend (" + text + ")";
+    out.push_back(uint32_t(n));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> parseVariant(const std::string& text, Variant& out) {
+  size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) return "--variant " + text + ": expected NAME=PATCH (a JSON object)";
+  out.name = text.substr(0, eq);
+  if (auto err = sss::parseJson(text.substr(eq + 1), out.patch)) return "--variant " + out.name + ": " + err->message;
+  if (!out.patch.is_object()) return "--variant " + out.name + ": the patch must be a JSON object";
+  return std::nullopt;
+}
+
+std::optional<std::string> parseOptions(int argc, char** argv, Options& o, bool& help) {
+  static const char* const kValueFlags[] = {"--view", "--set", "--width", "--height", "--samples", "--scale",
+                                            "--against", "--reference-samples", "--variant", "--variants",
+                                            "--edge-band", "--inner-margin", "--depth-step", "--crops", "--crop", "--crop-size",
+                                            "--zoom", "--device", "--assets"};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      help = true;
+      continue;
+    }
+    if (a == "--json") {
+      o.json = true;
+      continue;
+    }
+    if (std::find(std::begin(kValueFlags), std::end(kValueFlags), a) == std::end(kValueFlags))
+      return "unknown argument \"" + a + "\"";
+    if (i + 1 >= argc) return a + " needs a value";
+    const std::string v = argv[++i];
+    auto number = [&](long lo, long hi, long& out) -> std::optional<std::string> {
+      if (parseLong(v, lo, hi, out)) return std::nullopt;
+      return a + ": \"" + v + "\" is not an integer " + std::to_string(lo) + ".." + std::to_string(hi);
+    };
+    std::optional<std::string> err;
+    if (a == "--width") err = number(sss::Renderer::kMinSize, sss::Renderer::kMaxSize, o.width);
+    else if (a == "--height") err = number(sss::Renderer::kMinSize, sss::Renderer::kMaxSize, o.height);
+    else if (a == "--scale") err = number(1, 8, o.scale);
+    else if (a == "--edge-band") err = number(1, 32, o.edgeBand);
+    else if (a == "--inner-margin") err = number(0, 64, o.innerMargin);
+    else if (a == "--depth-step") err = number(1, 255, o.depthStep);
+    else if (a == "--crop-size") err = number(8, 4096, o.cropSize);
+    else if (a == "--zoom") err = number(1, 16, o.zoom);
+    else if (a == "--reference-samples") {
+      long n = 0;
+      err = number(1, sss::Renderer::kMaxSamples, n);
+      o.referenceSamples = n;
+    } else if (a == "--view") o.view = v;
+    else if (a == "--set") o.sets.push_back(v);
+    else if (a == "--against") o.against.push_back(v);
+    else if (a == "--samples") err = parseSampleList(v, o.samples);
+    else if (a == "--crops") o.cropsDir = v;
+    else if (a == "--device") o.device = v;
+    else if (a == "--assets") o.assets = v;
+    else if (a == "--variant") {
+      Variant variant;
+      err = parseVariant(v, variant);
+      o.variants.push_back(variant);
+    } else if (a == "--variants") {
+      if (v != "kernels") return "--variants: \"" + v + "\" is not a preset (kernels)";
+      for (const char* text : {R"(six_gaussian={"sss":{"mode":"six_gaussian"}})",
+                               R"(separable_11={"sss":{"mode":"separable","samples":11}})",
+                               R"(separable_17={"sss":{"mode":"separable","samples":17}})",
+                               R"(separable_25={"sss":{"mode":"separable","samples":25}})"}) {
+        Variant variant;
+        (void)parseVariant(text, variant);
+        o.variants.push_back(variant);
+      }
+    } else if (a == "--crop") {
+      long x = 0, y = 0;
+      size_t comma = v.find(',');
+      if (comma == std::string::npos || !parseLong(v.substr(0, comma), 0, 4095, x) ||
+          !parseLong(v.substr(comma + 1), 0, 4095, y))
+        return "--crop: \"" + v + "\" is not X,Y (frame pixels)";
+      o.crops.push_back({"crop" + std::to_string(o.crops.size() + 1), uint32_t(x), uint32_t(y)});
+    }
+    if (err) return err;
+  }
+  return std::nullopt;
+}
+
+// `base` patched by a JSON object; the error names what was being applied.
+std::optional<std::string> patched(sss::RenderParams& params, const nlohmann::json& patch, const std::string& what) {
+  if (auto err = sss::applyPatch(params, patch)) return what + ": " + err->message;
+  return std::nullopt;
+}
+
+std::optional<std::string> applySets(sss::RenderParams& params, const std::vector<std::string>& sets,
+                                     const char* flag) {
+  for (const auto& s : sets) {
+    nlohmann::json patch = nlohmann::json::object();
+    if (auto err = sss::addDottedAssignment(patch, s)) return std::string(flag) + " " + s + ": " + err->message;
+    if (auto err = patched(params, patch, std::string(flag) + " " + s)) return err;
+  }
+  return std::nullopt;
+}
+
+// Sets post.aa to "none" where the renderer has the parameter (issue 13's anti-aliasing): the
+// reference is anti-aliased by its supersampling, and the masks must be the plain debug views.
+void antiAliasingOff(sss::RenderParams& params) {
+  const auto& post = sss::paramsSchema()["properties"]["post"]["properties"];
+  if (post.contains("aa")) (void)sss::applyPatch(params, nlohmann::json{{"post", {{"aa", "none"}}}});
+}
+
+nlohmann::json psnrJson(double db) {
+  if (std::isinf(db)) return "inf";
+  return std::round(db * 100.0) / 100.0;
+}
+
+std::string psnrText(double db) {
+  if (std::isinf(db)) return "inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", db);
+  return buf;
+}
+
+void writePng(const std::filesystem::path& path, const RgbaImage& image) {
+  auto bytes = sss::encodePng(image.rgba.data(), image.width, image.height);
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+// Renders params at the target's size with `samples` samples and copies the image out.
+RgbaImage renderImage(sss::Renderer& renderer, sss::RenderTarget& target, const sss::RenderParams& params,
+                      uint32_t samples) {
+  sss::FrameOptions options;
+  options.samples = samples;
+  sss::Frame frame = renderer.render(target, params, options);
+  return RgbaImage(frame.width, frame.height, frame.rgba);
+}
+
+struct Result {
+  std::string variant;
+  uint32_t samples = 1;
+  sss::bench::ImageDifference edgeBand, innerSkin, whole;
+  RgbaImage image;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  bool help = false;
+  if (auto err = parseOptions(argc, argv, o, help)) return fail(*err + " (sss-converge --help lists the options)");
+  if (help) {
+    std::cout << kUsage;
+    return 0;
+  }
+  auto view = sss::bench::findConvergeView(o.view);
+  if (!view) return fail("--view: \"" + o.view + "\" is not a view (" + sss::bench::convergeViewNames() + ")");
+  if (o.scale > 1 && (o.width * o.scale > sss::Renderer::kMaxSize || o.height * o.scale > sss::Renderer::kMaxSize))
+    return fail("--scale " + std::to_string(o.scale) + ": the reference would be " + std::to_string(o.width * o.scale) +
+                "x" + std::to_string(o.height * o.scale) + ", over the renderer's " +
+                std::to_string(sss::Renderer::kMaxSize) + " per side");
+  if (o.variants.empty()) o.variants.push_back({"frame", nlohmann::json::object()});
+
+  // The view: the defaults, the named view's patch, then --set in order.
+  sss::RenderParams base;
+  if (auto err = patched(base, nlohmann::json::parse(view->patch), "--view " + view->name)) return fail(*err);
+  if (auto err = applySets(base, o.sets, "--set")) return fail(*err);
+  sss::RenderParams referenceParams = base;
+  if (auto err = applySets(referenceParams, o.against, "--against")) return fail(*err);
+  if (o.scale > 1) antiAliasingOff(referenceParams);
+  std::vector<sss::RenderParams> variantParams;
+  for (const Variant& v : o.variants) {
+    variantParams.push_back(base);
+    if (auto err = patched(variantParams.back(), v.patch, "--variant " + v.name)) return fail(*err);
+  }
+
+  try {
+    sss::RendererConfig config;
+    if (!o.assets.empty()) config.assetDir = o.assets;
+    config.device = o.device;
+    auto renderer = sss::Renderer::create(config);
+    const uint32_t w = uint32_t(o.width), h = uint32_t(o.height), s = uint32_t(o.scale);
+    auto target = renderer->createTarget(w, h);
+
+    // Masks from the debug views of the view itself (one sample, no anti-aliasing).
+    sss::RenderParams maskParams = base;
+    antiAliasingOff(maskParams);
+    maskParams.debug.view = sss::DebugView::Matte;
+    RgbaImage matte = renderImage(*renderer, *target, maskParams, 1);
+    maskParams.debug.view = sss::DebugView::Depth;
+    RgbaImage depth = renderImage(*renderer, *target, maskParams, 1);
+    sss::bench::MaskSettings maskSettings;
+    maskSettings.edgeBandRadius = uint32_t(o.edgeBand);
+    maskSettings.innerMargin = uint32_t(o.innerMargin);
+    maskSettings.depthStepCodes = int(o.depthStep);
+    sss::bench::FrameMasks masks = sss::bench::computeMasks(matte, depth, maskSettings);
+    if (masks.edgeBand.count() == 0) return fail("the edge band is empty: the head's outline is not in the frame");
+    if (masks.innerSkin.count() == 0) return fail("the inner skin is empty: no skin lies " + std::to_string(o.innerMargin) +
+                                                  " px from every edge");
+
+    // References by sample count (one with supersampling unless --reference-samples says more).
+    std::map<uint32_t, RgbaImage> references;
+    auto referenceFor = [&](uint32_t frameSamples) -> const RgbaImage& {
+      uint32_t n = o.referenceSamples ? uint32_t(*o.referenceSamples) : (s > 1 ? 1u : frameSamples);
+      auto it = references.find(n);
+      if (it != references.end()) return it->second;
+      RgbaImage image;
+      if (s > 1) {
+        auto big = renderer->createTarget(w * s, h * s);
+        image = sss::bench::boxDownsampleLinear(renderImage(*renderer, *big, referenceParams, n), s);
+      } else {
+        auto same = renderer->createTarget(w, h);
+        image = renderImage(*renderer, *same, referenceParams, n);
+      }
+      return references.emplace(n, std::move(image)).first->second;
+    };
+
+    std::vector<Result> results;
+    for (size_t vi = 0; vi < o.variants.size(); ++vi)
+      for (uint32_t n : o.samples) {  // ascending: the target adds samples to the previous count's
+        Result r;
+        r.variant = o.variants[vi].name;
+        r.samples = n;
+        r.image = renderImage(*renderer, *target, variantParams[vi], n);
+        const RgbaImage& reference = referenceFor(n);
+        r.edgeBand = sss::bench::compareImages(r.image, reference, masks.edgeBand);
+        r.innerSkin = sss::bench::compareImages(r.image, reference, masks.innerSkin);
+        r.whole = sss::bench::compareImages(r.image, reference, masks.whole);
+        results.push_back(std::move(r));
+      }
+
+    nlohmann::json cropsJson = nlohmann::json::array();
+    if (!o.cropsDir.empty()) {
+      std::filesystem::path dir(o.cropsDir);
+      std::filesystem::create_directories(dir);
+      std::vector<CropAt> crops = o.crops;
+      const uint32_t size = std::min({uint32_t(o.cropSize), w, h});
+      for (const auto& region : view->crops)
+        if (o.crops.empty())
+          crops.push_back({region.name, uint32_t(std::max(0.0, region.centreX * w - size / 2.0)),
+                           uint32_t(std::max(0.0, region.centreY * h - size / 2.0))});
+      writePng(dir / "masks.png", sss::bench::drawMasks(results.front().image, masks));
+      for (const CropAt& crop : crops) {
+        std::vector<RgbaImage> strip;
+        auto add = [&](const RgbaImage& image, const std::string& what) {
+          strip.push_back(sss::bench::cropNearest(image, crop.x, crop.y, size, uint32_t(o.zoom)));
+          std::filesystem::path file = dir / (view->name + "_" + crop.name + "_" + what + ".png");
+          writePng(file, strip.back());
+          cropsJson.push_back({{"region", crop.name}, {"x", crop.x}, {"y", crop.y}, {"size", size},
+                               {"zoom", o.zoom}, {"image", what}, {"file", file.string()}});
+        };
+        add(references.begin()->second, "reference");
+        for (const Result& r : results) add(r.image, r.variant + "_" + std::to_string(r.samples));
+        std::vector<const RgbaImage*> parts;
+        for (const RgbaImage& image : strip) parts.push_back(&image);
+        writePng(dir / (view->name + "_" + crop.name + "_strip.png"), sss::bench::sideBySide(parts, 4));
+      }
+    }
+
+    const bool validationClean = renderer->validationMessageCount() == 0;
+    if (o.json) {
+      nlohmann::json out;
+      out["view"] = view->name;
+      out["params"] = sss::toJson(base);
+      out["width"] = w;
+      out["height"] = h;
+      out["device"] = renderer->deviceName();
+      out["metric"] = "psnr_db on 8-bit sRGB R, G, B; \"inf\" = identical";
+      nlohmann::json samplesOfReference = nlohmann::json::array();
+      for (const auto& [n, image] : references) samplesOfReference.push_back(n);
+      out["reference"] = {{"scale", s}, {"width", w * s}, {"height", h * s}, {"samples", samplesOfReference},
+                          {"against", o.against}, {"box_filter", s > 1 ? "linear light" : "none"}};
+      out["masks"] = {{"edge_band", {{"pixels", masks.edgeBand.count()}, {"radius_px", o.edgeBand}}},
+                      {"inner_skin", {{"pixels", masks.innerSkin.count()}, {"margin_px", o.innerMargin}}},
+                      {"whole", {{"pixels", masks.whole.count()}}}};
+      nlohmann::json rows = nlohmann::json::array();
+      for (const Result& r : results) {
+        auto region = [](const sss::bench::ImageDifference& d) {
+          return nlohmann::json{{"psnr_db", psnrJson(d.psnrDb)}, {"mse", d.mse}};
+        };
+        rows.push_back({{"variant", r.variant}, {"samples", r.samples}, {"edge_band", region(r.edgeBand)},
+                        {"inner_skin", region(r.innerSkin)}, {"whole", region(r.whole)}});
+      }
+      out["results"] = rows;
+      out["crops"] = cropsJson;
+      out["validation_messages"] = renderer->validationMessageCount();
+      std::cout << out.dump(2) << "\n";
+    } else {
+      std::printf("view %s, %ux%u on %s; reference: %s\n", view->name.c_str(), w, h, renderer->deviceName().c_str(),
+                  s > 1 ? (std::to_string(w * s) + "x" + std::to_string(h * s) + ", " + std::to_string(s) + "x" +
+                           std::to_string(s) + " box filter in linear light")
+                              .c_str()
+                        : "same size");
+      std::printf("masks: edge band %zu px (%ld px each side of the outline), inner skin %zu px (%ld px from any edge)\n",
+                  masks.edgeBand.count(), o.edgeBand, masks.innerSkin.count(), o.innerMargin);
+      std::printf("PSNR dB (8-bit sRGB)     samples  edge band  inner skin    whole\n");
+      for (const Result& r : results)
+        std::printf("%-24s %7u  %9s  %10s  %7s\n", r.variant.c_str(), r.samples, psnrText(r.edgeBand.psnrDb).c_str(),
+                    psnrText(r.innerSkin.psnrDb).c_str(), psnrText(r.whole.psnrDb).c_str());
+    }
+    if (!validationClean) {
+      std::fprintf(stderr, "sss-converge: %llu validation messages\n",
+                   static_cast<unsigned long long>(renderer->validationMessageCount()));
+      return 3;
+    }
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+  return 0;
+}
