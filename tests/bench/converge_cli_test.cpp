@@ -62,13 +62,14 @@ TEST(SssConvergeCli, RefinementApproachesTheSupersampledReference) {
   EXPECT_EQ(j["reference"]["box_filter"], "linear light");
   EXPECT_GT(j["masks"]["edge_band"]["pixels"].get<int>(), 100);
   EXPECT_GT(j["masks"]["inner_skin"]["pixels"].get<int>(), 500);
+  EXPECT_GT(j["masks"]["skin"]["pixels"].get<int>(), j["masks"]["inner_skin"]["pixels"].get<int>());
   EXPECT_EQ(j["masks"]["whole"]["pixels"], 128 * 72);
   ASSERT_EQ(j["results"].size(), 2u);
   const auto& one = j["results"][0];
   const auto& sixteen = j["results"][1];
   EXPECT_EQ(one["samples"], 1);
   EXPECT_EQ(sixteen["samples"], 16);
-  for (const char* region : {"edge_band", "inner_skin", "whole"}) {
+  for (const char* region : {"edge_band", "inner_skin", "skin", "whole"}) {
     EXPECT_TRUE(std::isfinite(psnr(one, region))) << region;
     EXPECT_GT(psnr(one, region), 10.0) << region;
   }
@@ -90,7 +91,7 @@ TEST(SssConvergeCli, SameSizeComparisonAndCrops) {
   EXPECT_EQ(j["reference"]["box_filter"], "none");
   ASSERT_EQ(j["results"].size(), 2u);
   EXPECT_EQ(j["results"][0]["variant"], "same");
-  for (const char* region : {"edge_band", "inner_skin", "whole"}) {
+  for (const char* region : {"edge_band", "inner_skin", "skin", "whole"}) {
     EXPECT_TRUE(std::isinf(psnr(j["results"][0], region))) << "the view against itself, " << region;
     EXPECT_TRUE(std::isfinite(psnr(j["results"][1], region))) << "a turned camera, " << region;
   }

@@ -92,6 +92,7 @@ TEST(ConvergeMasks, EdgeBandLiesOnBothSidesOfTheOutline) {
       ASSERT_EQ(in(m.edgeBand, x, y), geometry && background) << x << "," << y;
     }
   EXPECT_EQ(m.edgeBand.count(), 44u * 44u - 36u * 36u);  // a 4-px frame around the outline
+  EXPECT_EQ(m.skin.count(), 40u * 40u);
   EXPECT_EQ(m.whole.count(), 64u * 64u);
   FrameMasks wide = computeMasks(s.matte, s.depth, {.edgeBandRadius = 4});
   EXPECT_EQ(wide.edgeBand.count(), 48u * 48u - 32u * 32u);
@@ -119,6 +120,7 @@ TEST(ConvergeMasks, InnerSkinKeepsAwayFromEveryEdge) {
   // Non-skin geometry is no inner skin however far from its edges, but it has an outline.
   Scene object(false, false);
   EXPECT_EQ(computeMasks(object.matte, object.depth).innerSkin.count(), 0u);
+  EXPECT_EQ(computeMasks(object.matte, object.depth).skin.count(), 0u);
   EXPECT_EQ(computeMasks(object.matte, object.depth).edgeBand.count(), 44u * 44u - 36u * 36u);
   EXPECT_THROW(computeMasks(RgbaImage(8, 8), RgbaImage(8, 9)), std::invalid_argument);
 }

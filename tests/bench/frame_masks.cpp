@@ -36,11 +36,14 @@ FrameMasks computeMasks(const RgbaImage& matteView, const RgbaImage& depthView, 
     throw std::invalid_argument("masks: the matte and depth views differ in size");
   const uint32_t w = matteView.width, h = matteView.height;
   const size_t n = size_t(w) * h;
+  FrameMasks m;
+  m.skin = {w, h, std::vector<uint8_t>(n)};
   std::vector<uint8_t> geometry(n), background(n), notInner(n);
   for (size_t i = 0; i < n; ++i) {
     geometry[i] = depthView.rgba[i * 4] > 0;
     background[i] = !geometry[i];
-    notInner[i] = matteView.rgba[i * 4] < 128;  // not skin
+    m.skin.in[i] = matteView.rgba[i * 4] >= 128;
+    notInner[i] = !m.skin.in[i];
   }
   // Both pixels of a 4-neighbour pair across a depth step.
   auto step = [&](size_t i, size_t j) {
@@ -53,7 +56,6 @@ FrameMasks computeMasks(const RgbaImage& matteView, const RgbaImage& depthView, 
       if (x + 1 < w) step(i, i + 1);
       if (y + 1 < h) step(i, i + w);
     }
-  FrameMasks m;
   m.whole = {w, h, std::vector<uint8_t>(n, 1)};
   std::vector<uint8_t> nearGeometry = dilate(geometry, w, h, settings.edgeBandRadius);
   std::vector<uint8_t> nearBackground = dilate(background, w, h, settings.edgeBandRadius);

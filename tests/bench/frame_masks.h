@@ -5,6 +5,8 @@
 //     that Chebyshev distance), where aliasing shows;
 //   - inner skin: skin pixels with nothing but skin, and no depth step, within `innerMargin` px
 //     (Chebyshev): the shading SSS and refinement must not move;
+//   - skin: every skin pixel, its outline included (where a fast SSS kernel differs most from the
+//     reference one: follow-surface rejection at the edges);
 //   - whole: every pixel.
 // Borders of the image are no edge: a face cut by the frame has no outline there.
 #pragma once
@@ -33,7 +35,7 @@ struct MaskSettings {
 };
 
 struct FrameMasks {
-  PixelMask whole, edgeBand, innerSkin;
+  PixelMask edgeBand, innerSkin, skin, whole;
 };
 
 // Throws std::invalid_argument when the two views differ in size.

@@ -53,7 +53,7 @@ constexpr const char* kUsage =
     "  --variants kernels six_gaussian and separable 11, 17 and 25 taps\n"
     "  --edge-band PX     half width of the edge band (default 2); --inner-margin PX: distance of the\n"
     "                     inner skin from any edge (default 4)\n"
-    "  --crops DIR        writes the reference's and every frame's crops (PNG) and the masks there\n"
+    "  --crops DIR        writes the reference, every frame, their crops and the masks there (PNG)\n"
     "  --crop X,Y         top-left of a crop in frame pixels (repeatable; default the view's regions)\n"
     "  --crop-size PX     side of a crop in frame pixels (default 160); --zoom Z: nearest, default 3\n"
     "  --json             prints the figures as JSON instead of a table\n";
@@ -240,7 +240,7 @@ RgbaImage renderImage(sss::Renderer& renderer, sss::RenderTarget& target, const 
 struct Result {
   std::string variant;
   uint32_t samples = 1;
-  sss::bench::ImageDifference edgeBand, innerSkin, whole;
+  sss::bench::ImageDifference edgeBand, innerSkin, skin, whole;
   RgbaImage image;
 };
 
@@ -326,6 +326,7 @@ int main(int argc, char** argv) {
         const RgbaImage& reference = referenceFor(n);
         r.edgeBand = sss::bench::compareImages(r.image, reference, masks.edgeBand);
         r.innerSkin = sss::bench::compareImages(r.image, reference, masks.innerSkin);
+        r.skin = sss::bench::compareImages(r.image, reference, masks.skin);
         r.whole = sss::bench::compareImages(r.image, reference, masks.whole);
         results.push_back(std::move(r));
       }
@@ -341,6 +342,10 @@ int main(int argc, char** argv) {
           crops.push_back({region.name, uint32_t(std::max(0.0, region.centreX * w - size / 2.0)),
                            uint32_t(std::max(0.0, region.centreY * h - size / 2.0))});
       writePng(dir / "masks.png", sss::bench::drawMasks(results.front().image, masks));
+      // The whole frames too, to choose crops by.
+      writePng(dir / (view->name + "_full_reference.png"), references.begin()->second);
+      for (const Result& r : results)
+        writePng(dir / (view->name + "_full_" + r.variant + "_" + std::to_string(r.samples) + ".png"), r.image);
       for (const CropAt& crop : crops) {
         std::vector<RgbaImage> strip;
         auto add = [&](const RgbaImage& image, const std::string& what) {
@@ -372,7 +377,9 @@ int main(int argc, char** argv) {
       out["reference"] = {{"scale", s}, {"width", w * s}, {"height", h * s}, {"samples", samplesOfReference},
                           {"against", o.against}, {"box_filter", s > 1 ? "linear light" : "none"}};
       out["masks"] = {{"edge_band", {{"pixels", masks.edgeBand.count()}, {"radius_px", o.edgeBand}}},
-                      {"inner_skin", {{"pixels", masks.innerSkin.count()}, {"margin_px", o.innerMargin}}},
+                      {"inner_skin", {{"pixels", masks.innerSkin.count()}, {"margin_px", o.innerMargin},
+                                      {"depth_step_codes", o.depthStep}}},
+                      {"skin", {{"pixels", masks.skin.count()}}},
                       {"whole", {{"pixels", masks.whole.count()}}}};
       nlohmann::json rows = nlohmann::json::array();
       for (const Result& r : results) {
@@ -380,7 +387,7 @@ int main(int argc, char** argv) {
           return nlohmann::json{{"psnr_db", psnrJson(d.psnrDb)}, {"mse", d.mse}};
         };
         rows.push_back({{"variant", r.variant}, {"samples", r.samples}, {"edge_band", region(r.edgeBand)},
-                        {"inner_skin", region(r.innerSkin)}, {"whole", region(r.whole)}});
+                        {"inner_skin", region(r.innerSkin)}, {"skin", region(r.skin)}, {"whole", region(r.whole)}});
       }
       out["results"] = rows;
       out["crops"] = cropsJson;
@@ -392,12 +399,14 @@ int main(int argc, char** argv) {
                            std::to_string(s) + " box filter in linear light")
                               .c_str()
                         : "same size");
-      std::printf("masks: edge band %zu px (%ld px each side of the outline), inner skin %zu px (%ld px from any edge)\n",
-                  masks.edgeBand.count(), o.edgeBand, masks.innerSkin.count(), o.innerMargin);
-      std::printf("PSNR dB (8-bit sRGB)     samples  edge band  inner skin    whole\n");
+      std::printf("masks: edge band %zu px (%ld px each side of the outline), inner skin %zu px (%ld px from any edge),"
+                  " skin %zu px\n",
+                  masks.edgeBand.count(), o.edgeBand, masks.innerSkin.count(), o.innerMargin, masks.skin.count());
+      std::printf("PSNR dB (8-bit sRGB)     samples  edge band  inner skin     skin    whole\n");
       for (const Result& r : results)
-        std::printf("%-24s %7u  %9s  %10s  %7s\n", r.variant.c_str(), r.samples, psnrText(r.edgeBand.psnrDb).c_str(),
-                    psnrText(r.innerSkin.psnrDb).c_str(), psnrText(r.whole.psnrDb).c_str());
+        std::printf("%-24s %7u  %9s  %10s  %7s  %7s\n", r.variant.c_str(), r.samples,
+                    psnrText(r.edgeBand.psnrDb).c_str(), psnrText(r.innerSkin.psnrDb).c_str(),
+                    psnrText(r.skin.psnrDb).c_str(), psnrText(r.whole.psnrDb).c_str());
     }
     if (!validationClean) {
       std::fprintf(stderr, "sss-converge: %llu validation messages\n",
