@@ -5,7 +5,7 @@ if(NOT EXISTS ${SSS_TEAPOT_JS})
 endif()
 sss_embed_text(${CMAKE_CURRENT_BINARY_DIR}/teapot_js.cpp ${SSS_TEAPOT_JS} teapot_js)
 file(GLOB SSS_SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp)
-add_library(sss_scene STATIC ${SSS_SCENE_SOURCES} color_temperature.cpp sss_kernel.cpp view_setup.cpp
+add_library(sss_scene STATIC ${SSS_SCENE_SOURCES} color_temperature.cpp sss_kernel.cpp view_setup.cpp srgb_transfer.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/teapot_js.cpp)
 target_include_directories(sss_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sss_scene PRIVATE SSS_DEFAULT_ASSET_DIR="${SSS_DEFAULT_ASSET_DIR}")

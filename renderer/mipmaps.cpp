@@ -1,30 +1,14 @@
 // sRGB-correct mip chains (see mipmaps.h).
 #include "mipmaps.h"
 
+#include "srgb_transfer.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 
 namespace sss {
 namespace {
-
-const std::array<float, 256>& srgbToLinearTable() {
-  static const std::array<float, 256> table = [] {
-    std::array<float, 256> t{};
-    for (int i = 0; i < 256; ++i) {
-      float c = i / 255.0f;
-      t[i] = c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-    }
-    return t;
-  }();
-  return table;
-}
-
-uint8_t linearToSrgb(float c) {
-  c = std::clamp(c, 0.0f, 1.0f);
-  float s = c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-  return static_cast<uint8_t>(std::lround(s * 255.0f));
-}
 
 template <typename Average>
 std::vector<std::vector<uint8_t>> buildMipChain(const ImageData& image, Average average) {
@@ -54,7 +38,7 @@ std::vector<std::vector<uint8_t>> buildMipChain(const ImageData& image, Average 
 }  // namespace
 
 std::vector<std::vector<uint8_t>> buildSrgbMipChain(const ImageData& image) {
-  const auto& lut = srgbToLinearTable();
+  const auto& lut = srgbDecodeTable();
   return buildMipChain(image, [&](uint8_t a, uint8_t b, uint8_t c, uint8_t d) {
     return linearToSrgb(0.25f * (lut[a] + lut[b] + lut[c] + lut[d]));
   });

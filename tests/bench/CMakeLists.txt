@@ -3,6 +3,7 @@
 # check the box filter, the masks and the PSNR without a device; the smoke test runs the tool.
 add_library(sss_converge_metrics STATIC srgb_image.cpp frame_masks.cpp image_difference.cpp converge_views.cpp)
 target_include_directories(sss_converge_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sss_converge_metrics PUBLIC sss_scene)  # srgb_transfer.h
 
 add_executable(sss-converge sss_converge.cpp)
 target_link_libraries(sss-converge PRIVATE sss_converge_metrics sss_renderer nlohmann_json::nlohmann_json)

@@ -11,6 +11,7 @@
 #include "image_difference.h"
 #include "params.h"
 #include "srgb_image.h"
+#include "srgb_transfer.h"
 
 #include <nlohmann/json.hpp>
 

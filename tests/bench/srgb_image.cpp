@@ -1,55 +1,32 @@
 // RGBA8 image operations of sss-converge (see srgb_image.h).
 #include "srgb_image.h"
 
+#include "srgb_transfer.h"
+
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 namespace sss::bench {
 
-namespace {
-
-const std::array<double, 256>& decodeTable() {
-  static const std::array<double, 256> table = [] {
-    std::array<double, 256> t{};
-    for (int i = 0; i < 256; ++i) {
-      double c = i / 255.0;
-      t[i] = c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
-    }
-    return t;
-  }();
-  return table;
-}
-
-}  // namespace
-
-double srgbToLinear(uint8_t encoded) { return decodeTable()[encoded]; }
-
-uint8_t linearToSrgb(double linear) {
-  double c = std::clamp(linear, 0.0, 1.0);
-  double e = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
-  return uint8_t(std::lround(std::clamp(e, 0.0, 1.0) * 255.0));
-}
-
 RgbaImage boxDownsampleLinear(const RgbaImage& image, uint32_t factor) {
   if (factor == 0 || image.width % factor != 0 || image.height % factor != 0)
     throw std::invalid_argument("box filter: " + std::to_string(image.width) + "x" + std::to_string(image.height) +
                                 " is not a multiple of " + std::to_string(factor));
   RgbaImage out(image.width / factor, image.height / factor);
-  const double inverseCount = 1.0 / double(factor * factor);
+  const float inverseCount = 1.0f / float(factor * factor);
   for (uint32_t y = 0; y < out.height; ++y)
     for (uint32_t x = 0; x < out.width; ++x) {
-      double sum[4] = {0, 0, 0, 0};
+      float sum[4] = {0, 0, 0, 0};
       for (uint32_t dy = 0; dy < factor; ++dy)
         for (uint32_t dx = 0; dx < factor; ++dx) {
           const uint8_t* p = image.px(x * factor + dx, y * factor + dy);
-          for (int c = 0; c < 3; ++c) sum[c] += srgbToLinear(p[c]);
+          for (int c = 0; c < 3; ++c) sum[c] += sss::srgbToLinear(p[c]);
           sum[3] += p[3];  // alpha is linear already
         }
       uint8_t* q = out.px(x, y);
-      for (int c = 0; c < 3; ++c) q[c] = linearToSrgb(sum[c] * inverseCount);
+      for (int c = 0; c < 3; ++c) q[c] = sss::linearToSrgb(sum[c] * inverseCount);
       q[3] = uint8_t(std::lround(sum[3] * inverseCount));
     }
   return out;

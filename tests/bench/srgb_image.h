@@ -22,11 +22,8 @@ struct RgbaImage {
   bool operator==(const RgbaImage&) const = default;
 };
 
-// The sRGB transfer function (IEC 61966-2-1) on [0, 1].
-double srgbToLinear(uint8_t encoded);
-uint8_t linearToSrgb(double linear);  // rounded to the nearest code
-
-// Each factor x factor block averaged in linear light (decode, mean, encode): what a display
+// Each factor x factor block averaged in linear light (decode, mean, encode with the sRGB
+// transfer function of srgb_transfer.h, as the textures' mip chains are built): what a display
 // would show of a supersampled image. Throws std::invalid_argument unless both sides divide.
 RgbaImage boxDownsampleLinear(const RgbaImage& image, uint32_t factor);
 
