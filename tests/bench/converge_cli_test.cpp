@@ -1,7 +1,7 @@
 // sss-converge as it is run by hand, at a small size (a smoke version of docs/convergence.md's
 // commands, seconds): masks non-empty, refinement measurably closer to the supersampled
 // reference, an image against itself infinitely close and against another finitely, the crops
-// written at their size, and bad input named.
+// written at their size, and bad input named (a variant's name never leaves the crops folder).
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -120,6 +120,8 @@ TEST(SssConvergeCli, BadInputNamesTheOptionAndFails) {
       {"--variant 'x=[1]'", "JSON object"},
       {"--variant 'x={\"camera\":{\"zoom\":2}}'", "camera.zoom"},
       {"--variants all", "kernels"},
+      {"--variant '../x={}'", "letters, digits"},
+      {"--depth-step 0", "--depth-step"},
       {"--crop 5", "--crop"},
       {"--width", "needs a value"},
       {"--frobnicate", "--frobnicate"},

@@ -6,8 +6,10 @@
 //   sss-converge [--view NAME] [--set KEY=VALUE]... [--width W] [--height H] [--samples 1,16]
 //                [--scale S] [--against KEY=VALUE]... [--reference-samples N]
 //                [--variant NAME=PATCH]... [--variants kernels] [--edge-band PX] [--inner-margin PX]
+//                [--depth-step CODES]
 //                [--crops DIR] [--crop X,Y] [--crop-size PX] [--zoom Z] [--json] [--device D] [--assets DIR]
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -37,6 +39,7 @@ constexpr const char* kUsage =
     "usage: sss-converge [--view NAME] [--set KEY=VALUE]... [--width W] [--height H] [--samples 1,16]\n"
     "                    [--scale S] [--against KEY=VALUE]... [--reference-samples N]\n"
     "                    [--variant NAME=PATCH]... [--variants kernels] [--edge-band PX] [--inner-margin PX]\n"
+    "                    [--depth-step CODES]\n"
     "                    [--crops DIR] [--crop X,Y]... [--crop-size PX] [--zoom Z] [--json]\n"
     "                    [--device INDEX|NAME] [--assets DIR]\n"
     "  --view NAME        default, closeup, side_lit or back_lit (default: default)\n"
@@ -52,7 +55,8 @@ constexpr const char* kUsage =
     "                     default one variant \"frame\" = the view)\n"
     "  --variants kernels six_gaussian and separable 11, 17 and 25 taps\n"
     "  --edge-band PX     half width of the edge band (default 2); --inner-margin PX: distance of the\n"
-    "                     inner skin from any edge (default 4)\n"
+    "                     inner skin from any edge (default 4); --depth-step CODES: a depth-view jump\n"
+    "                     above this between neighbours is an edge (default 3)\n"
     "  --crops DIR        writes the reference, every frame, their crops and the masks there (PNG)\n"
     "  --crop X,Y         top-left of a crop in frame pixels (repeatable; default the view's regions)\n"
     "  --crop-size PX     side of a crop in frame pixels (default 160); --zoom Z: nearest, default 3\n"
@@ -111,6 +115,10 @@ std::optional<std::string> parseVariant(const std::string& text, Variant& out) {
   size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0) return "--variant " + text + ": expected NAME=PATCH (a JSON object)";
   out.name = text.substr(0, eq);
+  // The name goes into the crops' file names: letters, digits, '_' and '-' only.
+  for (char c : out.name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-')
+      return "--variant " + out.name + ": a name has only letters, digits, '_' and '-'";
   if (auto err = sss::parseJson(text.substr(eq + 1), out.patch)) return "--variant " + out.name + ": " + err->message;
   if (!out.patch.is_object()) return "--variant " + out.name + ": the patch must be a JSON object";
   return std::nullopt;
