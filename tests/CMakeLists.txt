@@ -43,8 +43,8 @@ add_dependencies(cli_tests sss-render)
 gtest_discover_tests(cli_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS cli
                      DISCOVERY_TIMEOUT 60)
 
-# bench/: sss-converge (issue 13's convergence measurement) and its tests.
-add_subdirectory(bench)
+# converge/: sss-converge (issue 13's convergence measurement) and its tests; no server needed.
+add_subdirectory(converge)
 
 # e2e/: the web client in headless Chromium against a real sssd.
 if(SSS_BUILD_SERVER)

@@ -1,4 +1,4 @@
-# bench/: sss-converge, issue 13's measurement of converged stills against a supersampled
+# converge/: sss-converge, issue 13's measurement of converged stills against a supersampled
 # reference (docs/convergence.md). Its image code is a library of its own so that the unit tests
 # check the box filter, the masks and the PSNR without a device; the smoke test runs the tool.
 add_library(sss_converge_metrics STATIC srgb_image.cpp frame_masks.cpp image_difference.cpp converge_views.cpp)
@@ -13,5 +13,5 @@ target_link_libraries(converge_tests PRIVATE sss_converge_metrics sss_proto GTes
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(converge_tests PRIVATE SSS_CONVERGE_BIN="$<TARGET_FILE:sss-converge>")
 add_dependencies(converge_tests sss-converge)
-gtest_discover_tests(converge_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS bench
+gtest_discover_tests(converge_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS converge
                      DISCOVERY_TIMEOUT 60 TIMEOUT 300)
