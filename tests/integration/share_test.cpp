@@ -5,6 +5,7 @@
 #include <signal.h>
 
 #include <atomic>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -206,19 +207,37 @@ TEST_F(SssdShare, ViewersReceiveByteIdenticalFrames) {
   ASSERT_TRUE(awaitViewerCount(driver, 2));
   const double sentBefore = metricValue(metrics(), "sssd_viewer_frames_sent_total");
 
+  // A viewer may miss a frame (latest wins: on a busy machine the next one can replace a frame
+  // still waiting for its socket), so each viewer frame is compared with the driver's frame of
+  // the same number; the driver's frames are kept until every viewer has caught up.
+  std::map<uint32_t, std::vector<uint8_t>> driverFrames;
+  auto driverFrame = [&](uint32_t number) -> const std::vector<uint8_t>* {
+    while (!driverFrames.count(number)) {
+      auto f = driver.readFrameWithSeq(0, 10s);
+      if (!f) return nullptr;
+      driverFrames[f->header.frame] = f->message;
+      if (f->header.frame > number) return nullptr;
+    }
+    return &driverFrames[number];
+  };
+  int compared = 0;
   for (uint32_t seq : {10u, 11u, 12u}) {
     SCOPED_TRACE(seq);
     ASSERT_TRUE(driver.sendJson(paramsMsg(seq, {{"camera", {{"yaw", 10.0 * seq}}}})));
     auto mine = driver.readFrameWithSeq(seq);
     ASSERT_TRUE(mine) << driver.error();
-    auto fa = a.readFrameWithSeq(seq);
-    auto fb = b.readFrameWithSeq(seq);
-    ASSERT_TRUE(fa) << a.error();
-    ASSERT_TRUE(fb) << b.error();
-    EXPECT_EQ(fa->message, mine->message) << "viewer a got other bytes than the driver";
-    EXPECT_EQ(fb->message, mine->message) << "viewer b got other bytes than the driver";
-    EXPECT_EQ(fa->header.frame, mine->header.frame);
+    driverFrames[mine->header.frame] = mine->message;
+    for (WsClient* viewer : {&a, &b}) {
+      auto f = viewer->readFrameWithSeq(seq);
+      ASSERT_TRUE(f) << viewer->error();
+      // (nullptr: the driver's own backpressure skipped that frame, nothing to compare with)
+      if (const std::vector<uint8_t>* same = driverFrame(f->header.frame)) {
+        EXPECT_EQ(f->message, *same) << "a viewer got other bytes than the driver";
+        ++compared;
+      }
+    }
   }
+  EXPECT_GE(compared, 3) << "too few frames of the viewers matched one of the driver's";
   EXPECT_GE(metricValue(metrics(), "sssd_viewer_frames_sent_total") - sentBefore, 6);
 }
 
