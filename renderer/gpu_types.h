@@ -30,8 +30,9 @@ struct FrameUniforms {
   glm::vec4 skinTint;
   glm::vec4 maps;      // x normal strength, y specular map on, z specular map scale
   glm::vec4 transmit;  // x transmittance on, y profile mm per metre of thickness
+  glm::vec4 sampleJitter;  // xy shadow-filter offset in shadow-map texels (refinement sample k)
 };
-static_assert(sizeof(FrameUniforms) == 128 + 16 + 3 * 112 + 5 * 16);
+static_assert(sizeof(FrameUniforms) == 128 + 16 + 3 * 112 + 6 * 16);
 
 // shaders/shadow.vert: Push.
 struct ShadowPush {
@@ -54,10 +55,11 @@ struct SeparableKernel {
 };
 static_assert(sizeof(SeparableKernel) == 400);
 struct SeparablePush {
-  glm::vec2 uvPerMmAtUnitDepth;
+  glm::vec2 pxPerMmAtUnitDepth;
   float rejectPerMetre;
+  float tapShift;
 };
-static_assert(sizeof(SeparablePush) == 12);
+static_assert(sizeof(SeparablePush) == 16);
 
 // shaders/sss_gaussian.frag: Push.
 struct GaussianPush {
@@ -66,8 +68,9 @@ struct GaussianPush {
   float lastStep;  // 1 for the last Gaussian
   glm::vec4 weight;
   float rejectPerMetre;
+  float firstStep;  // 1 for the first Gaussian (its vertical pass restores the depth in alpha)
 };
-static_assert(sizeof(GaussianPush) == 36);
+static_assert(sizeof(GaussianPush) == 40);
 
 // shaders/bloom_bright.frag and bloom_blur.frag: Push.
 struct BloomBrightPush {

@@ -15,7 +15,6 @@ RenderTarget::Impl::Impl(const vkx::Context& ctx, uint32_t width, uint32_t heigh
     : extent{width, height}, bloomExtent{std::max(1u, (width + 3) / 4), std::max(1u, (height + 3) / 4)} {
   diffuse = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "diffuse"});
   specular = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "specular"});
-  linearDepth = vkx::createImage(ctx, {extent, fmt::kLinearDepth, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "linear_depth"});
   depth = vkx::createImage(ctx, {extent, fmt::kDepth, U::eDepthStencilAttachment, 1, vk::ImageAspectFlagBits::eDepth, "depth"});
   sssA = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_a"});
   bloomA = vkx::createImage(ctx, {bloomExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_a"});
@@ -54,7 +53,7 @@ vkx::Image& RenderTarget::Impl::shadowMap(const vkx::Context& ctx, size_t light,
 
 uint64_t RenderTarget::Impl::memoryBytes() const {
   uint64_t total = 0;
-  for (const vkx::Image* img : {&diffuse, &specular, &linearDepth, &depth, &sssA, &sssB,
+  for (const vkx::Image* img : {&diffuse, &specular, &depth, &sssA, &sssB,
                                 &bloomA, &bloomB, &output, &accum})
     total += img->bytes;
   for (const vkx::Image& map : shadowMaps) total += map.bytes;

@@ -17,7 +17,6 @@ namespace sss {
 
 namespace fmt {
 constexpr vk::Format kHdr = vk::Format::eR16G16B16A16Sfloat;
-constexpr vk::Format kLinearDepth = vk::Format::eR32Sfloat;
 constexpr vk::Format kDepth = vk::Format::eD32Sfloat;
 constexpr vk::Format kOutput = vk::Format::eR8G8B8A8Unorm;
 }  // namespace fmt
@@ -29,11 +28,11 @@ struct RenderTarget::Impl {
   vk::Extent2D bloomExtent;  // a quarter of `extent` per side (bloom is a wide, soft glow)
 
   // G-buffer (MRT of the G-buffer pass) and its depth attachment.
-  vkx::Image diffuse;      // RGBA16F: albedo x diffuse irradiance
+  // RGBA16F: rgb albedo x diffuse irradiance; a: view-space distance along -Z signed by the
+  // matte (> 0 skin, < 0 other geometry, 0 background). Depth rides in the colour's alpha so
+  // that each SSS tap is one fetch and no depth or matte target is written.
+  vkx::Image diffuse;
   vkx::Image specular;     // RGBA16F
-  // R32F: view-space distance along -Z, signed by the matte: > 0 skin, < 0 other geometry,
-  // 0 background. One image (and one fetch per SSS tap) instead of depth plus a matte target.
-  vkx::Image linearDepth;
   vkx::Image depth;        // D32F
   // SSS intermediate (full resolution); the passes write their result back into `diffuse`.
   vkx::Image sssA;

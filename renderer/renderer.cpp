@@ -160,20 +160,40 @@ RenderParams accumulationKeyOf(const RenderParams& p) {
   return key;
 }
 
+// The radical inverse of i in `base` (the Halton sequence): points in [0, 1) that cover it
+// evenly for any count.
+float halton(uint32_t i, uint32_t base) {
+  float f = 1.0f, r = 0.0f;
+  for (; i > 0; i /= base) {
+    f /= float(base);
+    r += f * float(i % base);
+  }
+  return r;
+}
+
 // Sub-pixel camera jitter of sample k in pixels: none for the first sample (a still's first
-// frame is the image without refinement), then the Halton (2, 3) sequence, centred on the
-// pixel, which covers the pixel evenly for any number of samples.
+// frame is the image without refinement), then the Halton (2, 3) sequence, centred on the pixel.
 glm::vec2 cameraJitterPx(uint32_t k) {
   if (k == 0) return glm::vec2(0.0f);
-  auto halton = [](uint32_t i, uint32_t base) {
-    float f = 1.0f, r = 0.0f;
-    for (; i > 0; i /= base) {
-      f /= float(base);
-      r += f * float(i % base);
-    }
-    return r;
-  };
   return {halton(k, 2) - 0.5f, halton(k, 3) - 0.5f};
+}
+
+// Sub-pixel shift of the separable SSS taps of sample k (sss_separable.frag): 0.5 rounds each
+// tap to its nearest pixel (the first sample); later samples draw it from [0, 1) along the
+// Halton (5, 7) sequence, independent of the camera jitter's bases.
+glm::vec2 sssTapShift(uint32_t k) {
+  if (k == 0) return glm::vec2(0.5f);
+  return {halton(k, 5), halton(k, 7)};
+}
+
+// Offset of sample k's shadow filter in shadow-map texels: none for the first sample, then the
+// R2 sequence (Roberts' generalised golden ratio; independent of the Halton bases above) over
+// [-1, 1]^2, so that the samples' 4x4-texel filters together average a 6x6 footprint and the
+// map's texel grid no longer shows in the converged edge.
+glm::vec2 shadowJitterTexels(uint32_t k) {
+  if (k == 0) return glm::vec2(0.0f);
+  const glm::vec2 r2 = glm::fract(glm::vec2(0.5f) + float(k) * glm::vec2(0.7548776662f, 0.5698402910f));
+  return r2 * 2.0f - 1.0f;
 }
 
 // The parameters that the G-buffer and SSS depend on: all but post-processing, and the clock
@@ -328,6 +348,7 @@ Renderer::Impl::SampleKeys Renderer::Impl::recordSample(FrameRecorder& rec, Rend
   const float aspect = float(t.extent.width) / float(t.extent.height);
   const glm::vec2 jitter = cameraJitterPx(k);
   auto uniforms = makeFrameUniforms(params, aspect, jitter * 2.0f / glm::vec2(t.extent.width, t.extent.height));
+  uniforms.sampleJitter = glm::vec4(shadowJitterTexels(k), 0.0f, 0.0f);
   uniforms.maps.z = specularMapScale;
   std::memcpy(t.frameUniforms.mapped, &uniforms, sizeof(uniforms));
   t.frameUniforms.flush(ctx.device());
@@ -381,7 +402,7 @@ Renderer::Impl::SampleKeys Renderer::Impl::recordSample(FrameRecorder& rec, Rend
                                     separable ? t.kernelReachMm : SssSixGaussianPass::passReachMm());
       if (!rect.empty()) {
         if (separable) {
-          sssSeparable.record(rec, t, s, uvPerMm, params.sss.samples, reject, rect);
+          sssSeparable.record(rec, t, s, uvPerMm, params.sss.samples, reject, rect, sssTapShift(k));
         } else {
           t.sixGaussianScratch(ctx);
           sssSixGaussian.record(rec, t, s, uvPerMm, reject, rect);

@@ -59,7 +59,10 @@ ShadowProjection shadowProjection(glm::vec3 lightPos) {
   float farPlane = distance + kShadowCasterRadius;
   glm::vec3 up = std::abs(lightPos.y) > 0.95f * distance ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
   glm::mat4 view = glm::lookAt(lightPos, glm::vec3(0.0f), up);
-  glm::mat4 proj = glm::perspective(2.0f * halfAngle, 1.0f, nearPlane, farPlane);
+  // Vulkan's clip depth is 0..1 (ZO): glm's default (OpenGL's -1..1) put the half of the range
+  // nearest the light behind the near clip plane, clipping the lit side of casters for lights
+  // more than about a metre away, and gbuffer.frag's linearShadowDepth assumes 0..1.
+  glm::mat4 proj = glm::perspectiveRH_ZO(2.0f * halfAngle, 1.0f, nearPlane, farPlane);
   return {proj * view, nearPlane, farPlane};
 }
 
@@ -88,7 +91,7 @@ gpu::FrameUniforms makeFrameUniforms(const RenderParams& p, float aspect, glm::v
   gpu::FrameUniforms u{};
   glm::vec3 eye = cameraPosition(p.camera);
   u.view = glm::lookAt(eye, toVec3(p.camera.target), glm::vec3(0, 1, 0));
-  u.proj = glm::perspective(glm::radians(float(p.camera.fovy)), aspect, kNearPlane, kFarPlane);
+  u.proj = glm::perspectiveRH_ZO(glm::radians(float(p.camera.fovy)), aspect, kNearPlane, kFarPlane);
   u.proj[1][1] *= -1.0f;  // Vulkan's framebuffer y points down
   // clip.xy += jitter * clip.w, and clip.w = -z_view: an image-space shift at every depth.
   u.proj[2][0] -= jitterNdc.x;

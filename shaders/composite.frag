@@ -8,10 +8,9 @@
 
 layout(constant_id = 0) const int VIEW = 0;  // 0 final, 1 diffuse, 2 specular, 3 depth, 4 matte, 5 bloom
 
-layout(set = 0, binding = 0) uniform sampler2D diffuse;
+layout(set = 0, binding = 0) uniform sampler2D diffuse;  // a: linear depth, signed: > 0 skin, < 0 not, 0 background
 layout(set = 0, binding = 1) uniform sampler2D specular;
 layout(set = 0, binding = 2) uniform sampler2D bloom;  // quarter resolution, bilinear
-layout(set = 0, binding = 3) uniform sampler2D linearDepth;  // signed: > 0 skin, < 0 not, 0 background
 
 layout(push_constant, std140) uniform Push {
   float bloomIntensity;  // 0 when bloom is off
@@ -32,12 +31,12 @@ void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
   vec3 c;
   if (VIEW == 3) {
-    float d = abs(texelFetch(linearDepth, px, 0).r);
+    float d = abs(texelFetch(diffuse, px, 0).a);
     outColor = vec4(vec3(d / (d + pc.depthScale)), 1.0);  // grows with distance, 0 = background
     return;
   }
   if (VIEW == 4) {
-    outColor = vec4(vec3(texelFetch(linearDepth, px, 0).r > 0.0 ? 1.0 : 0.0), 1.0);
+    outColor = vec4(vec3(texelFetch(diffuse, px, 0).a > 0.0 ? 1.0 : 0.0), 1.0);
     return;
   }
   if (VIEW == 1) c = texelFetch(diffuse, px, 0).rgb;

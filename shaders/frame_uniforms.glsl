@@ -22,6 +22,7 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
   vec4 skinTint;    // rgb Fitzpatrick tint applied to the head's albedo
   vec4 maps;        // x normal-map strength, y 1 = specular map on, z specular map scale (1 / mean)
   vec4 transmit;    // x 1 = transmittance on, y profile millimetres per metre of thickness
+  vec4 sampleJitter;  // xy shadow-filter offset in shadow-map texels (0 for a still's first sample)
 } frame;
 
 layout(push_constant, std140) uniform ObjectConstants {

@@ -1,7 +1,7 @@
 #version 450
-// G-buffer pass (deferred MRT): diffuse irradiance times albedo, specular, linear view depth
-// and the skin matte, for up to three point lights with PCF shadow maps plus a small ambient
-// term. Diffuse and specular are kept apart so that only diffuse light is scattered under the
+// G-buffer pass (deferred MRT): diffuse irradiance times albedo with the linear view depth
+// signed by the skin matte in its alpha, and specular, for up to three point lights with PCF
+// shadow maps plus a small ambient term. Diffuse and specular are kept apart so that only diffuse light is scattered under the
 // skin. On the head: tangent-space normal map, specular map, and light transmitted through thin
 // parts (Jimenez et al. 2010), added to diffuse so that the SSS pass blurs it too.
 #extension GL_GOOGLE_include_directive : require
@@ -24,14 +24,22 @@ layout(location = 0) in vec3 inWorld;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec2 inUv;
 layout(location = 3) in float inViewDepth;
+layout(location = 4) in vec4 inLightClip[MAX_LIGHTS];
+layout(location = 7) in vec4 inLightClipN[MAX_LIGHTS];
 
+// rgb diffuse; a: view-space distance along -Z signed by the matte (> 0 skin, < 0 other
+// geometry, 0 background). One target instead of three: every SSS tap fetches colour and depth
+// at once, and half floats keep 11 bits of depth (0.25 mm at half a metre, against a follow-
+// surface fade over centimetres).
 layout(location = 0) out vec4 outDiffuse;
 layout(location = 1) out vec4 outSpecular;
-layout(location = 2) out float outDepth;  // signed by the matte: > 0 skin, < 0 not skin
 
-// The light's clip-space position of a world point, as shadow-map UV and depth.
-vec3 shadowCoord(int i, vec3 world) {
-  vec4 clip = frame.lights[i].shadowViewProj * vec4(world, 1.0);
+// Light i's clip-space position of this point moved `offset` metres along the (geometric)
+// normal: both are interpolated from the vertex stage; normalScale = +-1 / |inNormal|.
+vec4 lightClip(int i, float offset, float normalScale) {
+  return inLightClip[i] + (offset * normalScale) * inLightClipN[i];
+}
+vec3 shadowCoordOf(vec4 clip) {
   vec3 ndc = clip.xyz / clip.w;
   return vec3(ndc.xy * 0.5 + 0.5, ndc.z);
 }
@@ -49,12 +57,15 @@ float bilinearCompare(sampler2DShadow map, vec2 uv, float z, float texel) {
   return mix(mix(c.w, c.z, f.x), mix(c.x, c.y, f.x), f.y);
 }
 
-// Four filtered comparisons half a texel apart: a 3x3-texel PCF footprint.
-float shadowVisibility(int i, sampler2DShadow map, vec3 world, vec3 geomN) {
-  vec3 c = shadowCoord(i, world + geomN * frame.lights[i].shadow.w);
+// Four filtered comparisons one texel apart: a 4x4-texel footprint weighted as a tent, which
+// hides the map's texel steps where a 3x3 box showed them; refinement samples move it by
+// sampleJitter (up to a texel each way), so a converged still averages a wider footprint.
+float shadowVisibility(int i, sampler2DShadow map, float normalScale) {
+  vec3 c = shadowCoordOf(lightClip(i, frame.lights[i].shadow.w, normalScale));
   if (any(lessThan(c.xy, vec2(0.0))) || any(greaterThan(c.xy, vec2(1.0))) || c.z >= 1.0) return 1.0;
   float texel = frame.lights[i].shadow.z;
-  float t = texel * 0.5;
+  c.xy += frame.sampleJitter.xy * texel;
+  float t = texel;
   float sum = bilinearCompare(map, c.xy + vec2(-t, -t), c.z, texel) + bilinearCompare(map, c.xy + vec2(t, -t), c.z, texel) +
               bilinearCompare(map, c.xy + vec2(-t, t), c.z, texel) + bilinearCompare(map, c.xy + vec2(t, t), c.z, texel);
   return sum * 0.25;
@@ -72,14 +83,16 @@ vec3 transmittanceProfile(float d) {
 // Light that enters where the light hits the far side and leaves here: thickness is the
 // distance, along the light's view, from the first surface the shadow map saw to this point
 // (shrunk 1 mm inwards so that the surface itself reads as thin).
-vec3 transmitted(int i, sampler2D depthMap, vec3 world, vec3 geomN, vec3 L) {
-  vec3 c = shadowCoord(i, world - geomN * 0.001);
+vec3 transmitted(int i, sampler2D depthMap, float normalScale, vec3 geomN, vec3 L) {
+  vec4 clip = lightClip(i, -0.001, normalScale);
+  vec3 c = shadowCoordOf(clip);
   if (any(lessThan(c.xy, vec2(0.0))) || any(greaterThan(c.xy, vec2(1.0)))) return vec3(0.0);
-  // The mean of four texels: a single one aliased into stripes where the light grazes the head.
+  // The mean of four texels (in the projection's depth, linearised once: over a few texels the
+  // difference is far below a millimetre): a single one aliased into stripes where the light
+  // grazes the head.
   vec4 d = textureGather(depthMap, c.xy, 0);
-  float first = 0.25 * (linearShadowDepth(i, d.x) + linearShadowDepth(i, d.y) + linearShadowDepth(i, d.z) +
-                        linearShadowDepth(i, d.w));
-  float here = linearShadowDepth(i, c.z);
+  float first = linearShadowDepth(i, 0.25 * (d.x + d.y + d.z + d.w));
+  float here = clip.w;  // a perspective projection's w is the view depth
   float thicknessMm = max(here - first, 0.0) * frame.transmit.y;
   // Jimenez weighs by saturate(0.3 + N.-L); on this scan the 0.3 wrap lit a hard band along the
   // rim light's terminator, where the shadow map's thickness drops to zero, so the weight here
@@ -104,15 +117,15 @@ mat3 cotangentFrame(vec3 N, vec3 p, vec2 uv) {
   return mat3(T * (invMax * orientation), B * (invMax * orientation), N);
 }
 
-void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool head, vec3 N, vec3 geomN, vec3 V,
-                vec3 albedo, inout vec3 diffuse, inout vec3 specular) {
+void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool head, vec3 N, vec3 geomN,
+                float normalScale, vec3 V, vec3 albedo, inout vec3 diffuse, inout vec3 specular) {
   if (frame.lights[i].position.w < 0.5) return;
   vec3 L = normalize(frame.lights[i].position.xyz - inWorld);
   vec3 light = frame.lights[i].color.rgb;
   bool shadowed = frame.lights[i].color.w > 0.5;
-  float visibility = shadowed ? shadowVisibility(i, compareMap, inWorld, geomN) : 1.0;
+  float visibility = shadowed ? shadowVisibility(i, compareMap, normalScale) : 1.0;
   diffuse += albedo * light * (max(dot(N, L), 0.0) * visibility);
-  if (head && shadowed && frame.transmit.x > 0.5) diffuse += albedo * light * transmitted(i, depthMap, inWorld, geomN, L);
+  if (head && shadowed && frame.transmit.x > 0.5) diffuse += albedo * light * transmitted(i, depthMap, normalScale, geomN, L);
   float roughness = frame.skin.x, f0 = frame.skin.z;
   float spec = frame.skin.y > 1.5   ? specularKelemen(N, V, L, roughness, f0)
                : frame.skin.y > 0.5 ? specularGgx(N, V, L, roughness, f0)
@@ -121,8 +134,8 @@ void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool head
 }
 
 void main() {
-  vec3 geomN = normalize(inNormal);
-  if (!gl_FrontFacing) geomN = -geomN;  // the head scan is open at the neck
+  float normalScale = (gl_FrontFacing ? 1.0 : -1.0) * inversesqrt(dot(inNormal, inNormal));
+  vec3 geomN = inNormal * normalScale;  // flipped on back faces: the head scan is open at the neck
   bool head = object.material.y > 0.5;
   vec3 N = geomN;
   // Normal (rgb) and specular (a) maps in one fetch; uniform control flow (per draw / frame).
@@ -149,11 +162,10 @@ void main() {
 
   vec3 diffuse = albedo * frame.ambient.rgb * ambientOcclusion;
   vec3 specular = vec3(0.0);
-  shadeLight(0, shadowCompare0, shadowDepth0, head, N, geomN, V, albedo, diffuse, specular);
-  shadeLight(1, shadowCompare1, shadowDepth1, head, N, geomN, V, albedo, diffuse, specular);
-  shadeLight(2, shadowCompare2, shadowDepth2, head, N, geomN, V, albedo, diffuse, specular);
+  shadeLight(0, shadowCompare0, shadowDepth0, head, N, geomN, normalScale, V, albedo, diffuse, specular);
+  shadeLight(1, shadowCompare1, shadowDepth1, head, N, geomN, normalScale, V, albedo, diffuse, specular);
+  shadeLight(2, shadowCompare2, shadowDepth2, head, N, geomN, normalScale, V, albedo, diffuse, specular);
 
-  outDiffuse = vec4(diffuse, 1.0);
+  outDiffuse = vec4(diffuse, object.material.x > 0.5 ? inViewDepth : -inViewDepth);
   outSpecular = vec4(specular * specularScale, 1.0);
-  outDepth = object.material.x > 0.5 ? inViewDepth : -inViewDepth;
 }

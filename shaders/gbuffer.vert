@@ -1,5 +1,6 @@
 #version 450
-// G-buffer pass, vertex stage: world position, normal and linear view depth. (The normal map's
+// G-buffer pass, vertex stage: world position, normal, linear view depth, and each light's clip
+// coordinates of the point and its normal (for shadows and thickness). (The normal map's
 // tangent frame is built per pixel in gbuffer.frag; see cotangentFrame.)
 #extension GL_GOOGLE_include_directive : require
 #include "frame_uniforms.glsl"
@@ -12,6 +13,10 @@ layout(location = 0) out vec3 outWorld;
 layout(location = 1) out vec3 outNormal;
 layout(location = 2) out vec2 outUv;
 layout(location = 3) out float outViewDepth;
+// Each light's clip-space position of this point and of its normal direction (w = 0): linear in
+// the vertex, so interpolating them is exact, and the fragment stage needs no matrix per light.
+layout(location = 4) out vec4 outLightClip[MAX_LIGHTS];
+layout(location = 7) out vec4 outLightClipN[MAX_LIGHTS];
 
 void main() {
   // `precise`: the depth pre-pass (this shader without a fragment stage) and the shading pass
@@ -28,4 +33,8 @@ void main() {
   outNormal = mat3(object.model) * inNormal;
   outUv = inUv;
   outViewDepth = -viewPos.z;
+  for (int i = 0; i < MAX_LIGHTS; ++i) {
+    outLightClip[i] = frame.lights[i].shadowViewProj * world;
+    outLightClipN[i] = frame.lights[i].shadowViewProj * vec4(outNormal, 0.0);
+  }
 }

@@ -3,14 +3,14 @@
 // the cascade. Gaussians compose by adding variances, so blurring the previous step's result by
 // sqrt(v_i - v_(i-1)) yields the blur of variance v_i; the vertical pass of each step adds
 // weight_i (RGB) times its result into the accumulation target (additive blending). Only where
-// matte = 1 (linear depth > 0); elsewhere the input passes through (and accumulates to itself, the weights of
-// each channel summing to 1).
+// matte = 1 (linear depth > 0, the colour's alpha); elsewhere the input passes through (and
+// accumulates to itself, the weights of each channel summing to 1). The first step's vertical
+// pass also puts the depth back into the accumulation target's alpha (cleared before it).
 layout(constant_id = 0) const int HALF_TAPS = 4;    // taps = 2 * HALF_TAPS + 1 over +-3 sigma
 layout(constant_id = 1) const int ACCUMULATE = 0;   // 1 for the vertical pass
 layout(constant_id = 2) const int FOLLOW_SURFACE = 1;  // as in sss_separable.frag
 
-layout(set = 0, binding = 0) uniform sampler2D srcColor;
-layout(set = 0, binding = 1) uniform sampler2D linearDepth;  // > 0 skin, < 0 not, 0 background
+layout(set = 0, binding = 0) uniform sampler2D srcColor;  // rgb diffuse, a signed linear depth
 
 layout(push_constant, std140) uniform Push {
   vec2 uvPerMmAtUnitDepth;
@@ -18,6 +18,7 @@ layout(push_constant, std140) uniform Push {
   float lastStep;    // 1 for the last Gaussian of the cascade
   vec4 weight;       // rgb weight of this Gaussian in the profile
   float rejectPerMetre;
+  float firstStep;   // 1 for the first Gaussian of the cascade
 } pc;
 
 layout(location = 0) in vec2 inUv;
@@ -27,7 +28,7 @@ layout(location = 1) out vec4 outAccum;
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
   vec4 centre = texelFetch(srcColor, px, 0);
-  float depth = texelFetch(linearDepth, px, 0).r;
+  float depth = centre.a;
   vec3 result = centre.rgb;
   bool skin = depth > 0.0;
   if (skin) {
@@ -38,15 +39,15 @@ void main() {
       float x = 3.0 * float(k) / float(HALF_TAPS);  // in sigmas
       vec2 uv = inUv + float(k) * step;
       float w = exp(-0.5 * x * x);
-      if (FOLLOW_SURFACE == 1 && k != 0) {
-        float d = textureLod(linearDepth, uv, 0.0).r;
-        w *= d > 0.0 ? 1.0 - clamp(pc.rejectPerMetre * abs(d - depth), 0.0, 1.0) : 0.0;
-      }
-      sum += w * textureLod(srcColor, uv, 0.0).rgb;
+      vec4 s = textureLod(srcColor, uv, 0.0);
+      // (bilinear: a tap between skin and background blends their depths, which the fade rejects)
+      if (FOLLOW_SURFACE == 1 && k != 0)
+        w *= s.a > 0.0 ? 1.0 - clamp(pc.rejectPerMetre * abs(s.a - depth), 0.0, 1.0) : 0.0;
+      sum += w * s.rgb;
       total += w;
     }
     result = sum / total;
   }
   outBlurred = vec4(result, centre.a);
-  if (ACCUMULATE == 1) outAccum = vec4(skin ? result * pc.weight.rgb : centre.rgb * pc.lastStep, 0.0);
+  if (ACCUMULATE == 1) outAccum = vec4(skin ? result * pc.weight.rgb : centre.rgb * pc.lastStep, depth * pc.firstStep);
 }

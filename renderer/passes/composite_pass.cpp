@@ -9,8 +9,7 @@ namespace {
 
 const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eCombinedImageSampler},
                                   {1, vk::DescriptorType::eCombinedImageSampler},
-                                  {2, vk::DescriptorType::eCombinedImageSampler},
-                                  {3, vk::DescriptorType::eCombinedImageSampler}};
+                                  {2, vk::DescriptorType::eCombinedImageSampler}};
 
 // Depth view: d / (d + 0.5 m), so the head (about 0.4 m away) is mid-grey and farther is brighter.
 constexpr float kDepthViewScale = 0.5f;
@@ -36,13 +35,13 @@ CompositePass::CompositePass(const vkx::Context& ctx)
 void CompositePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& diffuse,
                            vkx::Image& bloom, DebugView view, float bloomIntensity, const PostParams& post) const {
   const auto& cmd = rec.cmd();
-  readAsTextures(cmd, {&diffuse, &t.specular, &bloom, &t.linearDepth});
+  readAsTextures(cmd, {&diffuse, &t.specular, &bloom});
   beginRendering(cmd, {{&t.output}});
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipelines_.at(static_cast<size_t>(view)));
   vk::DescriptorImageInfo d = sampled(s.nearestClamp, diffuse), sp = sampled(s.nearestClamp, t.specular),
-                          b = sampled(s.linearClamp, bloom), z = sampled(s.nearestClamp, t.linearDepth);
+                          b = sampled(s.linearClamp, bloom);
   vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, d), vkx::sampledImageWrite(1, sp),
-                                     vkx::sampledImageWrite(2, b), vkx::sampledImageWrite(3, z)};
+                                     vkx::sampledImageWrite(2, b)};
   cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
   cmd.pushConstants<gpu::CompositePush>(*layout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
                                         0, gpu::CompositePush{bloomIntensity, kDepthViewScale, float(post.exposure),

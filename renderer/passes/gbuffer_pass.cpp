@@ -36,7 +36,7 @@ vk::raii::Pipeline makeDepthPipeline(const vk::raii::Device& device, const vk::r
 
 vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout) {
   return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", "gbuffer.frag"))
-      .colorFormats({fmt::kHdr, fmt::kHdr, fmt::kLinearDepth})
+      .colorFormats({fmt::kHdr, fmt::kHdr})
       .depthFormat(fmt::kDepth)
       .depthEqualNoWrite()
       .build(layout);
@@ -84,9 +84,8 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
 
   using L = ColorAttachment::Load;
   beginRendering(cmd,
-                 {{&t.diffuse, L::Clear, {std::array<float, 4>{bg.r, bg.g, bg.b, 1.0f}}},
-                  {&t.specular, L::Clear, {std::array<float, 4>{0, 0, 0, 1}}},
-                  {&t.linearDepth, L::Clear, {std::array<float, 4>{0, 0, 0, 0}}}},
+                 {{&t.diffuse, L::Clear, {std::array<float, 4>{bg.r, bg.g, bg.b, 0.0f}}},  // depth 0: background
+                  {&t.specular, L::Clear, {std::array<float, 4>{0, 0, 0, 1}}}},
                  &t.depth, DepthLoad::Keep);
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline_);
   for (const auto& draw : draws) {

@@ -1,7 +1,7 @@
 // G-buffer pass (deferred shading, Sascha Willems' `deferred` sample shape): every object drawn
-// once into three colour targets — diffuse, specular, linear depth signed by the skin matte —
-// with a depth buffer
-// filled by a depth pre-pass first, so that each pixel is shaded once.
+// once into two colour targets — diffuse with the linear depth signed by the skin matte in its
+// alpha, and specular — with a depth buffer filled by a depth pre-pass first, so that each
+// pixel is shaded once.
 #pragma once
 
 #include <span>

@@ -12,7 +12,6 @@ namespace sss {
 namespace {
 
 const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eCombinedImageSampler},
-                                  {1, vk::DescriptorType::eCombinedImageSampler},
                                   {3, vk::DescriptorType::eUniformBuffer}};
 
 }  // namespace
@@ -35,16 +34,15 @@ void SssSeparablePass::blur(FrameRecorder& rec, RenderTarget::Impl& t, const Sam
                             vkx::Image& dst, const gpu::SeparablePush& push, const vk::raii::Pipeline& pipeline,
                             const PixelRect& rect, const char* name) const {
   const auto& cmd = rec.cmd();
-  readAsTextures(cmd, {&src, &t.linearDepth});
+  readAsTextures(cmd, {&src});
   // Keep: outside `rect` the destination must hold what the G-buffer wrote (diffuse) or is
   // never read (sssA).
   beginRendering(cmd, {{&dst, ColorAttachment::Load::Keep}}, nullptr, DepthLoad::Clear,
                  vk::Rect2D{{rect.x, rect.y}, {rect.width, rect.height}});
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline);
-  vk::DescriptorImageInfo color = sampled(s.linearClamp, src), depth = sampled(s.nearestClamp, t.linearDepth);
+  vk::DescriptorImageInfo color = sampled(s.nearestClamp, src);
   vk::DescriptorBufferInfo kernel{.buffer = *t.kernel.buffer, .offset = 0, .range = VK_WHOLE_SIZE};
-  vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, color), vkx::sampledImageWrite(1, depth),
-                                     vkx::uniformBufferWrite(3, kernel)};
+  vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, color), vkx::uniformBufferWrite(3, kernel)};
   cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
   cmd.pushConstants<gpu::SeparablePush>(*layout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
                                         0, push);
@@ -54,14 +52,15 @@ void SssSeparablePass::blur(FrameRecorder& rec, RenderTarget::Impl& t, const Sam
 }
 
 void SssSeparablePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, glm::vec2 uvPerMm, int taps,
-                              float rejectPerMetre, const PixelRect& rect) const {
+                              float rejectPerMetre, const PixelRect& rect, glm::vec2 tapShift) const {
   size_t variant = std::find(std::begin(kTapCounts), std::end(kTapCounts), taps) - std::begin(kTapCounts);
   if (variant == std::size(kTapCounts)) throw std::invalid_argument("unsupported SSS kernel size " + std::to_string(taps));
   const auto& pipeline = pipelines_[variant][rejectPerMetre > 0.0f ? 1 : 0];
-  blur(rec, t, s, t.diffuse, t.sssA, {{uvPerMm.x, 0.0f}, rejectPerMetre}, pipeline, rect, "sss_h");
+  const glm::vec2 pxPerMm = uvPerMm * glm::vec2(t.extent.width, t.extent.height);
+  blur(rec, t, s, t.diffuse, t.sssA, {{pxPerMm.x, 0.0f}, rejectPerMetre, tapShift.x}, pipeline, rect, "sss_h");
   // The vertical pass writes straight back into diffuse: no copy, and bloom and composite read
   // one image whatever the SSS mode.
-  blur(rec, t, s, t.sssA, t.diffuse, {{0.0f, uvPerMm.y}, rejectPerMetre}, pipeline, rect, "sss_v");
+  blur(rec, t, s, t.sssA, t.diffuse, {{0.0f, pxPerMm.y}, rejectPerMetre, tapShift.y}, pipeline, rect, "sss_v");
 }
 
 }  // namespace sss

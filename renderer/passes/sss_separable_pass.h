@@ -25,8 +25,10 @@ class SssSeparablePass {
   // the kernel in target.kernel with `taps` taps. `uvPerMm` is the UV offset of one profile
   // millimetre at depth 1 along x (horizontal pass) and y (vertical pass); rejectPerMetre > 0
   // follows the surface. Pixels outside `rect` are not skin and keep their G-buffer value.
+  // `tapShift` (per pass, in [0, 1)) is added to each tap's pixel offset before it is floored:
+  // 0.5 rounds to the nearest pixel (sss_separable.frag).
   void record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers, glm::vec2 uvPerMm, int taps,
-              float rejectPerMetre, const PixelRect& rect) const;
+              float rejectPerMetre, const PixelRect& rect, glm::vec2 tapShift) const;
 
  private:
   void blur(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& src, vkx::Image& dst,

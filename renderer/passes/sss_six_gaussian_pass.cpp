@@ -19,8 +19,7 @@ namespace {
 constexpr int kHalfTaps[] = {2, 4};
 constexpr float kNarrowSigmaMm = 0.25f;
 
-const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eCombinedImageSampler},
-                                  {1, vk::DescriptorType::eCombinedImageSampler}};
+const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eCombinedImageSampler}};
 
 vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout,
                                 int halfTaps, bool accumulate, bool follow) {
@@ -77,16 +76,17 @@ void SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const
     gpu::GaussianPush push{.uvPerMmAtUnitDepth = {uvPerMm.x, 0.0f}, .sigmaMm = sigma,
                            .lastStep = step + 1 == int(profile.size()) ? 1.0f : 0.0f,
                            .weight = glm::vec4(g.weight, 0.0f),
-                           .rejectPerMetre = rejectPerMetre};
+                           .rejectPerMetre = rejectPerMetre,
+                           .firstStep = step == 0 ? 1.0f : 0.0f};
     auto bind = [&](vkx::Image& input) {
-      vk::DescriptorImageInfo color = sampled(s.linearClamp, input), depth = sampled(s.nearestClamp, t.linearDepth);
-      vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, color), vkx::sampledImageWrite(1, depth)};
+      vk::DescriptorImageInfo color = sampled(s.linearClamp, input);
+      vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, color)};
       cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
       cmd.pushConstants<gpu::GaussianPush>(*layout_, stages, 0, push);
     };
 
     // Horizontal: src -> sssA.
-    readAsTextures(cmd, {src, &t.linearDepth});
+    readAsTextures(cmd, {src});
     beginRendering(cmd, {{&t.sssA, L::Keep}}, nullptr, DepthLoad::Clear, area);
     cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *horizontal_[taps][follow]);
     bind(*src);

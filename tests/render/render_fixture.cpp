@@ -32,24 +32,27 @@ RenderParams RenderTest::paramsFrom(const std::string& patch) {
   return params;
 }
 
-Image RenderTest::render(const std::string& patch, uint32_t width, uint32_t height) {
+Image RenderTest::render(const std::string& patch, uint32_t width, uint32_t height, uint32_t samples) {
   auto target = renderer_->createTarget(width, height);
-  Frame frame = renderer_->render(*target, paramsFrom(patch));
+  Frame frame = renderer_->render(*target, paramsFrom(patch), FrameOptions{.samples = samples});
   Image img{frame.width, frame.height, std::vector<uint8_t>(frame.rgba, frame.rgba + frame.sizeBytes())};
   return img;
 }
 
 // The blur step is divided by linear depth: from closer, the blur covers more pixels. With the
 // seed's blur (follow surface off) the band of skin darkened by the background next to the
-// silhouette is a direct measure of the blur's reach in pixels.
+// silhouette is a direct measure of the blur's reach in pixels. Measured on 16-sample stills: a
+// single sample rounds each tap to a whole pixel, which at this size puts the innermost taps on
+// the centre; the samples' tap jitter makes their mean the kernel's true (sub-pixel) footprint.
 double silhouetteBandWidth(double distance, bool followSurface) {
+  constexpr uint32_t kSamples = 16;
   const uint32_t w = 256, h = 144;
   // The key light alone, unshadowed: the rim light or a shadow would hide the band.
   std::string base = R"({"lights":[],"light":{"shadow":false},"bloom":{"enabled":false},"debug":{"view":"diffuse"},"camera":{"distance":)" +
                      std::to_string(distance) + "}";
   std::string follow = followSurface ? "true" : "false";
-  Image off = RenderTest::render(base + R"(,"sss":{"enabled":false}})", w, h);
-  Image on = RenderTest::render(base + R"(,"sss":{"mode":"separable","transmittance":false,"follow_surface":)" + follow + "}}", w, h);
+  Image off = RenderTest::render(base + R"(,"sss":{"enabled":false}})", w, h, kSamples);
+  Image on = RenderTest::render(base + R"(,"sss":{"mode":"separable","transmittance":false,"follow_surface":)" + follow + "}}", w, h, kSamples);
   Classes cls = classify(base, w, h);
   size_t boundary = 0, darkened = 0;
   for (uint32_t y = 1; y + 1 < h; ++y)

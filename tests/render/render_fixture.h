@@ -31,8 +31,9 @@ class RenderTest : public ::testing::Test {
   void SetUp() override;
   void TearDown() override;
 
-  // Renders the defaults patched by `patch` (a JSON object literal) at width x height.
-  static Image render(const std::string& patch, uint32_t width = 192, uint32_t height = 108);
+  // Renders the defaults patched by `patch` (a JSON object literal) at width x height, as a still
+  // of `samples` refinement samples (FrameOptions::samples).
+  static Image render(const std::string& patch, uint32_t width = 192, uint32_t height = 108, uint32_t samples = 1);
   static RenderParams paramsFrom(const std::string& patch);
   static Renderer& renderer() { return *renderer_; }
 
