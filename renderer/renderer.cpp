@@ -269,6 +269,7 @@ struct Renderer::Impl {
   Samplers samplers() const { return {*linearClamp, *nearestClamp, *textureSampler, *shadowSampler}; }
 
   // What one sample's images hold once its commands have completed (see commit).
+  static constexpr uint32_t kInteractiveSample = ~0u;  // SampleKeys::sceneSample of interactive frames
   struct SampleKeys {
     RenderParams scene;
     uint32_t sceneSample = 0;
@@ -280,7 +281,8 @@ struct Renderer::Impl {
   // Records sample k of `params` into the target up to the composite (target.output):
   // shadow maps, G-buffer and SSS (each skipped when its inputs did not change), bloom,
   // composite.
-  SampleKeys recordSample(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k);
+  SampleKeys recordSample(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k,
+                          bool interactive);
   // After the sample's commands completed: its images may be reused.
   static void commit(RenderTarget::Impl& t, const SampleKeys& keys) {
     t.sceneKey = keys.scene;
@@ -344,7 +346,8 @@ std::unique_ptr<RenderTarget> Renderer::createTarget(uint32_t width, uint32_t he
 }
 
 Renderer::Impl::SampleKeys Renderer::Impl::recordSample(FrameRecorder& rec, RenderTarget::Impl& t,
-                                                        const RenderParams& params, uint32_t k) {
+                                                        const RenderParams& params, uint32_t k,
+                                                        bool interactive) {
   const float aspect = float(t.extent.width) / float(t.extent.height);
   const glm::vec2 jitter = cameraJitterPx(k);
   auto uniforms = makeFrameUniforms(params, aspect, jitter * 2.0f / glm::vec2(t.extent.width, t.extent.height));
@@ -372,7 +375,8 @@ Renderer::Impl::SampleKeys Renderer::Impl::recordSample(FrameRecorder& rec, Rend
   // Invalid until this sample has completed: a failed frame leaves nothing to reuse.
   SampleKeys keys;
   keys.scene = sceneKeyOf(params);
-  keys.sceneSample = k;
+  // An interactive frame's G-buffer is of the cheaper tier: never reused for a still.
+  keys.sceneSample = interactive ? kInteractiveSample : k;
   keys.sceneReused = t.sceneKey && *t.sceneKey == keys.scene && t.sceneSample == k;
   t.sceneKey.reset();
   Samplers s = samplers();
@@ -391,7 +395,7 @@ Renderer::Impl::SampleKeys Renderer::Impl::recordSample(FrameRecorder& rec, Rend
       shadows.record(rec, *shadowMaps[i], key.viewProj, casters, "shadow_" + std::to_string(i));
       ++keys.shadowMapsRendered;
     }
-    gbuffer.record(rec, t, s, draws, kBackgroundColor, shadowMaps);
+    gbuffer.record(rec, t, s, draws, kBackgroundColor, shadowMaps, interactive);
 
     // SSS blurs diffuse in place, only within the rectangle around the skin.
     if (params.sss.enabled && params.sss.width > 0.0) {
@@ -489,7 +493,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
       FrameRecorder rec(cmd, *t.queries, RenderTarget::Impl::kMaxTimestamps, afterPass);
       Impl::SampleKeys keys;
       if (renders) {
-        keys = r.recordSample(rec, t, params, k);
+        keys = r.recordSample(rec, t, params, k, options.interactive);
         frame.sceneReused = frame.sceneReused && keys.sceneReused;
         frame.shadowMapsRendered += keys.shadowMapsRendered;
         if (accumulate) r.accumulation.accumulate(rec, t, r.samplers(), k + 1);

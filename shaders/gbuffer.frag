@@ -20,6 +20,10 @@ layout(set = 0, binding = 7) uniform sampler2D shadowDepth0;  // raw depth, for 
 layout(set = 0, binding = 8) uniform sampler2D shadowDepth1;
 layout(set = 0, binding = 9) uniform sampler2D shadowDepth2;
 
+// 1: the interactive quality tier (frames shown while the view moves; the still that follows
+// has the full quality): one bilinear shadow comparison (2x2 texels) instead of four.
+layout(constant_id = 0) const int INTERACTIVE = 0;
+
 layout(location = 0) in vec3 inWorld;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec2 inUv;
@@ -64,6 +68,7 @@ float shadowVisibility(int i, sampler2DShadow map, float normalScale) {
   vec3 c = shadowCoordOf(lightClip(i, frame.lights[i].shadow.w, normalScale));
   if (any(lessThan(c.xy, vec2(0.0))) || any(greaterThan(c.xy, vec2(1.0))) || c.z >= 1.0) return 1.0;
   float texel = frame.lights[i].shadow.z;
+  if (INTERACTIVE == 1) return bilinearCompare(map, c.xy, c.z, texel);
   c.xy += frame.sampleJitter.xy * texel;
   float t = texel;
   float sum = bilinearCompare(map, c.xy + vec2(-t, -t), c.z, texel) + bilinearCompare(map, c.xy + vec2(t, -t), c.z, texel) +

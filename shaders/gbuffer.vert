@@ -5,6 +5,9 @@
 #extension GL_GOOGLE_include_directive : require
 #include "frame_uniforms.glsl"
 
+// 1 for the depth pre-pass, which has no fragment stage: only gl_Position is needed.
+layout(constant_id = 0) const int DEPTH_ONLY = 0;
+
 layout(location = 0) in vec3 inPosition;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec2 inUv;
@@ -27,6 +30,7 @@ void main() {
   precise vec4 viewPos = frame.view * world;
   precise vec4 position = frame.proj * viewPos;
   gl_Position = position;
+  if (DEPTH_ONLY == 1) return;
   outWorld = world.xyz;
   // Model matrices are rotation + uniform scale + translation, so mat3(model) keeps normals
   // perpendicular; the fragment stage renormalises.

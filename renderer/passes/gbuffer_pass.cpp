@@ -29,13 +29,23 @@ vkx::PipelineBuilder& meshInput(vkx::PipelineBuilder&& builder) {
 }
 
 // Depth only, same vertex shader (its position is `precise`, so both passes rasterise the
-// same depths and EQUAL passes exactly the front-most fragment).
+// same depths and EQUAL passes exactly the front-most fragment); DEPTH_ONLY skips the outputs
+// that only the shading pass reads.
 vk::raii::Pipeline makeDepthPipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout) {
-  return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", "")).depthFormat(fmt::kDepth).build(layout);
+  vkx::SpecConstants spec;
+  spec.add(int32_t(1));
+  return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", "")).vertexSpec(spec).depthFormat(fmt::kDepth).build(layout);
 }
 
-vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout) {
+// `interactive`: the quality tier of frames shown while the view moves (gbuffer.frag's
+// INTERACTIVE), cheaper shadow filtering; the still that follows restores the full one.
+vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout, bool interactive) {
+  vkx::SpecConstants vertex, fragment;
+  vertex.add(int32_t(0));
+  fragment.add(int32_t(interactive ? 1 : 0));
   return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", "gbuffer.frag"))
+      .vertexSpec(vertex)
+      .fragmentSpec(fragment)
       .colorFormats({fmt::kHdr, fmt::kHdr})
       .depthFormat(fmt::kDepth)
       .depthEqualNoWrite()
@@ -48,11 +58,12 @@ GBufferPass::GBufferPass(const vkx::Context& ctx)
     : setLayout_(vkx::makePushDescriptorLayout(ctx.device(), kBindings)),
       layout_(vkx::makePipelineLayout(ctx.device(), setLayout_, sizeof(gpu::ObjectConstants))),
       depthPipeline_(makeDepthPipeline(ctx.device(), layout_)),
-      pipeline_(makePipeline(ctx.device(), layout_)) {}
+      pipeline_(makePipeline(ctx.device(), layout_, false)),
+      interactivePipeline_(makePipeline(ctx.device(), layout_, true)) {}
 
 void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& samplers,
                          std::span<const Draw> draws, glm::vec3 bg,
-                         std::span<vkx::Image* const, gpu::kMaxLights> shadowMaps) const {
+                         std::span<vkx::Image* const, gpu::kMaxLights> shadowMaps, bool interactive) const {
   const auto& cmd = rec.cmd();
   std::array<vk::DescriptorImageInfo, gpu::kMaxLights> compare, raw;
   for (int i = 0; i < gpu::kMaxLights; ++i) {
@@ -87,7 +98,7 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
                  {{&t.diffuse, L::Clear, {std::array<float, 4>{bg.r, bg.g, bg.b, 0.0f}}},  // depth 0: background
                   {&t.specular, L::Clear, {std::array<float, 4>{0, 0, 0, 1}}}},
                  &t.depth, DepthLoad::Keep);
-  cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline_);
+  cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, interactive ? *interactivePipeline_ : *pipeline_);
   for (const auto& draw : draws) {
     vk::DescriptorImageInfo albedo = sampled(samplers.texture, *draw.albedo),
                             normal = sampled(samplers.texture, *draw.normalMap);

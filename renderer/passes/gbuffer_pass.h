@@ -25,16 +25,18 @@ class GBufferPass {
     const vkx::Image* normalMap;  // rgb tangent-space normal, a specular intensity
   };
   // `shadowMaps` holds one image per light slot, in SHADER_READ_ONLY layout (a 1x1 stand-in
-  // for lights without a shadow).
+  // for lights without a shadow). `interactive`: the interactive quality tier (one bilinear
+  // shadow comparison instead of four; see gbuffer.frag).
   void record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers,
               std::span<const Draw> draws, glm::vec3 backgroundLinear,
-              std::span<vkx::Image* const, gpu::kMaxLights> shadowMaps) const;
+              std::span<vkx::Image* const, gpu::kMaxLights> shadowMaps, bool interactive = false) const;
 
  private:
   vk::raii::DescriptorSetLayout setLayout_;
   vk::raii::PipelineLayout layout_;
   vk::raii::Pipeline depthPipeline_;
   vk::raii::Pipeline pipeline_;
+  vk::raii::Pipeline interactivePipeline_;
 };
 
 }  // namespace sss

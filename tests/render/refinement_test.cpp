@@ -106,4 +106,27 @@ TEST_F(RenderTest, RefinementAntiAliasesTheOutline) {
 }
 
 }  // namespace
+// The interactive tier (FrameOptions::interactive) filters shadows more cheaply: it changes
+// pixels at shadow edges only, and a still on the same target after an interactive frame of the
+// same state is the full-quality still, not the interactive G-buffer reused.
+TEST_F(RenderTest, InteractiveTierChangesShadowEdgesOnlyAndIsNotReusedForTheStill) {
+  const std::string sideLit = R"({"lights":[],"light":{"position":[0.6,0.1,0.1]},"bloom":{"enabled":false}})";
+  const RenderParams p = paramsFrom(sideLit);
+  Image still = renderSamples(sideLit, 1);
+  auto target = renderer().createTarget(kW, kH);
+  FrameOptions interactive;
+  interactive.interactive = true;
+  Image moving = grab(renderer().render(*target, p, interactive));
+  Image after = grab(renderer().render(*target, p, FrameOptions{}));
+  EXPECT_TRUE(after == still) << "the still after an interactive frame reused its cheaper G-buffer";
+  const size_t changed = differing(moving, still, 2);
+  EXPECT_GT(changed, 0u) << "the interactive tier filters shadows as the still does";
+  EXPECT_LT(changed, size_t(kW) * kH / 10) << "the interactive tier changed more than shadow edges";
+  Image unshadowedStill = renderSamples(R"({"lights":[],"light":{"position":[0.6,0.1,0.1],"shadow":false}})", 1);
+  auto t2 = renderer().createTarget(kW, kH);
+  Image unshadowedMoving =
+      grab(renderer().render(*t2, paramsFrom(R"({"lights":[],"light":{"position":[0.6,0.1,0.1],"shadow":false}})"), interactive));
+  EXPECT_TRUE(unshadowedMoving == unshadowedStill) << "without shadows both tiers are one image";
+}
+
 }  // namespace sss::test
