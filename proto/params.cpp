@@ -36,6 +36,7 @@ using OrderedJson = nlohmann::ordered_json;
 constexpr std::array kSssModes{SssMode::Separable, SssMode::SixGaussian};
 constexpr std::array kBrdfs{Brdf::BlinnPhong, Brdf::Ggx, Brdf::Kelemen};
 constexpr std::array kTonemaps{Tonemap::Reinhard, Tonemap::Filmic};
+constexpr std::array kAntiAliasings{AntiAliasing::None, AntiAliasing::Fxaa};
 constexpr std::array kDebugViews{DebugView::Final, DebugView::Diffuse, DebugView::Specular,
                                  DebugView::Depth, DebugView::Matte,   DebugView::Bloom};
 
@@ -341,6 +342,7 @@ RenderParams fromValidatedJson(const json& j) {
   p.debug.view = enumFromString(j.at("debug").at("view"), kDebugViews);
   p.post.tonemap = enumFromString(j.at("post").at("tonemap"), kTonemaps);
   p.post.exposure = j.at("post").at("exposure").get<double>();
+  p.post.aa = enumFromString(j.at("post").at("aa"), kAntiAliasings);
   const json& stream = j.at("stream");
   p.stream.interactiveScale = stream.at("interactive_scale").get<double>();
   p.stream.interactiveQuality = stream.at("interactive_quality").get<int>();
@@ -488,6 +490,16 @@ std::string_view toString(Brdf brdf) {
   return "";
 }
 
+std::string_view toString(AntiAliasing aa) {
+  switch (aa) {
+    case AntiAliasing::None:
+      return "none";
+    case AntiAliasing::Fxaa:
+      return "fxaa";
+  }
+  return "";
+}
+
 std::string_view toString(Tonemap tonemap) {
   switch (tonemap) {
     case Tonemap::Reinhard:
@@ -574,7 +586,7 @@ nlohmann::json toJson(const RenderParams& p) {
         {"skin_materials", p.scene.skinMaterials},
         {"model_scale", p.scene.modelScale}}},
       {"debug", {{"view", toString(p.debug.view)}}},
-      {"post", {{"tonemap", toString(p.post.tonemap)}, {"exposure", p.post.exposure}}},
+      {"post", {{"tonemap", toString(p.post.tonemap)}, {"exposure", p.post.exposure}, {"aa", toString(p.post.aa)}}},
       {"stream",
        {{"interactive_scale", p.stream.interactiveScale},
         {"interactive_quality", p.stream.interactiveQuality},

@@ -22,6 +22,7 @@ enum class SssMode { Separable, SixGaussian };
 enum class Brdf { BlinnPhong, Ggx, Kelemen };
 enum class DebugView { Final, Diffuse, Specular, Depth, Matte, Bloom };
 enum class Tonemap { Reinhard, Filmic };
+enum class AntiAliasing { None, Fxaa };
 
 // World units are metres; the origin is the centre of the head, which faces +Z.
 struct CameraParams {
@@ -107,6 +108,9 @@ struct ShadowParams {
 struct PostParams {
   Tonemap tonemap = Tonemap::Reinhard;
   double exposure = 1.0;  // multiplies linear HDR before tone mapping
+  // Single-frame anti-aliasing of frames that hold one sample (interactive frames, the first
+  // still); refined stills are anti-aliased by their camera jitter instead.
+  AntiAliasing aa = AntiAliasing::Fxaa;
   bool operator==(const PostParams&) const = default;
 };
 
@@ -201,6 +205,7 @@ std::string_view toString(SssMode);
 std::string_view toString(Brdf);
 std::string_view toString(DebugView);
 std::string_view toString(Tonemap);
+std::string_view toString(AntiAliasing);
 
 constexpr size_t kMaxExtraLights = 2;
 

@@ -46,6 +46,9 @@ struct RenderTarget::Impl {
   // Tone-mapped sRGB output and its host-visible copies: two, used in turn, so that a frame can
   // be encoded from one while the next frame is rendered into the other.
   vkx::Image output;
+  // The composite's output again, luma in alpha (RGBA8): what FXAA reads and what refinement
+  // accumulates, so that refined stills average un-anti-aliased samples.
+  vkx::Image ldr;
   // Progressive refinement: the running mean of a still's samples (RGBA16F, linear light,
   // tone-mapped), `accumSamples` samples of the state `accumKey`.
   vkx::Image accum;

@@ -1,6 +1,7 @@
 // Renderer facade (see renderer.h): owns the Vulkan context, the shared scene (meshes,
 // textures, samplers) and every pass; renders one frame into a client's RenderTarget:
-//   shadow maps -> gbuffer -> SSS (separable or six-Gaussian) -> bloom -> composite -> readback.
+//   shadow maps -> gbuffer -> SSS (separable or six-Gaussian) -> bloom -> composite -> FXAA or
+//   accumulate / resolve -> readback.
 #include "renderer.h"
 
 #include <time.h>
@@ -19,6 +20,7 @@
 #include "passes/accumulate_pass.h"
 #include "passes/bloom_pass.h"
 #include "passes/composite_pass.h"
+#include "passes/fxaa_pass.h"
 #include "passes/gbuffer_pass.h"
 #include "passes/readback_pass.h"
 #include "passes/sss_separable_pass.h"
@@ -153,10 +155,12 @@ std::vector<glm::vec3> worldPositions(const MeshData& mesh, const glm::mat4& mod
   return out;
 }
 
-// What an accumulation of samples shows: everything but how frames are streamed.
+// What an accumulation of samples shows: everything but how frames are streamed and the
+// single-frame anti-aliasing (samples are accumulated before it).
 RenderParams accumulationKeyOf(const RenderParams& p) {
   RenderParams key = p;
   key.stream = {};
+  key.post.aa = PostParams{}.aa;
   return key;
 }
 
@@ -213,6 +217,7 @@ struct Renderer::Impl {
   BloomPass bloom;
   CompositePass composite;
   AccumulatePass accumulation;
+  FxaaPass fxaa;
 
   Impl(const RendererConfig& config, const MeshData& headMesh, const ImageData& albedoImage,
        const ImageData& normalImage, const ImageData& specularImage)
@@ -242,11 +247,19 @@ struct Renderer::Impl {
         sssSixGaussian(ctx),
         bloom(ctx),
         composite(ctx),
-        accumulation(ctx) {}
+        accumulation(ctx),
+        fxaa(ctx) {}
 
   bool profilePassCpu = false;
 
   Samplers samplers() const { return {*linearClamp, *nearestClamp, *textureSampler, *shadowSampler}; }
+
+  // Where single-frame anti-aliasing can change pixels: the head's screen rectangle, or the
+  // whole frame when the sphere or the teapot (no CPU copy of their meshes) is in the scene.
+  PixelRect antiAliasingRect(const RenderParams& params, const RenderTarget::Impl& t) const {
+    if (params.scene.sphere || params.scene.teapot) return {0, 0, t.extent.width, t.extent.height};
+    return sssPixelRect(params, t.extent.width, t.extent.height, headPositions, headTriangles, 0.0f);
+  }
 
   // What one sample's images hold once its commands have completed (see commit).
   struct SampleKeys {
@@ -476,6 +489,8 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
       const vkx::Buffer* readbackBuffer = nullptr;
       if (last && readback) {
         if (samples > 1) r.accumulation.resolve(rec, t, r.samplers());
+        else if (params.post.aa == AntiAliasing::Fxaa && params.debug.view == DebugView::Final)
+          r.fxaa.record(rec, t, r.samplers(), r.antiAliasingRect(params, t));
         readbackBuffer = &t.readback[t.nextReadback];
         recordReadback(rec, t, *readbackBuffer);
       }

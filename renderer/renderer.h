@@ -49,11 +49,13 @@ struct PassTiming {
 
 // How Renderer::render renders a frame.
 struct FrameOptions {
-  // Samples the returned image holds. 1: a fresh frame. N > 1: if the target already holds
-  // k < N samples of an equal state (equal RenderParams but for `stream`, same size), renders
-  // samples k+1..N with new sub-pixel camera jitter and adds them to the mean; otherwise starts
-  // again from the first. Samples are averaged after tone mapping, in linear light. Equal
-  // parameters and N give equal images.
+  // Samples the returned image holds. 1: a fresh frame, anti-aliased by `post.aa` (final view
+  // only). N > 1: if the target already holds k < N samples of an equal state (equal
+  // RenderParams but for `stream` and `post.aa`, same size), renders samples k+1..N with new
+  // sub-pixel camera jitter and adds them to the mean; otherwise starts again from the first.
+  // Samples are averaged after tone mapping, in linear light, before anti-aliasing (the mean is
+  // not anti-aliased by `post.aa`: the jitter is its anti-aliasing). Equal parameters and N give
+  // equal images.
   uint32_t samples = 1;
   // false: accumulate only; Frame::rgba is null (a refinement step nobody is shown).
   bool readback = true;

@@ -27,17 +27,25 @@ vec3 tonemap(vec3 c) {
 
 layout(location = 0) in vec2 inUv;
 layout(location = 0) out vec4 outColor;
+// The same image for the anti-aliasing pass and the accumulation (which must not see the
+// anti-aliased one): sRGB-encoded colour, its luma in alpha (what FXAA judges edges by).
+layout(location = 1) out vec4 outLdr;
+
+void emit(vec3 srgb) {
+  outColor = vec4(srgb, 1.0);
+  outLdr = vec4(srgb, dot(srgb, vec3(0.299, 0.587, 0.114)));
+}
 
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
   vec3 c;
   if (VIEW == 3) {
     float d = abs(texelFetch(linearDepth, px, 0).r);
-    outColor = vec4(vec3(d / (d + pc.depthScale)), 1.0);  // grows with distance, 0 = background
+    emit(vec3(d / (d + pc.depthScale)));  // grows with distance, 0 = background
     return;
   }
   if (VIEW == 4) {
-    outColor = vec4(vec3(texelFetch(linearDepth, px, 0).r > 0.0 ? 1.0 : 0.0), 1.0);
+    emit(vec3(texelFetch(linearDepth, px, 0).r > 0.0 ? 1.0 : 0.0));
     return;
   }
   if (VIEW == 1) c = texelFetch(diffuse, px, 0).rgb;
@@ -45,5 +53,5 @@ void main() {
   else if (VIEW == 5) c = textureLod(bloom, inUv, 0.0).rgb * pc.bloomIntensity;
   else c = texelFetch(diffuse, px, 0).rgb + texelFetch(specular, px, 0).rgb +
            textureLod(bloom, inUv, 0.0).rgb * pc.bloomIntensity;
-  outColor = vec4(srgbEncode(tonemap(c)), 1.0);
+  emit(srgbEncode(tonemap(c)));
 }

@@ -23,7 +23,8 @@ gtest_discover_tests(unit_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS 
 file(GLOB SSS_RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
 if(SSS_RENDER_TESTS)
   add_executable(render_tests ${SSS_RENDER_TESTS})
-  target_link_libraries(render_tests PRIVATE sss_renderer GTest::gtest_main PkgConfig::STB)
+  # sss_converge_metrics: anti_aliasing_test measures the outline as sss-converge does.
+  target_link_libraries(render_tests PRIVATE sss_renderer sss_converge_metrics GTest::gtest_main PkgConfig::STB)
   target_compile_definitions(render_tests PRIVATE SSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(render_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS render
                        DISCOVERY_TIMEOUT 60 TIMEOUT 600)

@@ -1,5 +1,5 @@
-// Composite: diffuse (after SSS) + specular + bloom, Reinhard, sRGB, into the RGBA8 output;
-// or one debug channel. One pipeline per debug view (specialisation constant).
+// Composite: diffuse (after SSS) + specular + bloom, Reinhard, sRGB, into the RGBA8 output and
+// its un-anti-aliased copy target.ldr (luma in alpha; fxaa_pass.h); or one debug channel. One pipeline per debug view (specialisation constant).
 #pragma once
 
 #include <array>

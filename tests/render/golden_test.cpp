@@ -28,6 +28,15 @@ const GoldenCase kCases[] = {
     {"close_diffuse", R"({"camera":{"distance":0.3,"yaw":-60},"debug":{"view":"diffuse"}})"},
 };
 
+// The goldens predate post.aa and keep testing the rest of the pipeline: they render with
+// "none" (the composite's image, unchanged by the anti-aliasing pass); anti_aliasing_test.cpp
+// tests FXAA itself.
+std::string withoutAntiAliasing(const char* patch) {
+  nlohmann::json j = nlohmann::json::parse(patch);
+  j["post"]["aa"] = "none";
+  return j.dump();
+}
+
 Image loadPng(const std::filesystem::path& file) {
   int w = 0, h = 0, n = 0;
   unsigned char* data = stbi_load(file.c_str(), &w, &h, &n, 4);
@@ -71,7 +80,7 @@ TEST_P(GoldenTest, MatchesTheUnoptimisedRendererWithinTolerance) {
   const GoldenCase& c = GetParam();
   Image golden = loadPng(std::filesystem::path(SSS_SOURCE_DIR) / "tests/render/golden" / (std::string(c.name) + ".png"));
   ASSERT_EQ(golden.width, 480u) << "missing or unreadable golden image " << c.name;
-  Image now = render(c.patch, golden.width, golden.height);
+  Image now = render(withoutAntiAliasing(c.patch), golden.width, golden.height);
   Difference d = compare(now, golden);
   std::printf("golden %-14s mean |diff| %.3f levels, %.4f%% of pixels off by > 24, max %d\n", c.name, d.mean,
               d.overFraction * 100.0, d.max);
@@ -88,7 +97,7 @@ INSTANTIATE_TEST_SUITE_P(Pipeline, GoldenTest, ::testing::ValuesIn(kCases),
 TEST_F(RenderTest, GoldenComparisonDetectsAMissingEffect) {
   Image golden = loadPng(std::filesystem::path(SSS_SOURCE_DIR) / "tests/render/golden/separable.png");
   ASSERT_EQ(golden.width, 480u);
-  Image off = render(R"({"sss":{"enabled":false}})", golden.width, golden.height);
+  Image off = render(withoutAntiAliasing(R"({"sss":{"enabled":false}})"), golden.width, golden.height);
   Difference d = compare(off, golden);
   std::printf("SSS off against separable: mean |diff| %.3f levels, %.4f%% of pixels off by > 24\n", d.mean,
               d.overFraction * 100.0);

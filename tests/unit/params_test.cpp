@@ -64,7 +64,7 @@ RenderParams nonDefaultParams() {
             .normalStrength = 0.5,
             .specularMap = false,
             .specular = 2.0};
-  p.post = {.tonemap = Tonemap::Filmic, .exposure = 2.0};
+  p.post = {.tonemap = Tonemap::Filmic, .exposure = 2.0, .aa = AntiAliasing::None};
   p.stream = {.interactiveScale = 0.25, .interactiveQuality = 30, .stillAfterMs = 400};
   p.scene = {.sphere = true, .teapot = true, .model = "0123abcd", .skinMaterials = {"Face", "Ears"}, .modelScale = 0.01};
   p.debug = {.view = DebugView::Depth};
@@ -217,7 +217,7 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
     }
   };
   check(paramsSchema(), "");
-  EXPECT_EQ(leaves, 46);
+  EXPECT_EQ(leaves, 47);
 }
 
 TEST(ParamsSchema, RangesAreTheAgreedOnes) {
@@ -253,6 +253,8 @@ TEST(ParamsSchema, EnumsAreTheCppEnumSpellings) {
             json({toString(Brdf::BlinnPhong), toString(Brdf::Ggx), toString(Brdf::Kelemen)}));
   EXPECT_EQ(s.at(pointerTo("properties.post.properties.tonemap")).at("enum"),
             json({toString(Tonemap::Reinhard), toString(Tonemap::Filmic)}));
+  EXPECT_EQ(s.at(pointerTo("properties.post.properties.aa")).at("enum"),
+            json({toString(AntiAliasing::None), toString(AntiAliasing::Fxaa)}));
   EXPECT_EQ(
       s.at(pointerTo("properties.debug.properties.view")).at("enum"),
       json({toString(DebugView::Final), toString(DebugView::Diffuse), toString(DebugView::Specular),
