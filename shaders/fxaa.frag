@@ -5,7 +5,9 @@
 // written by composite.frag as a second attachment) and writes the final image; the pass runs
 // only inside the geometry's screen rectangle (fxaa_pass.cpp), outside it the composite's own
 // output stays. Luma is taken from the sRGB-encoded values, as FXAA expects (edges are judged
-// as they are seen); colours are blended bilinearly in that encoding, as FXAA 3.11 does.
+// as they are seen). One change from FXAA 3.11: its final bilinear tap blends sRGB-encoded values;
+// here the same two pixels are blended in linear light (+2.6 dB in sss-converge's edge band,
+// docs/convergence.md).
 //
 // The algorithm, per pixel: (1) early exit where the local luma range of the 4-neighbourhood
 // is below max(edgeThresholdMin, edgeThreshold * the brightest); (2) the edge's orientation from
@@ -14,6 +16,9 @@
 // mean by a quarter of the gradient: the two ends give the pixel's position on the stair step
 // and so how far to shift the sample across the edge; (4) a sub-pixel term from the 3x3 low-pass
 // (thin features and single-pixel speckles) when it shifts more.
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
 layout(set = 0, binding = 0) uniform sampler2D ldr;  // RGBA8 UNORM, bilinear, clamped
 
 layout(push_constant, std140) uniform Push {
@@ -126,8 +131,11 @@ void main() {
   bool goodSpan = directionN ? ((lumaEndN < 0.0) != lumaMLTZero) : ((lumaEndP < 0.0) != lumaMLTZero);
   float pixelOffset = -dst / (dstN + dstP) + 0.5;
   float offset = max(goodSpan ? pixelOffset : 0.0, subpixH);
-  vec2 pos = posM;
-  if (horzSpan) pos.y += offset * lengthSign;
-  else pos.x += offset * lengthSign;
-  outColor = vec4(textureLod(ldr, pos, 0.0).rgb, 1.0);
+  // FXAA 3.11 takes one bilinear tap at the shifted position, which blends the sRGB-encoded
+  // values; here the same blend of this pixel and its neighbour across the edge is taken in
+  // linear light, as the display (and a supersampled render's box filter) mixes them: an
+  // encoded blend darkens a bright edge against the dark background.
+  vec2 across = horzSpan ? vec2(0.0, lengthSign) : vec2(lengthSign, 0.0);
+  vec3 neighbour = textureLod(ldr, posM + across, 0.0).rgb;
+  outColor = vec4(srgbEncode(mix(srgbDecode(rgbyM.rgb), srgbDecode(neighbour), offset)), 1.0);
 }

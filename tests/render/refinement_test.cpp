@@ -91,8 +91,9 @@ TEST_F(RenderTest, AChangedStateRestartsTheAccumulation) {
 }
 
 TEST_F(RenderTest, RefinementAntiAliasesTheOutline) {
-  // SSS and bloom off so that only geometry edges differ between the frames.
-  const std::string open = R"({"sss":{"enabled":false},"bloom":{"enabled":false})";
+  // SSS and bloom off so that only geometry edges differ between the frames; no single-frame
+  // anti-aliasing, so that the 1-sample frame shows the aliased outline the jitter resolves.
+  const std::string open = R"({"sss":{"enabled":false},"bloom":{"enabled":false},"post":{"aa":"none"})";
   const std::string patch = open + "}";
   Classes cls = classify(open, kW, kH);
   Image one = renderSamples(patch, 1);
