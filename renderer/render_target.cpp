@@ -22,7 +22,6 @@ RenderTarget::Impl::Impl(const vkx::Context& ctx, uint32_t width, uint32_t heigh
   bloomB = vkx::createImage(ctx, {bloomExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_b"});
   output = vkx::createImage(ctx, {extent, fmt::kOutput, U::eColorAttachment | U::eTransferSrc | U::eSampled, 1,
                                   vk::ImageAspectFlagBits::eColor, "output"});
-  ldr = vkx::createImage(ctx, {extent, fmt::kOutput, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "ldr"});
   accum = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "accum"});
   for (auto& buffer : readback)
     buffer = vkx::createBuffer(ctx, vk::DeviceSize(width) * height * 4, vk::BufferUsageFlagBits::eTransferDst, true);
@@ -56,7 +55,7 @@ vkx::Image& RenderTarget::Impl::shadowMap(const vkx::Context& ctx, size_t light,
 uint64_t RenderTarget::Impl::memoryBytes() const {
   uint64_t total = 0;
   for (const vkx::Image* img : {&diffuse, &specular, &linearDepth, &depth, &sssA, &sssB,
-                                &bloomA, &bloomB, &output, &ldr, &accum})
+                                &bloomA, &bloomB, &output, &accum})
     total += img->bytes;
   for (const vkx::Image& map : shadowMaps) total += map.bytes;
   for (const vkx::Buffer* buf : {&readback[0], &readback[1], &frameUniforms, &kernel}) total += buf->bytes;

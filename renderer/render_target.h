@@ -37,6 +37,10 @@ struct RenderTarget::Impl {
   vkx::Image depth;        // D32F
   // SSS intermediate (full resolution); the passes write their result back into `diffuse`.
   vkx::Image sssA;
+  // The composite's copy for the anti-aliasing pass (sRGB-encoded colour, luma in alpha;
+  // fxaa_pass.h): sssA, free once SSS has run, so that FXAA costs no memory (a 720p session
+  // must stay within 64 MiB).
+  vkx::Image& antiAliasingSource() { return sssA; }
   // The six-Gaussian cascade's second intermediate, created when that mode is first used.
   vkx::Image sssB;
   void sixGaussianScratch(const vkx::Context& ctx);
@@ -46,9 +50,6 @@ struct RenderTarget::Impl {
   // Tone-mapped sRGB output and its host-visible copies: two, used in turn, so that a frame can
   // be encoded from one while the next frame is rendered into the other.
   vkx::Image output;
-  // The composite's output again, luma in alpha (RGBA8): what FXAA reads and what refinement
-  // accumulates, so that refined stills average un-anti-aliased samples.
-  vkx::Image ldr;
   // Progressive refinement: the running mean of a still's samples (RGBA16F, linear light,
   // tone-mapped), `accumSamples` samples of the state `accumKey`.
   vkx::Image accum;

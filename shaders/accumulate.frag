@@ -1,8 +1,7 @@
 #version 450
 // Progressive refinement, step 1: adds one sample to the running mean of a still's samples.
-// The sample is the composite's copy before anti-aliasing (target.ldr: tone-mapped,
-// sRGB-encoded RGBA8; the jitter is the refinement's anti-aliasing), decoded to linear light:
-// the mean is taken after tone mapping, in linear light, as a supersampled render that is
+// The sample is the composite's output (tone-mapped, sRGB-encoded RGBA8), decoded to linear
+// light: the mean is taken after tone mapping, in linear light, as a supersampled render that is
 // box-filtered in linear light would be (a bright highlight then weighs what it shows, not its
 // HDR value, so edges against it resolve), and before the sRGB encoding. The blend state makes
 // the target lerp(mean, sample, 1/n).

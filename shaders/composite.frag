@@ -27,8 +27,8 @@ vec3 tonemap(vec3 c) {
 
 layout(location = 0) in vec2 inUv;
 layout(location = 0) out vec4 outColor;
-// The same image for the anti-aliasing pass and the accumulation (which must not see the
-// anti-aliased one): sRGB-encoded colour, its luma in alpha (what FXAA judges edges by).
+// The same image for the anti-aliasing pass (which cannot read the image it writes):
+// sRGB-encoded colour, its luma in alpha (what FXAA judges edges by).
 layout(location = 1) out vec4 outLdr;
 
 void emit(vec3 srgb) {

@@ -1,8 +1,8 @@
 #version 450
 // Single-frame anti-aliasing: FXAA 3.11 (Timothy Lottes, NVIDIA 2011), its "quality" variant
 // (FxaaPixelShader with FXAA_PC 1), preset 39 (12 search steps). It reads the composite's
-// un-anti-aliased copy (`ldr`: tone-mapped sRGB-encoded colour, perceptual luma in alpha,
-// written by composite.frag as a second attachment) and writes the final image; the pass runs
+// copy (`ldr`: tone-mapped sRGB-encoded colour, perceptual luma in alpha, RGBA16F, written by
+// composite.frag as a second attachment) and writes the final image; the pass runs
 // only inside the geometry's screen rectangle (fxaa_pass.cpp), outside it the composite's own
 // output stays. Luma is taken from the sRGB-encoded values, as FXAA expects (edges are judged
 // as they are seen). One change from FXAA 3.11: its final bilinear tap blends sRGB-encoded values;
@@ -19,7 +19,7 @@
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
-layout(set = 0, binding = 0) uniform sampler2D ldr;  // RGBA8 UNORM, bilinear, clamped
+layout(set = 0, binding = 0) uniform sampler2D ldr;  // RGBA16F, bilinear, clamped
 
 layout(push_constant, std140) uniform Push {
   vec2 rcpFrame;            // 1 / the frame's size in pixels
@@ -52,10 +52,9 @@ void main() {
   float rangeMax = max(max(lumaN, lumaW), max(lumaE, max(lumaS, lumaM)));
   float rangeMin = min(min(lumaN, lumaW), min(lumaE, min(lumaS, lumaM)));
   float range = rangeMax - rangeMin;
-  if (range < max(pc.edgeThresholdMin, rangeMax * pc.edgeThreshold)) {
-    outColor = vec4(rgbyM.rgb, 1.0);
-    return;
-  }
+  // No edge: the output keeps the composite's own pixel (the copy here is RGBA16F, whose
+  // rounding could move an 8-bit code), and the write is saved.
+  if (range < max(pc.edgeThresholdMin, rangeMax * pc.edgeThreshold)) discard;
 
   float lumaNW = lumaOff(posM, ivec2(-1, -1));
   float lumaSE = lumaOff(posM, ivec2(1, 1));

@@ -13,8 +13,8 @@ class AccumulatePass {
  public:
   explicit AccumulatePass(const vkx::Context& ctx);
 
-  // Adds target.ldr (the composite of sample `n`, counting from 1, before anti-aliasing: the
-  // jitter is the refinement's anti-aliasing) to target.accum: n = 1 replaces what accum held.
+  // Adds target.output (the composite of sample `n`, counting from 1) to target.accum: n = 1
+  // replaces what accum held.
   void accumulate(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers, uint32_t n) const;
   // target.accum -> target.output (sRGB-encoded RGBA8).
   void resolve(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers) const;

@@ -20,7 +20,7 @@ vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::
   spec.add(int32_t(view));
   return vkx::PipelineBuilder(device, "fullscreen.vert", "composite.frag")
       .fragmentSpec(spec)
-      .colorFormats({fmt::kOutput, fmt::kOutput})
+      .colorFormats({fmt::kOutput, fmt::kHdr})
       .build(layout);
 }
 
@@ -37,7 +37,7 @@ void CompositePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samp
                            vkx::Image& bloom, DebugView view, float bloomIntensity, const PostParams& post) const {
   const auto& cmd = rec.cmd();
   readAsTextures(cmd, {&diffuse, &t.specular, &bloom, &t.linearDepth});
-  beginRendering(cmd, {{&t.output}, {&t.ldr}});
+  beginRendering(cmd, {{&t.output}, {&t.antiAliasingSource()}});
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipelines_.at(static_cast<size_t>(view)));
   vk::DescriptorImageInfo d = sampled(s.nearestClamp, diffuse), sp = sampled(s.nearestClamp, t.specular),
                           b = sampled(s.linearClamp, bloom), z = sampled(s.nearestClamp, t.linearDepth);

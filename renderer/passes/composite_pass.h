@@ -1,5 +1,6 @@
-// Composite: diffuse (after SSS) + specular + bloom, Reinhard, sRGB, into the RGBA8 output and
-// its un-anti-aliased copy target.ldr (luma in alpha; fxaa_pass.h); or one debug channel. One pipeline per debug view (specialisation constant).
+// Composite: diffuse (after SSS) + specular + bloom, Reinhard, sRGB, into the RGBA8 output and a
+// copy for the anti-aliasing pass (target.antiAliasingSource(), luma in alpha; fxaa_pass.h);
+// or one debug channel. One pipeline per debug view (specialisation constant).
 #pragma once
 
 #include <array>

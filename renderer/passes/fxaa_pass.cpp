@@ -42,12 +42,13 @@ void FxaaPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers&
   const int32_t y1 = std::min(h, rect.y + int32_t(rect.height) + kMarginPx);
   if (x1 <= x0 || y1 <= y0) return;
   const auto& cmd = rec.cmd();
-  readAsTextures(cmd, {&t.ldr});
+  vkx::Image& source = t.antiAliasingSource();
+  readAsTextures(cmd, {&source});
   // Keep: outside the rectangle the output holds the composite's pixels.
   beginRendering(cmd, {{&t.output, ColorAttachment::Load::Keep}}, nullptr, DepthLoad::Clear,
                  vk::Rect2D{{x0, y0}, {uint32_t(x1 - x0), uint32_t(y1 - y0)}});
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline_);
-  vk::DescriptorImageInfo ldr = sampled(s.linearClamp, t.ldr);
+  vk::DescriptorImageInfo ldr = sampled(s.linearClamp, source);
   vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, ldr)};
   cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
   cmd.pushConstants<FxaaPush>(*layout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0,

@@ -1,7 +1,9 @@
 // Single-frame anti-aliasing (post.aa "fxaa"): FXAA 3.11 quality (shaders/fxaa.frag) from the
-// composite's un-anti-aliased copy (target.ldr) into target.output, only inside a rectangle:
+// composite's copy (target.antiAliasingSource()) into target.output, only inside a rectangle:
 // outside the geometry's screen rectangle there is no geometric edge, and the composite already
-// wrote those pixels of the output. Run on frames that hold one sample and show the final view.
+// wrote those pixels of the output. Run on frames that hold one sample and show the final view,
+// after the accumulation has taken the composite's output (refinement averages samples before
+// anti-aliasing: the jitter is its anti-aliasing).
 #pragma once
 
 #include "passes/pass_common.h"
@@ -19,7 +21,7 @@ class FxaaPass {
 
   explicit FxaaPass(const vkx::Context& ctx);
 
-  // target.ldr -> target.output within `rect` grown by kMarginPx (clamped to the target).
+  // target.antiAliasingSource() -> target.output within `rect` grown by kMarginPx (clamped to the target).
   void record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers, const PixelRect& rect) const;
 
  private:

@@ -53,7 +53,8 @@ TEST_F(Pipeline, IdenticalParametersGiveIdenticalBytes) {
 void expectSssOnlyOnSkin(const std::string& mode, bool objects) {
   const uint32_t w = 192, h = 108;
   std::string scene = objects ? R"(,"scene":{"sphere":true,"teapot":true})" : "";
-  std::string base = R"({"bloom":{"enabled":false})" + scene;
+  // No anti-aliasing either: FXAA blends the skin's changed outline into its neighbours.
+  std::string base = R"({"bloom":{"enabled":false},"post":{"aa":"none"})" + scene;
   Image off = RenderTest::render(base + R"(,"sss":{"enabled":false}})", w, h);
   Image on = RenderTest::render(base + R"(,"sss":{"enabled":true,"mode":")" + mode + "\"}}", w, h);
   Classes cls = classify(base, w, h);

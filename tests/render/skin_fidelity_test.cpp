@@ -130,7 +130,8 @@ TEST_F(SkinFidelity, BackLitEarIsRedderWithTransmittance) {
 // skin), and skin next to them no longer takes their colour — the seed's halo is gone.
 TEST_F(SkinFidelity, FollowSurfaceRemovesTheHalo) {
   const uint32_t w = 256, h = 144;
-  std::string base = R"({"camera":{"yaw":-28},"scene":{"sphere":true},"bloom":{"enabled":false},"sss":{)";
+  // post.aa none: FXAA would blend the skin's changed outline into the sphere and background.
+  std::string base = R"({"camera":{"yaw":-28},"scene":{"sphere":true},"bloom":{"enabled":false},"post":{"aa":"none"},"sss":{)";
   Image off = render(base + R"("enabled":false}})", w, h);
   Image follow = render(base + R"("follow_surface":true}})", w, h);
   Image seed = render(base + R"("follow_surface":false}})", w, h);
