@@ -36,6 +36,11 @@ struct RenderTarget::Impl {
   vkx::Image depth;        // D32F
   // SSS intermediate (full resolution); the passes write their result back into `diffuse`.
   vkx::Image sssA;
+  // The composite's copy for the anti-aliasing pass (fxaa_pass.h): the output's sRGB-encoded
+  // colour with luma in alpha, RGBA8 like the output (FXAA reads it about 9 times per pixel:
+  // an 8-bit image costs lavapipe about 60 % of a half-float one).
+  vkx::Image ldr;
+  vkx::Image& antiAliasingSource() { return ldr; }
   // The six-Gaussian cascade's second intermediate, created when that mode is first used.
   vkx::Image sssB;
   void sixGaussianScratch(const vkx::Context& ctx);

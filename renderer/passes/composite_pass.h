@@ -1,4 +1,5 @@
-// Composite: diffuse (after SSS) + specular + bloom, Reinhard, sRGB, into the RGBA8 output;
+// Composite: diffuse (after SSS) + specular + bloom, Reinhard, sRGB, into the RGBA8 output and a
+// copy for the anti-aliasing pass (target.antiAliasingSource(), luma in alpha; fxaa_pass.h);
 // or one debug channel. One pipeline per debug view (specialisation constant).
 #pragma once
 
