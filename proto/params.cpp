@@ -294,6 +294,7 @@ RenderParams fromValidatedJson(const json& j) {
   p.stream.interactiveScale = stream.at("interactive_scale").get<double>();
   p.stream.interactiveQuality = stream.at("interactive_quality").get<int>();
   p.stream.stillAfterMs = stream.at("still_after_ms").get<int>();
+  p.stream.stillSamples = stream.at("still_samples").get<int>();
   p.time = j.at("time").get<double>();
   return p;
 }
@@ -498,7 +499,8 @@ nlohmann::json toJson(const RenderParams& p) {
       {"stream",
        {{"interactive_scale", p.stream.interactiveScale},
         {"interactive_quality", p.stream.interactiveQuality},
-        {"still_after_ms", p.stream.stillAfterMs}}},
+        {"still_after_ms", p.stream.stillAfterMs},
+        {"still_samples", p.stream.stillSamples}}},
       {"time", p.time},
   };
 }

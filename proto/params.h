@@ -102,11 +102,12 @@ struct PostParams {
 };
 
 // WebSocket streaming (not used by the renderer): reduced frames while the user interacts,
-// then one full-size still.
+// then one full-size still, refined while the view rests until it holds stillSamples samples.
 struct StreamParams {
   double interactiveScale = 0.35;
   int interactiveQuality = 50;
   int stillAfterMs = 150;
+  int stillSamples = 16;  // 1..64 (Renderer::kMaxSamples); 1 = no refinement
   bool operator==(const StreamParams&) const = default;
 };
 

@@ -21,11 +21,13 @@ add_library(sss_server_core STATIC
   log.cpp
   metrics.cpp
   protocol.cpp
+  refinement.cpp
   render_service.cpp
   request_handler.cpp
   server_options.cpp
   session_registry.cpp
   static_files.cpp
+  websocket_refinement.cpp
   websocket_session.cpp)
 target_include_directories(sss_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sss_server_core

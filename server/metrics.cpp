@@ -34,6 +34,9 @@ std::vector<double> secondsBuckets() {
   return {0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0};
 }
 
+// Samples of a converged still: 2..Renderer::kMaxSamples (64).
+std::vector<double> samplesBuckets() { return {2, 4, 8, 16, 32, 64}; }
+
 }  // namespace
 
 Histogram::Histogram(std::vector<double> bounds)
@@ -74,7 +77,8 @@ void Histogram::writeSeries(std::string& out, const std::string& name, const std
 }
 
 Metrics::Metrics()
-    : renderSeconds(secondsBuckets()),
+    : convergedStillSamples(samplesBuckets()),
+      renderSeconds(secondsBuckets()),
       encodeSeconds(secondsBuckets()),
       queueSeconds(secondsBuckets()),
       sendSeconds(secondsBuckets()) {}
@@ -132,6 +136,14 @@ std::string Metrics::prometheusText(const MetricsExtras& extras) const {
   writeScalar(out, "sssd_scenes_reused_total", "counter",
               "Frames that reused the previous G-buffer and SSS (only post-processing changed).",
               u(scenesReused.value()));
+  writeScalar(out, "sssd_frames_refinement_total", "counter",
+              "Refined stills sent: the resting state rendered again with more samples (2, 4, 8 ...).",
+              u(framesRefinement.value()));
+  writeScalar(out, "sssd_refinement_samples_total", "counter",
+              "Refinement samples rendered, sent or accumulated only.", u(refinementSamples.value()));
+  writeScalar(out, "sssd_refinements_cancelled_total", "counter",
+              "Refinements stopped by an update before they reached stream.still_samples.",
+              u(refinementsCancelled.value()));
   writeScalar(out, "sssd_render_target_bytes", "gauge",
               "Device memory held by the render targets of all clients (images and buffers).",
               u(extras.renderTargetBytes));
@@ -159,6 +171,8 @@ std::string Metrics::prometheusText(const MetricsExtras& extras) const {
   renderSeconds.write(out, "sssd_render_seconds", "Time in Renderer::render per frame.");
   encodeSeconds.write(out, "sssd_encode_seconds", "Time encoding one frame (JPEG or PNG).");
   queueSeconds.write(out, "sssd_queue_seconds", "Time a render job waited for the render thread.");
+  convergedStillSamples.write(out, "sssd_converged_still_samples",
+                              "Samples of each still refined until it reached stream.still_samples.");
   sendSeconds.write(out, "sssd_send_seconds",
                     "Time from a WebSocket frame being queued to its write completing.");
   {

@@ -80,6 +80,10 @@ class Metrics {
   Counter wsBytesSent;
   Counter httpBytesSent;
   Counter scenesReused;       // frames that reused the G-buffer and SSS (post-only change)
+  Counter framesRefinement;       // refined stills sent (2, 4, 8 ... samples)
+  Counter refinementSamples;      // refinement steps rendered (sent or accumulated only)
+  Counter refinementsCancelled;   // refinements an update stopped before they converged
+  Histogram convergedStillSamples;  // samples of each still refined to stream.still_samples
   Histogram renderSeconds;
   Histogram encodeSeconds;
   Histogram queueSeconds;

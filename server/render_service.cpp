@@ -40,8 +40,10 @@ void RenderService::submit(ClientId client, RenderRequest request, RenderCallbac
   {
     std::lock_guard lock(mutex_);
     if (!stopping_) {
-      replaced = scheduler_.submit(client, Pending{std::move(request), std::move(done),
-                                                   Clock::now(), std::move(rendered)});
+      const auto priority = request.background ? Priority::Background : Priority::Normal;
+      Pending job{std::move(request), std::move(done), Clock::now(), std::move(rendered)};
+      job.step = job.request.samples;  // the target holds the samples before: one step
+      replaced = scheduler_.submit(client, std::move(job), priority);
       cv_.notify_one();
       done = nullptr;
     }
@@ -66,13 +68,23 @@ void RenderService::closeClient(ClientId client) {
   }
 }
 
+bool RenderService::withdraw(ClientId client) {
+  std::optional<Pending> dropped;
+  {
+    std::lock_guard lock(mutex_);
+    dropped = scheduler_.remove(client);
+  }
+  return dropped.has_value();  // destroyed here, outside the lock (see submit)
+}
+
 bool RenderService::submitOneShot(RenderRequest request, RenderCallback done) {
   std::lock_guard lock(mutex_);
   if (stopping_ || oneShotPending_ >= maxQueuedOneShot_) return false;
   const ClientId key = nextId_++;
   oneShot_.insert(key);
   ++oneShotPending_;
-  scheduler_.submit(key, Pending{std::move(request), std::move(done), Clock::now()});
+  const auto priority = request.background ? Priority::Background : Priority::Normal;
+  scheduler_.submit(key, Pending{std::move(request), std::move(done), Clock::now()}, priority);
   cv_.notify_one();
   return true;
 }
@@ -113,14 +125,18 @@ void RenderService::renderLoop(const RendererConfig& config, std::promise<void>&
     std::optional<std::pair<ClientId, Pending>> job;
     {
       std::unique_lock lock(mutex_);
+      // Refinement waits while a normal frame is being encoded: its client submits its next
+      // frame any moment now (encoded() wakes us when that is over).
+      const auto background = [&] { return normalEncodes_ == 0; };
       cv_.wait(lock, [&] {
-        return !toRelease_.empty() || !retired_.empty() || scheduler_.hasRunnable() ||
+        return !toRelease_.empty() || !retired_.empty() || scheduler_.hasRunnable(background()) ||
                (stopping_ && scheduler_.idle() && encoding_.empty());
       });
       release.swap(toRelease_);
       retired.swap(retired_);
-      job = scheduler_.next();
-      if (job && oneShot_.count(job->first)) --oneShotPending_;
+      job = scheduler_.next(background());
+      // A one-shot job stops counting as queued once its first step starts.
+      if (job && oneShot_.count(job->first) && job->second.step == 1) --oneShotPending_;
       if (!job && release.empty() && stopping_ && scheduler_.idle() && encoding_.empty()) break;
     }
     retired.clear();  // here, on the render thread, where targets may be destroyed
@@ -143,8 +159,14 @@ void RenderService::renderLoop(const RendererConfig& config, std::promise<void>&
 
 void RenderService::renderOne(ClientId key, Pending job) {
   RenderResult result;
-  result.queueMs = msSince(job.submitted);
+  if (job.queueMs < 0) job.queueMs = msSince(job.submitted);
+  result.queueMs = job.queueMs;
   const RenderRequest& req = job.request;
+  const bool lastStep = job.step >= req.samples;
+  FrameOptions options;
+  options.samples = job.step;
+  options.readback = lastStep && req.readback;
+  options.interactive = req.interactive;
   Frame frame;
   try {
     if (deviceLost_) throw RendererError("the Vulkan device was lost earlier: ErrorDeviceLost");
@@ -157,8 +179,9 @@ void RenderService::renderOne(ClientId key, Pending job) {
     }
     const auto start = Clock::now();
     faults::beforeRender();
-    frame = renderer_->render(*target, req.params);
-    result.renderMs = msSince(start);
+    frame = renderer_->render(*target, req.params, options);
+    job.renderMs += msSince(start);
+    result.renderMs = job.renderMs;
   } catch (const std::exception& e) {
     targets_.erase(key);
     validationMessages_ = renderer_->validationMessageCount();
@@ -179,14 +202,26 @@ void RenderService::renderOne(ClientId key, Pending job) {
   if (frame.sceneReused) metrics_.scenesReused.inc();
   for (const auto& pass : frame.passes) metrics_.observePass(pass.name, pass.gpuMs / 1000.0);
   updateTargetBytes();
+  if (!lastStep) return requeueStep(key, std::move(job));
   result.width = frame.width;
   result.height = frame.height;
+  result.samples = frame.samples;
+  if (!options.readback) {
+    // Accumulated only: no pixels to encode. The client hears of it at once, so it can submit
+    // the next sample.
+    accumulated(key);
+    if (job.rendered) job.rendered();
+    result.ok = true;
+    job.done(std::move(result));
+    return;
+  }
 
   // The next frame of a persistent client may render now, into the other readback buffer,
   // unless two of its frames would then be encoding.
   {
     std::lock_guard lock(mutex_);
     const int encoding = ++encoding_[key];
+    if (!req.background) ++normalEncodes_;
     if (job.rendered && !oneShot_.count(key) && encoding < 2) {
       scheduler_.finish(key);
       cv_.notify_one();
@@ -202,7 +237,8 @@ void RenderService::renderOne(ClientId key, Pending job) {
   task.height = frame.height;
   task.format = req.format;
   task.quality = req.quality;
-  task.done = [this, key, result = std::move(result), done = std::move(job.done), target = targets_[key]](
+  task.done = [this, key, background = req.background, result = std::move(result),
+               done = std::move(job.done), target = targets_[key]](
                   std::vector<uint8_t> bytes, double ms, std::string error) mutable {
     result.encodeMs = ms;
     metrics_.encodeSeconds.observe(ms / 1000.0);
@@ -214,7 +250,7 @@ void RenderService::renderOne(ClientId key, Pending job) {
       result.errorCode = "encode_failed";
     }
     // The pixels are no longer needed: let the key render again before we hand over.
-    encoded(key, std::move(target));
+    encoded(key, std::move(target), background);
     done(std::move(result));
   };
   encoder_->encode(std::move(task));
@@ -234,9 +270,27 @@ void RenderService::finished(ClientId key) {
   cv_.notify_one();
 }
 
-void RenderService::encoded(ClientId key, std::shared_ptr<RenderTarget> target) {
+void RenderService::requeueStep(ClientId key, Pending job) {
+  std::lock_guard lock(mutex_);
+  ++job.step;
+  scheduler_.finish(key);
+  // Behind everyone waiting now: round robin, one sample a turn.
+  const auto priority = job.request.background ? Priority::Background : Priority::Normal;
+  scheduler_.submit(key, std::move(job), priority);
+  cv_.notify_one();
+}
+
+void RenderService::accumulated(ClientId key) {
+  std::lock_guard lock(mutex_);
+  scheduler_.finish(key);
+  maybeReleaseLocked(key);
+  cv_.notify_one();
+}
+
+void RenderService::encoded(ClientId key, std::shared_ptr<RenderTarget> target, bool background) {
   std::lock_guard lock(mutex_);
   retired_.push_back(std::move(target));
+  if (!background) --normalEncodes_;
   auto it = encoding_.find(key);
   const int left = it == encoding_.end() ? 0 : --it->second;
   if (it != encoding_.end() && left == 0) encoding_.erase(it);
@@ -250,7 +304,7 @@ void RenderService::encoded(ClientId key, std::shared_ptr<RenderTarget> target) 
 
 void RenderService::maybeReleaseLocked(ClientId key) {
   if (!oneShot_.count(key) && !closed_.count(key)) return;
-  if (scheduler_.isBusy(key) || encoding_.count(key)) return;
+  if (scheduler_.isBusy(key) || scheduler_.hasPending(key) || encoding_.count(key)) return;
   oneShot_.erase(key);
   closed_.erase(key);
   toRelease_.push_back(key);

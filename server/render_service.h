@@ -12,6 +12,14 @@
 // An encode keeps its target alive (a resize may replace it meanwhile); targets are always
 // destroyed on the render thread. Results reach the client through its RenderCallback, on an
 // encoder thread: the client posts them to its own strand.
+//
+// Samples and priorities (progressive refinement): a job may ask for N samples. A persistent
+// client refines one sample per job (it submits N = 2, 3, ... while its state rests); a one-shot
+// job of N samples is rendered one sample per turn, put back in line after each, so a 64-sample
+// HTTP render never holds the renderer for more than one sample. A job without readback is
+// accumulated only: no encode, its result comes back at once. Background jobs (refinement) run
+// only when no normal job is runnable and no normal frame is being encoded: that client is about
+// to ask for its next frame, and a refinement sample started now would make it wait.
 #pragma once
 
 #include <atomic>
@@ -64,6 +72,9 @@ class RenderService {
   void submit(ClientId client, RenderRequest request, RenderCallback done, RenderedCallback rendered = nullptr);
   // Drops the client's pending job; its target is freed once its in-flight frame is encoded.
   void closeClient(ClientId client);
+  // Drops the client's pending job if it has not started (a refinement step made stale by an
+  // update); true when it was dropped: then neither of its callbacks will be called.
+  bool withdraw(ClientId client);
 
   // A one-shot render (HTTP). False when maxQueuedOneShot renders are already waiting or the
   // service is stopping: the caller answers 503.
@@ -85,6 +96,11 @@ class RenderService {
     RenderCallback done;
     std::chrono::steady_clock::time_point submitted;
     RenderedCallback rendered;
+    // The samples this turn renders: request.samples for a persistent client (one step), 1, 2,
+    // ... request.samples for a one-shot job, which goes back in line after each.
+    uint32_t step = 1;
+    double queueMs = -1;  // of the first step
+    double renderMs = 0;  // of the steps so far
   };
 
   void renderLoop(const RendererConfig& config, std::promise<void>& ready);
@@ -94,7 +110,11 @@ class RenderService {
   void finished(ClientId key);
   // From an encoder thread: one of the key's frames is encoded; `target` goes back to the
   // render thread to be dropped there.
-  void encoded(ClientId key, std::shared_ptr<RenderTarget> target);
+  void encoded(ClientId key, std::shared_ptr<RenderTarget> target, bool background);
+  // On the render thread, a one-shot job's step done: the next step goes back in line.
+  void requeueStep(ClientId key, Pending job);
+  // On the render thread, a step without readback done: the key may render again at once.
+  void accumulated(ClientId key);
   // With mutex_ held: a closed or one-shot key with nothing rendering or encoding is released.
   void maybeReleaseLocked(ClientId key);
 
@@ -112,6 +132,7 @@ class RenderService {
   std::vector<ClientId> toRelease_;       // targets the render thread must destroy
   std::unordered_map<ClientId, int> encoding_;     // frames being encoded, per key
   std::unordered_set<ClientId> awaitingEncode_;    // keys kept busy until an encode finishes
+  int normalEncodes_ = 0;  // frames of normal-priority jobs being encoded (background gate)
   std::vector<std::shared_ptr<RenderTarget>> retired_;  // references to drop on the render thread
   size_t oneShotPending_ = 0;
   size_t maxQueuedOneShot_ = 8;

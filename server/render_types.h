@@ -19,6 +19,15 @@ struct RenderRequest {
   uint32_t height = 360;
   ImageFormat format = ImageFormat::Jpeg;
   int quality = 85;  // JPEG only
+  // Samples the image holds (1..Renderer::kMaxSamples). A persistent client's target that holds
+  // samples - 1 of an equal state renders one more (a refinement step); a one-shot render is
+  // rendered one sample per turn on the renderer, so it never holds others up for long.
+  uint32_t samples = 1;
+  // false: accumulate only, nothing is read back or encoded; the result comes back with ok and
+  // no image (a refinement step nobody is shown).
+  bool readback = true;
+  bool interactive = false;  // the renderer's cheaper tier, for transient frames (drags)
+  bool background = false;   // lowest priority: rendered only when nothing else waits
 };
 
 struct RenderResult {
@@ -29,6 +38,7 @@ struct RenderResult {
   std::vector<uint8_t> image;  // encoded bytes
   uint32_t width = 0;
   uint32_t height = 0;
+  uint32_t samples = 1;  // what the image holds
   double queueMs = 0;   // submit -> render start
   double renderMs = 0;  // Renderer::render wall time
   double encodeMs = 0;

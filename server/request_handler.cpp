@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "protocol.h"
+#include "renderer.h"
 #include "static_files.h"
 
 namespace sss::server {
@@ -151,9 +152,10 @@ std::variant<RenderRequest, ParamError> parseRenderBody(std::string_view body,
   if (!j.is_object()) return perr("wrong_type", "", "the request body must be a JSON object");
   for (const auto& [key, value] : j.items())
     if (key != "params" && key != "width" && key != "height" && key != "format" &&
-        key != "quality")
+        key != "quality" && key != "samples")
       return perr("unknown_field", key,
-                  "unknown field '" + key + "' (expected params, width, height, format, quality)");
+                  "unknown field '" + key +
+                      "' (expected params, width, height, format, quality, samples)");
 
   RenderRequest r;
   if (auto p = j.find("params"); p != j.end() && !p->is_null()) {
@@ -187,6 +189,13 @@ std::variant<RenderRequest, ParamError> parseRenderBody(std::string_view body,
       return *e;
     }
     r.quality = static_cast<int>(quality);
+  }
+  if (auto n = j.find("samples"); n != j.end()) {
+    if (auto e = readSize(j, "samples", 1, Renderer::kMaxSamples, r.samples)) {
+      e->message = "'samples' must be an integer in 1.." + std::to_string(Renderer::kMaxSamples) +
+                   " (the samples the image accumulates)";
+      return *e;
+    }
   }
   return r;
 }

@@ -160,6 +160,7 @@ void WebSocketSession::markDirty() {
   // The state that was waiting for a frame will now never get one of its own.
   if (dirty_) ctx_.metrics.updatesCoalesced.inc();
   dirty_ = true;
+  cancelStaleRefinement();
   maybe_render();
 }
 
@@ -191,31 +192,53 @@ void WebSocketSession::on_still(beast::error_code ec) {
   maybe_render();
 }
 
-void WebSocketSession::maybe_render() {
-  if (!open_ || closeRequested_ || renderInFlight_ || !dirty_) return;
+WebSocketSession::FrameState WebSocketSession::nextFrameState(bool& interactive) const {
   // Interactive frames: reduced size and quality (at least the renderer's minimum size).
   FrameState state{params_, width_, height_, quality_};
   state.params.stream = {};  // how frames are streamed does not change what they show
-  const bool interactive = interacting_ && params_.stream.interactiveScale < 1.0;
+  interactive = interacting_ && params_.stream.interactiveScale < 1.0;
   if (interactive) {
     const double scale = params_.stream.interactiveScale;
     state.width = std::max<uint32_t>(Renderer::kMinSize, uint32_t(std::lround(width_ * scale)));
     state.height = std::max<uint32_t>(Renderer::kMinSize, uint32_t(std::lround(height_ * scale)));
     state.quality = params_.stream.interactiveQuality;
   }
+  return state;
+}
+
+void WebSocketSession::maybe_render() {
+  if (!open_ || closeRequested_ || renderInFlight_) return;
+  if (!dirty_) return maybe_refine();
+  bool interactive = false;
+  FrameState state = nextFrameState(interactive);
   if (params_.light.animate) {
     state.params.time = ctx_.clockSeconds();
   } else if (lastSubmitted_ && *lastSubmitted_ == state) {
     dirty_ = false;  // the client already has (or is about to get) exactly this frame
     ctx_.metrics.rendersSkipped.inc();
     if (std::exchange(unanswered_, false)) sendText(unchangedMessage(lastSeq_));
-    return;
+    return maybe_refine();  // a refinement of this very state goes on
   }
+  if (!mayStartRender()) return;
 
+  dirty_ = false;
+  lastSubmitted_ = state;
+  unanswered_ = false;
+  RenderRequest request{state.params, state.width, state.height, ImageFormat::Jpeg, state.quality};
+  request.interactive = interactive;
+  // A full-size still is refined while the state rests; an animated light never rests.
+  if (interactive || params_.light.animate)
+    refinement_.cancel();
+  else
+    refinement_.begin(static_cast<uint32_t>(params_.stream.stillSamples));
+  submitRender(std::move(request), interactive, RefinementStep{});
+}
+
+bool WebSocketSession::mayStartRender() {
   // Backpressure: render only if nothing waits behind the frame being written (if any), and
   // at most one frame is being encoded (this render overlaps its encoding).
   const size_t waiting = framesQueued_ - ((writing_ && queue_.front().binary) ? 1 : 0);
-  if (waiting > 0 || encoding_.size() > 1) return;
+  if (waiting > 0 || encoding_.size() > 1) return false;
 
   const auto now = std::chrono::steady_clock::now();
   const auto minGap = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -229,24 +252,24 @@ void WebSocketSession::maybe_render() {
         if (!ec) self->maybe_render();
       });
     }
-    return;
+    return false;
   }
+  return true;
+}
 
-  lastRenderStart_ = now;
-  dirty_ = false;
+void WebSocketSession::submitRender(RenderRequest request, bool interactive, RefinementStep step) {
+  lastRenderStart_ = std::chrono::steady_clock::now();
   renderInFlight_ = true;
-  lastSubmitted_ = state;
-  unanswered_ = false;
-  RenderRequest request{state.params, state.width, state.height, ImageFormat::Jpeg, state.quality};
   const uint64_t ordinal = ++submitted_;
   auto ex = ws_.get_executor();
   ctx_.render.submit(
       client_, std::move(request),
       [self = shared_from_this(), ex, seq = lastSeq_, interactive, view = std::pair(width_, height_),
-       ordinal](RenderResult result) {
+       ordinal, step](RenderResult result) {
         // Encoder thread: hop onto our strand before touching anything.
-        net::post(ex, [self = std::move(self), seq, interactive, view, ordinal, result = std::move(result)]() mutable {
-          self->on_frame(std::move(result), seq, interactive, view, ordinal);
+        net::post(ex, [self = std::move(self), seq, interactive, view, ordinal, step,
+                       result = std::move(result)]() mutable {
+          self->on_frame(std::move(result), seq, interactive, view, ordinal, step);
         });
       },
       [self = shared_from_this(), ex, ordinal] {
@@ -264,7 +287,8 @@ void WebSocketSession::on_rendered(uint64_t ordinal) {
 }
 
 void WebSocketSession::on_frame(RenderResult result, uint32_t seq, bool interactive,
-                                std::pair<uint32_t, uint32_t> view, uint64_t ordinal) {
+                                std::pair<uint32_t, uint32_t> view, uint64_t ordinal,
+                                RefinementStep step) {
   // A frame that rendered was announced by on_rendered and has been encoding since; one whose
   // render failed (or never started) is still the render in flight.
   if (auto it = std::find(encoding_.begin(), encoding_.end(), ordinal); it != encoding_.end())
@@ -273,6 +297,11 @@ void WebSocketSession::on_frame(RenderResult result, uint32_t seq, bool interact
     renderInFlight_ = false;
   if (!open_ || closeStarted_) {
     if (result.ok) ctx_.metrics.framesDropped.inc();
+    maybe_close();
+    return;
+  }
+  if (step.refines() && !takeRefinementResult(step, result)) {
+    maybe_render();
     maybe_close();
     return;
   }
@@ -297,10 +326,15 @@ void WebSocketSession::on_frame(RenderResult result, uint32_t seq, bool interact
     h.renderMs = static_cast<float>(result.renderMs);
     h.encodeMs = static_cast<float>(result.encodeMs);
     h.queueMs = static_cast<float>(result.queueMs);
-    h.flags = interactive ? FrameHeader::kInteractive : 0;
+    h.flags = (interactive ? FrameHeader::kInteractive : 0) |
+              (step.refines() ? FrameHeader::kRefinement : 0);
     h.viewWidth = view.first;
     h.viewHeight = view.second;
-    (interactive ? ctx_.metrics.framesInteractive : ctx_.metrics.framesStill).inc();
+    h.samples = result.samples;
+    (interactive        ? ctx_.metrics.framesInteractive
+     : step.refines()   ? ctx_.metrics.framesRefinement
+                        : ctx_.metrics.framesStill)
+        .inc();
     enqueue({std::make_shared<const std::vector<uint8_t>>(encodeFrameMessage(h, result.image)),
              true});
   }

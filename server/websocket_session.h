@@ -22,6 +22,11 @@
 //   stream.interactive_quality and flagged interactive; when the updates stop for that long,
 //   one full-size frame at the session's JPEG quality follows (vtk.js / trame do the same).
 //   A lone update is rendered full size straight away.
+// - Refinement (websocket_refinement.cpp, refinement.h). While the state rests after the
+//   full-size still, the same state is rendered again one sample per job at the renderer's
+//   lowest priority, and frames of 2, 4, 8 ... stream.still_samples samples follow; any change
+//   of the state cancels it at once (its pending job is withdrawn, one already rendering is
+//   dropped when it comes back).
 #pragma once
 
 #include <chrono>
@@ -35,6 +40,7 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include "refinement.h"
 #include "server_context.h"
 #include "session_registry.h"
 
@@ -77,10 +83,20 @@ class WebSocketSession : public Closable,
   void noteInteraction();  // a state-changing update arrived: interactive until still_after_ms
   void on_still(beast::error_code ec);
   void maybe_render();
+  // Backpressure and pacing: whether a render may start now (else a later event retries).
+  bool mayStartRender();
+  void submitRender(RenderRequest request, bool interactive, RefinementStep step);
   // `view`: the session's full size, which an interactive (reduced) frame is shown at.
   void on_rendered(uint64_t ordinal);  // the in-flight render is done; its encoding started
   void on_frame(RenderResult result, uint32_t seq, bool interactive, std::pair<uint32_t, uint32_t> view,
-                uint64_t ordinal);
+                uint64_t ordinal, RefinementStep step);
+
+  // Refinement (websocket_refinement.cpp).
+  void maybe_refine();           // nothing else to render: the next sample of the still
+  void cancelStaleRefinement();  // a message changed the state: stop refining the old one
+  // A refinement step came back: false when there is nothing to send (stale, or accumulated
+  // only).
+  bool takeRefinementResult(const RefinementStep& step, const RenderResult& result);
 
   void sendText(std::string text);
   void enqueue(Outgoing out);
@@ -117,7 +133,10 @@ class WebSocketSession : public Closable,
     int quality = 0;
     bool operator==(const FrameState&) const = default;
   };
+  // What the next frame shows; `interactive`: a reduced frame of an interaction.
+  FrameState nextFrameState(bool& interactive) const;
   std::optional<FrameState> lastSubmitted_;
+  Refinement refinement_;  // of lastSubmitted_, when it was a full-size still
   bool unanswered_ = false;  // a state message since the last frame submitted or "unchanged" sent
   std::chrono::steady_clock::time_point lastUpdate_{};  // last state-changing message
   bool interacting_ = false;  // updates within still_after_ms: render reduced frames

@@ -1,7 +1,7 @@
 // sss-render: renders one frame of the head offline (headless Vulkan) to PNG or JPEG.
 //
 //   sss-render [--params FILE|-] [--set KEY=VALUE]... [--width W] [--height H] [--quality Q]
-//              [--device D] [--assets DIR] [--print-params] -o out.png|out.jpg
+//              [--samples N] [--device D] [--assets DIR] [--print-params] -o out.png|out.jpg
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -22,11 +22,12 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: sss-render [--params FILE|-] [--set KEY=VALUE]... [--width W] [--height H]\n"
-    "                  [--quality Q] [--device INDEX|NAME] [--assets DIR] [--print-params]\n"
-    "                  -o OUT.png|OUT.jpg\n"
+    "                  [--quality Q] [--samples N] [--device INDEX|NAME] [--assets DIR]\n"
+    "                  [--print-params] -o OUT.png|OUT.jpg\n"
     "  --params FILE  JSON parameter patch (- reads standard input)\n"
     "  --set K=V      dotted parameter path, e.g. --set sss.mode=six_gaussian --set light.position=[0,1,2]\n"
     "  --width/--height  16..4096 (default 1280x720); --quality  JPEG quality 1..100 (default 90)\n"
+    "  --samples N    accumulate N jittered samples, 1..64 (default 1: one anti-aliased frame)\n"
     "  --print-params print the effective parameters as JSON and exit\n";
 
 int fail(const std::string& message) {
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
   std::string paramsFile, output, device, assets;
   std::vector<std::string> sets;
   int width = 1280, height = 720, quality = 90;
+  uint32_t samples = 1;
   bool printParams = false;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -76,7 +78,7 @@ int main(int argc, char** argv) {
     } else if (a == "--print-params") {
       printParams = true;
     } else if (a == "--params" || a == "--set" || a == "--width" || a == "--height" || a == "--quality" ||
-               a == "--device" || a == "--assets" || a == "-o" || a == "--output") {
+               a == "--samples" || a == "--device" || a == "--assets" || a == "-o" || a == "--output") {
       const std::string* v = value(a.c_str());
       if (!v) return fail(a + " needs a value\n" + kUsage);
       if (a == "--params") paramsFile = *v;
@@ -91,6 +93,13 @@ int main(int argc, char** argv) {
         long q = std::strtol(v->c_str(), &end, 10);
         if (v->empty() || *end != '\0' || q < 1 || q > 100) return fail("--quality: \"" + *v + "\" is not an integer 1..100");
         quality = static_cast<int>(q);
+      } else if (a == "--samples") {
+        char* end = nullptr;
+        long n = std::strtol(v->c_str(), &end, 10);
+        if (v->empty() || *end != '\0' || n < 1 || n > long(sss::Renderer::kMaxSamples))
+          return fail("--samples: \"" + *v + "\" is not an integer 1.." +
+                      std::to_string(sss::Renderer::kMaxSamples));
+        samples = static_cast<uint32_t>(n);
       }
     } else {
       return fail("unknown argument \"" + a + "\"\n" + kUsage);
@@ -131,13 +140,16 @@ int main(int argc, char** argv) {
     config.device = device;
     auto renderer = sss::Renderer::create(config);
     auto target = renderer->createTarget(width, height);
-    sss::Frame frame = renderer->render(*target, params);
+    sss::FrameOptions options;
+    options.samples = samples;
+    sss::Frame frame = renderer->render(*target, params, options);
     auto bytes = png ? sss::encodePng(frame.rgba, frame.width, frame.height)
                      : sss::encodeJpeg(frame.rgba, frame.width, frame.height, quality);
     std::ofstream out(output, std::ios::binary);
     out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
     if (!out) return fail("cannot write " + output);
-    std::fprintf(stderr, "sss-render: %ux%u on %s, GPU %.1f ms, wrote %s (%zu bytes)\n", frame.width, frame.height,
+    std::fprintf(stderr, "sss-render: %ux%u, %u sample%s, on %s, GPU %.1f ms, wrote %s (%zu bytes)\n",
+                 frame.width, frame.height, frame.samples, frame.samples == 1 ? "" : "s",
                  renderer->deviceName().c_str(), frame.gpuMs, output.c_str(), bytes.size());
     if (renderer->validationMessageCount() > 0) {
       std::fprintf(stderr, "sss-render: %llu validation messages\n",

@@ -76,6 +76,9 @@ TEST(SssRenderCli, BadInputNamesTheFieldAndFails) {
       {"--width 8 -o x.png", "--width"},
       {"--height 5000 -o x.png", "--height"},
       {"--quality 0 -o x.jpg", "--quality"},
+      {"--samples 0 -o x.png", "--samples"},
+      {"--samples 65 -o x.png", "1..64"},
+      {"--samples many -o x.png", "--samples"},
       {"-o out.bmp", ".png"},
       {"--params /nonexistent/params.json --print-params", "/nonexistent/params.json"},
       {"--frobnicate", "--frobnicate"},
@@ -113,6 +116,25 @@ TEST(SssRenderCli, WritesAPngAndAJpegOfTheRequestedSize) {
   EXPECT_EQ(h, 48);
   std::filesystem::remove(png);
   std::filesystem::remove(jpg);
+}
+
+TEST(SssRenderCli, SamplesAccumulateDeterministically) {
+  // Equal parameters and sample count give equal bytes; more samples give another image (the
+  // jittered samples resolve the edges differently).
+  auto a = tempFile("s4a.png"), b = tempFile("s4b.png"), one = tempFile("s1.png");
+  const std::string common = "--width 96 --height 64 --set camera.yaw=30 ";
+  CommandResult ra = run(common + "--samples 4 -o " + a.string());
+  ASSERT_EQ(ra.exitCode, 0) << ra.output;
+  EXPECT_NE(ra.output.find("4 samples"), std::string::npos) << ra.output;
+  CommandResult rb = run(common + "--samples 4 -o " + b.string());
+  ASSERT_EQ(rb.exitCode, 0) << rb.output;
+  CommandResult r1 = run(common + "--samples 1 -o " + one.string());
+  ASSERT_EQ(r1.exitCode, 0) << r1.output;
+  const std::string bytesA = readFile(a), bytesB = readFile(b), bytes1 = readFile(one);
+  EXPECT_FALSE(bytesA.empty());
+  EXPECT_EQ(bytesA, bytesB) << "--samples 4 twice gave different images";
+  EXPECT_NE(bytesA, bytes1) << "--samples 4 rendered the same image as one sample";
+  for (const auto& p : {a, b, one}) std::filesystem::remove(p);
 }
 
 }  // namespace

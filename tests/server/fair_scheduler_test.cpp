@@ -90,3 +90,82 @@ TEST(FairScheduler, RemoveDropsPendingAndIdleTracksBusy) {
   s.finish(2);
   EXPECT_TRUE(s.idle());
 }
+
+// ---- priorities: refinement (background) goes last ----------------------------------------
+
+using sss::server::Priority;
+
+TEST(FairScheduler, NormalJobsOfEveryKeyGoBeforeBackgroundOnes) {
+  FairScheduler<int> s;
+  s.submit(1, 10, Priority::Background);  // a resting session refining, first in line
+  s.submit(2, 20);                        // an interactive frame
+  s.submit(3, 30);                        // an HTTP render
+  EXPECT_EQ(s.next()->first, 2u);
+  EXPECT_EQ(s.next()->first, 3u);
+  s.finish(2);
+  s.submit(2, 21);  // the dragging session's next frame still overtakes the refinement
+  EXPECT_EQ(s.next()->first, 2u);
+  auto last = s.next();
+  ASSERT_TRUE(last);
+  EXPECT_EQ(last->first, 1u);
+  EXPECT_EQ(last->second, 10);
+  EXPECT_FALSE(s.next());
+}
+
+TEST(FairScheduler, BackgroundJobsAreServedRoundRobin) {
+  FairScheduler<int> s;
+  s.submit(1, 0, Priority::Background);
+  s.submit(2, 0, Priority::Background);
+  s.submit(3, 0, Priority::Background);
+  EXPECT_EQ(s.next()->first, 1u);
+  s.finish(1);
+  s.submit(1, 1, Priority::Background);  // its next sample queues behind 2 and 3
+  EXPECT_EQ(s.next()->first, 2u);
+  EXPECT_EQ(s.next()->first, 3u);
+  EXPECT_EQ(s.next()->first, 1u);
+}
+
+TEST(FairScheduler, BackgroundJobsWaitWhenTheCallerHoldsThemBack) {
+  FairScheduler<int> s;
+  s.submit(1, 0, Priority::Background);
+  EXPECT_TRUE(s.hasRunnable());
+  EXPECT_FALSE(s.hasRunnable(/*background=*/false));
+  EXPECT_FALSE(s.next(/*background=*/false));
+  EXPECT_EQ(s.pendingCount(), 1u) << "held back, not lost";
+  s.submit(2, 0);
+  EXPECT_TRUE(s.hasRunnable(false));
+  EXPECT_EQ(s.next(false)->first, 2u);
+  EXPECT_EQ(s.next()->first, 1u);
+}
+
+TEST(FairScheduler, ReplacingABackgroundJobTakesTheNewPriority) {
+  FairScheduler<int> s;
+  s.submit(1, 0, Priority::Background);
+  s.submit(2, 0, Priority::Background);
+  // Session 2's state changed: its pending refinement is replaced by a normal frame (latest
+  // wins), which no longer waits behind session 1's refinement.
+  auto replaced = s.submit(2, 5);
+  ASSERT_TRUE(replaced);
+  EXPECT_EQ(*replaced, 0);
+  auto job = s.next();
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->first, 2u);
+  EXPECT_EQ(job->second, 5);
+  // ...and the other way round: a normal job replaced by a background one waits.
+  s.finish(2);
+  s.submit(3, 0);
+  s.submit(3, 1, Priority::Background);
+  s.submit(4, 0);
+  EXPECT_EQ(s.next()->first, 4u);
+}
+
+TEST(FairScheduler, ABusyNormalKeyDoesNotHoldBackOthersBackgroundWork) {
+  FairScheduler<int> s;
+  s.submit(1, 0);
+  ASSERT_EQ(s.next()->first, 1u);      // rendering / encoding
+  s.submit(1, 1);                      // its next frame waits for the encode
+  s.submit(2, 0, Priority::Background);
+  // Only the busy key's normal job is pending: the scheduler itself would serve 2; whether the
+  // renderer should stay free for key 1 is the caller's decision (next(false)).
+  EXPECT_EQ(s.next()->first, 2u);
+}

@@ -47,3 +47,20 @@ TEST(Histogram, BucketsAreCumulative) {
   EXPECT_NE(out.find("x_bucket{le=\"+Inf\"} 3\n"), std::string::npos) << out;
   EXPECT_NE(out.find("x_count 3\n"), std::string::npos) << out;
 }
+
+TEST(Metrics, RefinementFamilies) {
+  Metrics m;
+  m.framesRefinement.inc(4);
+  m.refinementSamples.inc(15);
+  m.refinementsCancelled.inc(2);
+  m.convergedStillSamples.observe(16);
+  m.convergedStillSamples.observe(4);
+  const std::string t = m.prometheusText({});
+  for (const char* line :
+       {"sssd_frames_refinement_total 4\n", "sssd_refinement_samples_total 15\n",
+        "sssd_refinements_cancelled_total 2\n", "# TYPE sssd_converged_still_samples histogram\n",
+        "sssd_converged_still_samples_bucket{le=\"4\"} 1\n",
+        "sssd_converged_still_samples_bucket{le=\"16\"} 2\n",
+        "sssd_converged_still_samples_count 2\n", "sssd_converged_still_samples_sum 20\n"})
+    EXPECT_NE(t.find(line), std::string::npos) << line << "\n---\n" << t;
+}

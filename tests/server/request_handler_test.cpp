@@ -182,6 +182,27 @@ TEST_F(RequestHandlerTest, RenderRequestIsValidatedIntoAJob) {
   ASSERT_TRUE(defaults.render);
   EXPECT_EQ(defaults.render->format, ImageFormat::Jpeg);
   EXPECT_EQ(defaults.render->params, sss::RenderParams{});
+  EXPECT_EQ(defaults.render->samples, 1u) << "an HTTP render is one sample unless asked";
+  EXPECT_FALSE(defaults.render->background) << "HTTP renders go before refinement";
+}
+
+TEST_F(RequestHandlerTest, RenderTakesSamples) {
+  auto r = handleRequest(post(R"({"samples":16,"format":"png"})"), env_);
+  ASSERT_TRUE(r.render);
+  EXPECT_EQ(r.render->samples, 16u);
+  EXPECT_TRUE(r.render->readback);
+  auto most = handleRequest(post(R"({"samples":64})"), env_);
+  ASSERT_TRUE(most.render);
+  EXPECT_EQ(most.render->samples, 64u);
+  for (const char* body : {R"({"samples":0})", R"({"samples":65})", R"({"samples":2.5})",
+                           R"({"samples":"16"})", R"({"samples":-1})"}) {
+    auto bad = handleRequest(post(body), env_);
+    ASSERT_TRUE(bad.response) << body;
+    EXPECT_EQ(bad.response->result(), http::status::bad_request) << body;
+    auto e = errorOf(*bad.response);
+    EXPECT_EQ(e["field"], "samples") << body;
+    EXPECT_NE(e["message"].get<std::string>().find("1..64"), std::string::npos) << e;
+  }
 }
 
 TEST_F(RequestHandlerTest, RenderErrors) {

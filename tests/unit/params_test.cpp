@@ -65,7 +65,7 @@ RenderParams nonDefaultParams() {
             .specularMap = false,
             .specular = 2.0};
   p.post = {.tonemap = Tonemap::Filmic, .exposure = 2.0};
-  p.stream = {.interactiveScale = 0.25, .interactiveQuality = 30, .stillAfterMs = 400};
+  p.stream = {.interactiveScale = 0.25, .interactiveQuality = 30, .stillAfterMs = 400, .stillSamples = 4};
   p.scene = {.sphere = true, .teapot = true};
   p.debug = {.view = DebugView::Depth};
   p.time = 12.75;

@@ -1,0 +1,48 @@
+// WebSocketSession's refinement of a resting still (the policy is in refinement.h): which job
+// to submit when nothing else is to be rendered, cancelling when the state changes, and what
+// to do with a step's result. Kept apart from websocket_session.cpp, which only calls in.
+#include "websocket_session.h"
+
+namespace sss::server {
+
+void WebSocketSession::maybe_refine() {
+  // Called with nothing in flight and the state clean (maybe_render's early checks).
+  if (!refinement_.wantsStep()) return;
+  if (!lastSubmitted_) {  // the still failed: there is nothing to refine
+    refinement_.cancel();
+    return;
+  }
+  if (!mayStartRender()) return;
+  const RefinementStep step = refinement_.nextStep();
+  const FrameState& still = *lastSubmitted_;
+  RenderRequest request{still.params, still.width, still.height, ImageFormat::Jpeg, still.quality};
+  request.samples = step.samples;  // the target holds one less: one more sample
+  request.readback = step.shown;
+  request.background = true;
+  submitRender(std::move(request), false, step);
+}
+
+void WebSocketSession::cancelStaleRefinement() {
+  if (!refinement_.underWay()) return;
+  bool interactive = false;
+  if (lastSubmitted_ && nextFrameState(interactive) == *lastSubmitted_) return;  // still this state
+  // A step not yet started is withdrawn, so the new state renders next; one already rendering
+  // comes back stale and is dropped (takeRefinementResult).
+  if (renderInFlight_ && refinement_.stepInFlight() && ctx_.render.withdraw(client_))
+    renderInFlight_ = false;
+  if (refinement_.cancel()) ctx_.metrics.refinementsCancelled.inc();
+}
+
+bool WebSocketSession::takeRefinementResult(const RefinementStep& step, const RenderResult& result) {
+  if (!refinement_.current(step)) {
+    if (result.ok && step.shown) ctx_.metrics.framesDropped.inc();
+    return false;
+  }
+  refinement_.stepDone(step, result.ok);
+  if (!result.ok) return true;  // the error is reported like any other frame's
+  ctx_.metrics.refinementSamples.inc();
+  if (step.samples == refinement_.target()) ctx_.metrics.convergedStillSamples.observe(step.samples);
+  return step.shown;
+}
+
+}  // namespace sss::server
