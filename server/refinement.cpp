@@ -6,6 +6,7 @@ void Refinement::begin(uint32_t targetSamples) {
   ++generation_;  // steps of an earlier refinement come back stale
   target_ = targetSamples;
   held_ = 1;
+  shown_ = 1;
   inFlight_ = false;
 }
 
@@ -14,12 +15,21 @@ bool Refinement::cancel() {
   ++generation_;
   target_ = 0;
   held_ = 0;
+  shown_ = 0;
   inFlight_ = false;
   return wasUnderWay;
 }
 
+bool Refinement::retarget(uint32_t targetSamples) {
+  if (held_ == 0) return true;  // nothing begun: nothing to change
+  if (targetSamples < held_ + (inFlight_ ? 1u : 0u)) return false;
+  target_ = targetSamples;
+  return true;
+}
+
 RefinementStep Refinement::nextStep() {
   inFlight_ = true;
+  if (held_ >= target_) return RefinementStep{generation_, held_, true};  // read back only
   const uint32_t samples = held_ + 1;
   return RefinementStep{generation_, samples, shown(samples, target_)};
 }
@@ -36,6 +46,7 @@ void Refinement::stepDone(const RefinementStep& step, bool ok) {
     return;
   }
   held_ = step.samples;
+  if (step.shown) shown_ = step.samples;
 }
 
 bool Refinement::shown(uint32_t samples, uint32_t target) {

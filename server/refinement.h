@@ -29,6 +29,10 @@ class Refinement {
   void begin(uint32_t targetSamples);
   // Stops the refinement (its state changed); true when one was under way, not yet converged.
   bool cancel();
+  // stream.still_samples changed while the state rests: refine on to `targetSamples` (after
+  // convergence too: the target keeps its samples), or stop where it is reached. False when
+  // the samples already accumulated (or in flight) exceed it: the caller cancels then.
+  bool retarget(uint32_t targetSamples);
 
   // A refinement is under way and no step of it is in flight: nextStep() may be submitted.
   bool wantsStep() const { return underWay() && !inFlight_; }
@@ -40,17 +44,20 @@ class Refinement {
   // A current step's job came back; a failed one ends the refinement.
   void stepDone(const RefinementStep& step, bool ok);
 
-  bool underWay() const { return target_ > 1 && held_ < target_; }
+  // Samples to render, or the last ones accumulated but not yet shown (a lowered target).
+  bool underWay() const { return target_ > 1 && held_ > 0 && (held_ < target_ || shown_ < target_); }
   uint32_t target() const { return target_; }
   uint32_t held() const { return held_; }  // samples of the last step done (1: the still)
 
-  // The sample counts whose frames are sent: powers of two, and the target itself.
+  // The sample counts whose frames are sent: powers of two, and the target itself. (A target
+  // lowered to samples accumulated but not shown gets a step that only reads them back.)
   static bool shown(uint32_t samples, uint32_t target);
 
  private:
   uint64_t generation_ = 0;
   uint32_t target_ = 0;
-  uint32_t held_ = 0;
+  uint32_t held_ = 0;   // samples accumulated; 0: no refinement begun
+  uint32_t shown_ = 0;  // samples of the last frame sent
   bool inFlight_ = false;
 };
 

@@ -41,6 +41,7 @@ void RenderService::submit(ClientId client, RenderRequest request, RenderCallbac
     std::lock_guard lock(mutex_);
     if (!stopping_) {
       const auto priority = request.background ? Priority::Background : Priority::Normal;
+      if (priority == Priority::Normal) lastNormalWork_ = Clock::now();
       Pending job{std::move(request), std::move(done), Clock::now(), std::move(rendered)};
       job.step = job.request.samples;  // the target holds the samples before: one step
       replaced = scheduler_.submit(client, std::move(job), priority);
@@ -84,6 +85,7 @@ bool RenderService::submitOneShot(RenderRequest request, RenderCallback done) {
   oneShot_.insert(key);
   ++oneShotPending_;
   const auto priority = request.background ? Priority::Background : Priority::Normal;
+  if (priority == Priority::Normal) lastNormalWork_ = Clock::now();
   scheduler_.submit(key, Pending{std::move(request), std::move(done), Clock::now()}, priority);
   cv_.notify_one();
   return true;
@@ -125,13 +127,20 @@ void RenderService::renderLoop(const RendererConfig& config, std::promise<void>&
     std::optional<std::pair<ClientId, Pending>> job;
     {
       std::unique_lock lock(mutex_);
-      // Refinement waits while a normal frame is being encoded: its client submits its next
-      // frame any moment now (encoded() wakes us when that is over).
-      const auto background = [&] { return normalEncodes_ == 0; };
-      cv_.wait(lock, [&] {
+      // Refinement waits while a normal frame is being encoded (its client submits the next one
+      // any moment now; encoded() wakes us) and until normal work has rested for the grace.
+      const auto backgroundAt = [&] { return lastNormalWork_ + kBackgroundGrace; };
+      const auto background = [&] { return normalEncodes_ == 0 && Clock::now() >= backgroundAt(); };
+      const auto ready = [&] {
         return !toRelease_.empty() || !retired_.empty() || scheduler_.hasRunnable(background()) ||
                (stopping_ && scheduler_.idle() && encoding_.empty());
-      });
+      };
+      while (!ready()) {
+        if (normalEncodes_ == 0 && scheduler_.hasRunnable(true))
+          cv_.wait_until(lock, backgroundAt());  // only background work waits: until the grace ends
+        else
+          cv_.wait(lock);
+      }
       release.swap(toRelease_);
       retired.swap(retired_);
       job = scheduler_.next(background());
@@ -158,6 +167,16 @@ void RenderService::renderLoop(const RendererConfig& config, std::promise<void>&
 }
 
 void RenderService::renderOne(ClientId key, Pending job) {
+  // However it ends, a normal render is normal work: the grace of background work runs from here.
+  struct NormalWorkMark {
+    RenderService& service;
+    bool normal;
+    ~NormalWorkMark() {
+      if (!normal) return;
+      std::lock_guard lock(service.mutex_);
+      service.lastNormalWork_ = Clock::now();
+    }
+  } mark{*this, !job.request.background};
   RenderResult result;
   if (job.queueMs < 0) job.queueMs = msSince(job.submitted);
   result.queueMs = job.queueMs;

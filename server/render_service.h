@@ -18,8 +18,10 @@
 // job of N samples is rendered one sample per turn, put back in line after each, so a 64-sample
 // HTTP render never holds the renderer for more than one sample. A job without readback is
 // accumulated only: no encode, its result comes back at once. Background jobs (refinement) run
-// only when no normal job is runnable and no normal frame is being encoded: that client is about
-// to ask for its next frame, and a refinement sample started now would make it wait.
+// only when no normal job is runnable, no normal frame is being encoded (that client is about to
+// ask for its next one) and no normal job was submitted or rendered for kBackgroundGrace: a
+// refinement sample cannot be interrupted, and one started in the gaps of a client dragging at
+// 60 Hz (faster than its updates come) would make each of its frames wait for it.
 #pragma once
 
 #include <atomic>
@@ -47,6 +49,9 @@ namespace sss::server {
 class RenderService {
  public:
   using ClientId = uint64_t;
+
+  // Normal work rests this long before background work may start (above a 60 Hz drag's 17 ms).
+  static constexpr std::chrono::milliseconds kBackgroundGrace{50};
 
   struct Config {
     RendererConfig renderer;
@@ -133,6 +138,7 @@ class RenderService {
   std::unordered_map<ClientId, int> encoding_;     // frames being encoded, per key
   std::unordered_set<ClientId> awaitingEncode_;    // keys kept busy until an encode finishes
   int normalEncodes_ = 0;  // frames of normal-priority jobs being encoded (background gate)
+  std::chrono::steady_clock::time_point lastNormalWork_{};  // normal job submitted or rendered
   std::vector<std::shared_ptr<RenderTarget>> retired_;  // references to drop on the render thread
   size_t oneShotPending_ = 0;
   size_t maxQueuedOneShot_ = 8;

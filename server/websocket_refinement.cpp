@@ -16,16 +16,18 @@ void WebSocketSession::maybe_refine() {
   const RefinementStep step = refinement_.nextStep();
   const FrameState& still = *lastSubmitted_;
   RenderRequest request{still.params, still.width, still.height, ImageFormat::Jpeg, still.quality};
-  request.samples = step.samples;  // the target holds one less: one more sample
+  request.samples = step.samples;  // the target holds one less: one more sample (or as many)
   request.readback = step.shown;
   request.background = true;
   submitRender(std::move(request), false, step);
 }
 
 void WebSocketSession::cancelStaleRefinement() {
-  if (!refinement_.underWay()) return;
   bool interactive = false;
-  if (lastSubmitted_ && nextFrameState(interactive) == *lastSubmitted_) return;  // still this state
+  const bool resting = lastSubmitted_ && nextFrameState(interactive) == *lastSubmitted_;
+  // The same state (a stream-only change): the refinement goes on, to the new still_samples.
+  if (resting && refinement_.retarget(uint32_t(params_.stream.stillSamples))) return;
+  if (!refinement_.underWay()) return;
   // A step not yet started is withdrawn, so the new state renders next; one already rendering
   // comes back stale and is dropped (takeRefinementResult).
   if (renderInFlight_ && refinement_.stepInFlight() && ctx_.render.withdraw(client_))
@@ -38,10 +40,12 @@ bool WebSocketSession::takeRefinementResult(const RefinementStep& step, const Re
     if (result.ok && step.shown) ctx_.metrics.framesDropped.inc();
     return false;
   }
+  const uint32_t accumulated = refinement_.held();
   refinement_.stepDone(step, result.ok);
   if (!result.ok) return true;  // the error is reported like any other frame's
-  ctx_.metrics.refinementSamples.inc();
-  if (step.samples == refinement_.target()) ctx_.metrics.convergedStillSamples.observe(step.samples);
+  if (step.samples > accumulated) ctx_.metrics.refinementSamples.inc();  // not a read-back only
+  if (step.shown && step.samples == refinement_.target())
+    ctx_.metrics.convergedStillSamples.observe(step.samples);
   return step.shown;
 }
 

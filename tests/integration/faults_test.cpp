@@ -53,13 +53,23 @@ json paramsMsg(uint32_t seq, double yaw) {
 }
 
 // The first frame of a fresh session (the default view), after its hello.
-// The first frame (render 1), then full-size frames only, so that every message renders once
-// whatever the timing (a stream-only change renders nothing: it is answered "unchanged").
+// The first frame (render 1), then full-size frames only and no refinement, so that every
+// message renders once whatever the timing (a stream-only change renders nothing: it is
+// answered "unchanged"). Sent before the first frame is read, while it renders: its refinement
+// would wait for the renderer to rest (RenderService::kBackgroundGrace), so none starts.
 bool openSession(WsClient& c) {
   if (!c.connect() || !c.readType("hello")) return false;
-  if (!c.readFrameWithSeq(0).has_value()) return false;
-  if (!c.sendJson({{"type", "params"}, {"seq", 0}, {"params", {{"stream", {{"still_after_ms", 0}}}}}})) return false;
-  return c.readType("unchanged").has_value();
+  if (!c.sendJson({{"type", "params"}, {"seq", 0},
+                   {"params", {{"stream", {{"still_after_ms", 0}, {"still_samples", 1}}}}}}))
+    return false;
+  bool frame = false, unchanged = false;
+  while (!(frame && unchanged)) {
+    auto m = c.read(30s);
+    if (!m) return false;
+    frame = frame || m->binary;
+    unchanged = unchanged || (!m->binary && m->json()["type"] == "unchanged");
+  }
+  return true;
 }
 
 // Starts sssd on `assets` and expects it to fail; its stderr.

@@ -82,7 +82,8 @@ class Sssd : public ::testing::Test {
 
   // Connects, checks the hello, resizes to w x h and waits for that first frame. Unless
   // `interactive`, the session streams full-size frames only (stream.still_after_ms = 0), so
-  // that every frame has the requested size; the interactive tests opt in.
+  // that every frame has the requested size; the interactive tests opt in. No refinement
+  // (still_samples 1): one frame per state (refinement_test.cpp tests the refined frames).
   static std::optional<json> open(WsClient& c, int w = 160, int h = 90,
                                   std::optional<Frame>* first = nullptr, bool interactive = false) {
     if (!c.connect()) {
@@ -94,7 +95,9 @@ class Sssd : public ::testing::Test {
       ADD_FAILURE() << "no hello: " << c.error();
       return std::nullopt;
     }
-    if (!interactive && !c.sendJson(paramsMsg(0, {{"stream", {{"still_after_ms", 0}}}}))) return std::nullopt;
+    json stream = {{"still_samples", 1}};
+    if (!interactive) stream["still_after_ms"] = 0;
+    if (!c.sendJson(paramsMsg(0, {{"stream", stream}}))) return std::nullopt;
     if (!c.sendJson(resizeMsg(1, w, h))) return std::nullopt;
     auto f = c.readFrameWithSeq(1);
     if (!f) {

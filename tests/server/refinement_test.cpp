@@ -97,3 +97,49 @@ TEST(Refinement, ANonRefinementJobIsNeverCurrent) {
   r.begin(8);
   EXPECT_FALSE(r.current(RefinementStep{}));
 }
+
+TEST(Refinement, ARaisedTargetRefinesOnAfterConvergence) {
+  Refinement r;
+  r.begin(4);
+  shownUntilDone(r);
+  EXPECT_FALSE(r.underWay());
+  ASSERT_TRUE(r.retarget(16));  // stream.still_samples raised while the view rests
+  EXPECT_TRUE(r.underWay());
+  const RefinementStep step = r.nextStep();
+  EXPECT_EQ(step.samples, 5u) << "the target keeps its 4 samples: on from the fifth";
+  EXPECT_FALSE(step.shown);
+  r.stepDone(step, true);
+  EXPECT_EQ(shownUntilDone(r), (std::vector<uint32_t>{8, 16}));
+}
+
+TEST(Refinement, ALoweredTargetStopsThereOrAsksToCancel) {
+  Refinement r;
+  r.begin(16);
+  for (int i = 0; i < 4; ++i) r.stepDone(r.nextStep(), true);  // holds 5, shown 4
+  ASSERT_EQ(r.held(), 5u);
+  // Lowered to what is accumulated: the fifth sample was never shown, so it is read back.
+  ASSERT_TRUE(r.retarget(5));
+  ASSERT_TRUE(r.wantsStep());
+  const RefinementStep readBack = r.nextStep();
+  EXPECT_EQ(readBack.samples, 5u);
+  EXPECT_TRUE(readBack.shown);
+  r.stepDone(readBack, true);
+  EXPECT_FALSE(r.underWay());
+  EXPECT_FALSE(r.wantsStep());
+  // Below what the target holds (or renders now): cannot be undone, the caller cancels.
+  EXPECT_FALSE(r.retarget(3));
+  r.begin(16);
+  r.nextStep();  // the second sample in flight
+  EXPECT_FALSE(r.retarget(1));
+  EXPECT_TRUE(r.retarget(2)) << "the step in flight is the last: shown, as a power of two";
+}
+
+TEST(Refinement, RetargetWithoutARefinementChangesNothing) {
+  Refinement r;
+  EXPECT_TRUE(r.retarget(8));
+  EXPECT_FALSE(r.underWay());
+  r.begin(8);
+  r.cancel();
+  EXPECT_TRUE(r.retarget(4));
+  EXPECT_FALSE(r.wantsStep());
+}
