@@ -323,12 +323,41 @@ describe("web client in Chromium", { concurrency: false }, () => {
     await page.close();
   });
 
+  t("a resting view refines: the stats overlay counts its samples up to still_samples", async () => {
+    // Few samples and the test's small view keep it quick on lavapipe.
+    const page = await openClient("#stream.still_samples=4");
+    await page.click(action("toggleStats"));
+    await page.waitForFunction(
+      () => document.querySelector('#stats [data-stat="samples"]')?.textContent === "4/4",
+      null,
+      { timeout: 60000 },
+    );
+    const frame = await page.evaluate(() => window.sss.lastFrame);
+    assert.equal(frame.samples, 4);
+    assert.equal(frame.refinement, true);
+    assert.equal(frame.width, VIEWPORT.width, "a refined frame is full size");
+    // An update starts again from one sample, then refines to the count again.
+    await drag(page, { dx: 30, steps: 4 });
+    await settled(page);
+    await page.waitForFunction(
+      () => document.querySelector('#stats [data-stat="samples"]')?.textContent === "4/4",
+      null,
+      { timeout: 60000 },
+    );
+    assert.ok((await page.evaluate(() => window.sss.lastFrame.seq)) > frame.seq);
+    assert.deepEqual(page.consoleErrors, []);
+    await page.close();
+  });
+
   t("Save PNG downloads a valid PNG of the view", async () => {
-    const page = await openClient("#debug.view=diffuse");
-    const [download] = await Promise.all([
+    const page = await openClient("#debug.view=diffuse&stream.still_samples=4");
+    const [download, request] = await Promise.all([
       page.waitForEvent("download", { timeout: 60000 }),
+      page.waitForRequest(/\/api\/render$/),
       page.click(action("savePng")),
     ]);
+    // The PNG is the converged still: as many samples as the stream refines to.
+    assert.equal(JSON.parse(request.postData()).samples, 4);
     assert.match(download.suggestedFilename(), /^sss-.*\.png$/);
     const png = readFileSync(await download.path());
     assert.deepEqual([...png.subarray(0, 8)], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);
