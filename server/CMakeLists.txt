@@ -49,7 +49,7 @@ add_executable(sssd main.cpp)
 target_link_libraries(sssd PRIVATE sss_server_core)
 
 # The load generator speaks only the wire protocol: it needs Beast, not the renderer.
-add_executable(sss-load tools/sss_load.cpp frame_header.cpp)
+add_executable(sss-load tools/sss_load.cpp tools/rest_cycle.cpp frame_header.cpp)
 target_include_directories(sss-load PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sss-load PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
 target_link_libraries(sss-load PRIVATE Boost::boost Threads::Threads nlohmann_json::nlohmann_json)

@@ -3,7 +3,16 @@
 // session, update-to-frame latency from the frame header's seq, and bytes per second.
 //
 //   sss-load --url ws://127.0.0.1:8080/ws --sessions 4 --seconds 10 [--width W --height H]
-//            [--interactive-scale S] [--codec jpeg|vp8] [--video-quality Q] [--json]
+//            [--interactive-scale S] [--still-samples N] [--codec jpeg|vp8] [--video-quality Q]
+//            [--converge | --mixed] [--json]
+//
+// Scenarios (issue 13, converged stills; rest_cycle.h says what is measured):
+// - default: every session drags (an update each 1/60 s);
+// - --converge: every session drags for a moment, then rests: the time until the
+//   still_samples still is on screen, and the latency of an update sent while the view refines
+//   against one sent while it is idle;
+// - --mixed: sessions - 1 draggers for --seconds alone, then again for --seconds with one more
+//   session resting and refining: the draggers' fps without and with it.
 //
 // --interactive-scale sets the sessions' stream.interactive_scale (1 = every frame full size:
 // the still-quality limit); the server default applies otherwise. The report adds the render
@@ -32,6 +41,7 @@
 #include <nlohmann/json.hpp>
 
 #include "frame_header.h"
+#include "rest_cycle.h"
 
 namespace beast = boost::beast;
 namespace net = boost::asio;
@@ -48,6 +58,8 @@ struct Options {
   double seconds = 10;
   unsigned width = 1280, height = 720;
   std::optional<double> interactiveScale;
+  std::optional<int> stillSamples;  // stream.still_samples; the server's default otherwise
+  enum class Scenario { Drag, Converge, Mixed } scenario = Scenario::Drag;
   std::string codec = "jpeg";
   std::optional<int> videoQuality;
   bool json = false;
@@ -61,12 +73,16 @@ struct Stats {
   std::vector<double> latencyMs, renderMs, encodeMs;
   bool connected = false;
   std::string error;
+  std::optional<sss::load::RestFigures> rest;  // resting sessions only
 };
+
+using RestMode = sss::load::RestCycle::Mode;
 
 class LoadSession : public std::enable_shared_from_this<LoadSession> {
  public:
-  LoadSession(net::io_context& ioc, const Options& o, int index)
-      : opts_(o), index_(index), resolver_(ioc), ws_(ioc), ticker_(ioc) {}
+  // `rest`: a resting viewer (rest_cycle.h) instead of one that drags all the time.
+  LoadSession(net::io_context& ioc, const Options& o, int index, std::optional<RestMode> rest = {})
+      : opts_(o), index_(index), restMode_(rest), resolver_(ioc), ws_(ioc), ticker_(ioc) {}
 
   void start(const tcp::resolver::results_type& endpoints, Clock::time_point end) {
     end_ = end;
@@ -83,11 +99,14 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
                                         if (self->opts_.videoQuality) codec["quality"] = *self->opts_.videoQuality;
                                         self->pendingCodec_ = codec;
                                       }
+                                      json stream = json::object();
                                       if (self->opts_.interactiveScale)
+                                        stream["interactive_scale"] = *self->opts_.interactiveScale;
+                                      if (self->opts_.stillSamples)
+                                        stream["still_samples"] = *self->opts_.stillSamples;
+                                      if (!stream.empty())
                                         self->pendingStream_ = json{
-                                            {"type", "params"},
-                                            {"seq", 0},
-                                            {"params", {{"stream", {{"interactive_scale", *self->opts_.interactiveScale}}}}}};
+                                            {"type", "params"}, {"seq", 0}, {"params", {{"stream", stream}}}};
                                       self->send(json{{"type", "resize"},
                                                       {"seq", ++self->seq_},
                                                       {"width", self->opts_.width},
@@ -109,7 +128,10 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
     beast::error_code ec;
     beast::get_lowest_layer(ws_).socket().close(ec);
   }
-  const Stats& stats() const { return stats_; }
+  const Stats& stats() {
+    if (rest_) stats_.rest = rest_->figures();
+    return stats_;
+  }
 
  private:
   void fail(const char* what, beast::error_code ec) {
@@ -128,17 +150,29 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
     } else if (!writing_ && pendingStream_) {
       send(*pendingStream_);
       pendingStream_.reset();
+    } else if (!writing_ && restMode_) {
+      // A resting viewer sends what its cycle asks for (nothing until the hello is in).
+      const auto what = rest_ ? rest_->onTick(Clock::now()) : sss::load::RestCycle::Send::Nothing;
+      if (what != sss::load::RestCycle::Send::Nothing) {
+        send(cameraUpdate(++seq_, t));
+        rest_->sent(what, seq_, Clock::now());
+      }
     } else if (!writing_) {
-      send(json{{"type", "params"},
-                {"seq", ++seq_},
-                {"params", {{"camera", {{"yaw", std::fmod(40.0 * t + 17.0 * index_, 360.0) - 180.0},
-                                        {"pitch", 10.0 * std::sin(t)}}}}}});
+      send(cameraUpdate(++seq_, t));
     }
     next_ += std::chrono::microseconds(16667);
     ticker_.expires_at(next_);
     ticker_.async_wait([self = shared_from_this()](beast::error_code ec) {
       if (!ec) self->tick();
     });
+  }
+
+  // A camera orbit, different per session so frames differ.
+  json cameraUpdate(uint32_t seq, double t) const {
+    return {{"type", "params"},
+            {"seq", seq},
+            {"params", {{"camera", {{"yaw", std::fmod(40.0 * t + 17.0 * index_, 360.0) - 180.0},
+                                    {"pitch", 10.0 * std::sin(t)}}}}}};
   }
 
   void send(const json& message) {
@@ -188,9 +222,20 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
             lastMeasuredSeq_ = h->seq;
           }
         }
+        if (rest_ && now < end_) rest_->onFrame(*h, now);
         // Forget sends that can no longer be matched (bounded memory for long runs).
         for (auto it = sent_.begin(); it != sent_.end();)
           it = it->first <= h->seq ? sent_.erase(it) : std::next(it);
+      }
+    } else if (restMode_ && !rest_) {
+      // The hello: the still_samples the resting viewer waits for (ours, or the server's).
+      const auto data = buffer_.data();
+      const auto hello = json::parse(std::string_view(static_cast<const char*>(data.data()), data.size()),
+                                     nullptr, false);
+      if (hello.is_object() && hello.value("type", "") == "hello") {
+        const int defaultSamples = hello["params"]["stream"].value("still_samples", 1);
+        rest_.emplace(*restMode_, uint32_t(opts_.stillSamples.value_or(defaultSamples)),
+                      uint32_t(index_) * 7919u + 1u);
       }
     }
     buffer_.consume(buffer_.size());
@@ -198,6 +243,8 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
 
   const Options& opts_;
   const int index_;
+  const std::optional<RestMode> restMode_;
+  std::optional<sss::load::RestCycle> rest_;
   tcp::resolver resolver_;
   websocket::stream<beast::tcp_stream> ws_;
   net::steady_timer ticker_;
@@ -224,71 +271,23 @@ double percentile(std::vector<double> v, double p) {
 int usage(const char* why) {
   if (why) std::cerr << "sss-load: " << why << "\n";
   std::cerr << "usage: sss-load --url ws://HOST:PORT/ws [--sessions N] [--seconds T]\n"
-               "                [--width W --height H] [--interactive-scale S]\n"
-               "                [--codec jpeg|vp8] [--video-quality Q] [--json]\n";
+               "                [--width W --height H] [--interactive-scale S] [--still-samples N]\n"
+               "                [--codec jpeg|vp8] [--video-quality Q] [--converge | --mixed] [--json]\n";
   return 2;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  Options o;
-  std::string url;
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    auto value = [&]() -> std::optional<std::string> {
-      if (i + 1 >= argc) return std::nullopt;
-      return std::string(argv[++i]);
-    };
-    try {
-      if (a == "--url") url = value().value();
-      else if (a == "--sessions") o.sessions = std::stoi(value().value());
-      else if (a == "--seconds") o.seconds = std::stod(value().value());
-      else if (a == "--width") o.width = static_cast<unsigned>(std::stoul(value().value()));
-      else if (a == "--height") o.height = static_cast<unsigned>(std::stoul(value().value()));
-      else if (a == "--json") o.json = true;
-      else if (a == "--interactive-scale") o.interactiveScale = std::stod(value().value());
-      else if (a == "--codec") o.codec = value().value();
-      else if (a == "--video-quality") o.videoQuality = std::stoi(value().value());
-      else if (a == "--help" || a == "-h") return usage(nullptr), 0;
-      else return usage(("unknown option " + a).c_str());
-    } catch (const std::exception&) {
-      return usage(("option " + a + " needs a valid value").c_str());
-    }
-  }
-  if (o.sessions < 1 || o.sessions > 256) return usage("--sessions must be in 1..256");
-  if (!(o.seconds > 0 && o.seconds <= 3600)) return usage("--seconds must be in (0, 3600]");
-  if (url.rfind("ws://", 0) != 0) return usage("--url must be ws://HOST:PORT/PATH");
-  if (o.codec != "jpeg" && o.codec != "vp8") return usage("--codec must be jpeg or vp8");
-  {
-    std::string rest = url.substr(5);
-    auto slash = rest.find('/');
-    std::string hostport = rest.substr(0, slash);
-    o.path = slash == std::string::npos ? "/ws" : rest.substr(slash);
-    auto colon = hostport.rfind(':');
-    if (colon == std::string::npos) return usage("--url needs a port");
-    o.host = hostport.substr(0, colon);
-    o.port = hostport.substr(colon + 1);
-    if (o.host.size() > 2 && o.host.front() == '[') o.host = o.host.substr(1, o.host.size() - 2);
-  }
-
+// Runs o.sessions sessions for o.seconds (roles[i]: resting, else dragging) and returns their
+// figures. Always ends: after the window every session is closed, killed 2 s later.
+std::vector<Stats> runSessions(const Options& o, const tcp::resolver::results_type& endpoints,
+                               std::vector<std::optional<RestMode>> roles) {
+  roles.resize(size_t(o.sessions));
   net::io_context ioc;
-  beast::error_code ec;
-  tcp::resolver resolver(ioc);
-  auto endpoints = resolver.resolve(o.host, o.port, ec);
-  if (ec) return usage(("cannot resolve " + o.host + ": " + ec.message()).c_str());
-  for (const auto& e : endpoints)
-    if (!e.endpoint().address().is_loopback())
-      return usage(("refusing non-loopback address " + e.endpoint().address().to_string() +
-                    ": sss-load only loads a local server")
-                       .c_str());
-
   const auto start = Clock::now();
   const auto end = start + std::chrono::duration_cast<Clock::duration>(
                                std::chrono::duration<double>(o.seconds));
   std::vector<std::shared_ptr<LoadSession>> sessions;
   for (int i = 0; i < o.sessions; ++i) {
-    sessions.push_back(std::make_shared<LoadSession>(ioc, o, i));
+    sessions.push_back(std::make_shared<LoadSession>(ioc, o, i, roles[size_t(i)]));
     sessions.back()->start(endpoints, end);
   }
   net::steady_timer stopTimer(ioc), killTimer(ioc);
@@ -303,12 +302,18 @@ int main(int argc, char** argv) {
   ioc.run_for(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds)) +
               std::chrono::seconds(5));
 
+  std::vector<Stats> stats;
+  for (auto& s : sessions) stats.push_back(s->stats());
+  return stats;
+}
+
+// The default scenario's report (every session drags).
+int reportDrag(const Options& o, const std::vector<Stats>& all) {
   std::vector<double> fps, latency, render, encode;
   double totalFps = 0, bytes = 0, interactive = 0, frames = 0, videoFrames = 0, videoBytes = 0,
          keyframes = 0;
   std::vector<std::string> errors;
-  for (auto& s : sessions) {
-    const auto& st = s->stats();
+  for (const auto& st : all) {
     fps.push_back(st.frames / o.seconds);
     totalFps += fps.back();
     bytes += static_cast<double>(st.bytes);
@@ -358,4 +363,202 @@ int main(int argc, char** argv) {
     for (auto& e : errors) std::printf("  error: %s\n", e.c_str());
   }
   return errors.empty() ? 0 : 1;
+}
+
+json percentiles(const std::vector<double>& v) {
+  return {{"p50", percentile(v, 50)}, {"p95", percentile(v, 95)}, {"n", v.size()}};
+}
+
+std::vector<std::string> errorsOf(const std::vector<Stats>& all) {
+  std::vector<std::string> errors;
+  for (const auto& st : all)
+    if (!st.error.empty()) errors.push_back(st.error);
+  return errors;
+}
+
+// --converge: every session's resting-viewer figures, pooled.
+int reportConverge(const Options& o, const std::vector<Stats>& all) {
+  sss::load::RestFigures f;
+  auto append = [](std::vector<double>& to, const std::vector<double>& from) {
+    to.insert(to.end(), from.begin(), from.end());
+  };
+  for (const auto& st : all) {
+    if (!st.rest) continue;
+    append(f.convergeMs, st.rest->convergeMs);
+    append(f.idleUpdateMs, st.rest->idleUpdateMs);
+    append(f.refiningUpdateMs, st.rest->refiningUpdateMs);
+    append(f.stillRenderMs, st.rest->stillRenderMs);
+    append(f.stillEncodeMs, st.rest->stillEncodeMs);
+    f.refinementFrames += st.rest->refinementFrames;
+    f.cycles += st.rest->cycles;
+    f.timeouts += st.rest->timeouts;
+    f.stillSamples = st.rest->stillSamples;
+  }
+  const auto errors = errorsOf(all);
+  const double renderEncode = percentile(f.stillRenderMs, 50) + percentile(f.stillEncodeMs, 50);
+  const double refining = percentile(f.refiningUpdateMs, 50), idle = percentile(f.idleUpdateMs, 50);
+  if (o.json) {
+    std::cout << json{{"scenario", "converge"},
+                      {"sessions", o.sessions},
+                      {"seconds", o.seconds},
+                      {"width", o.width},
+                      {"height", o.height},
+                      {"still_samples", f.stillSamples},
+                      {"cycles", f.cycles},
+                      {"timeouts", f.timeouts},
+                      {"converge_ms", percentiles(f.convergeMs)},
+                      {"update_refining_ms", percentiles(f.refiningUpdateMs)},
+                      {"update_idle_ms", percentiles(f.idleUpdateMs)},
+                      {"still_render_ms", percentiles(f.stillRenderMs)},
+                      {"still_encode_ms", percentiles(f.stillEncodeMs)},
+                      {"refining_p50_over_render_encode", renderEncode > 0 ? refining / renderEncode : 0.0},
+                      {"refinement_frames", f.refinementFrames},
+                      {"errors", errors}}
+                     .dump()
+              << "\n";
+  } else {
+    std::printf("converge: sessions %d, %.1f s, %ux%u, still_samples %u, %llu cycles (%llu timed out)\n",
+                o.sessions, o.seconds, o.width, o.height, f.stillSamples,
+                static_cast<unsigned long long>(f.cycles), static_cast<unsigned long long>(f.timeouts));
+    std::printf("  last update -> %u-sample still on screen: p50 %.0f ms, p95 %.0f ms (%zu)\n",
+                f.stillSamples, percentile(f.convergeMs, 50), percentile(f.convergeMs, 95), f.convergeMs.size());
+    std::printf("  update-to-frame while refining: p50 %.0f ms, p95 %.0f ms (%zu); while idle: p50 %.0f ms, "
+                "p95 %.0f ms (%zu)\n",
+                refining, percentile(f.refiningUpdateMs, 95), f.refiningUpdateMs.size(), idle,
+                percentile(f.idleUpdateMs, 95), f.idleUpdateMs.size());
+    std::printf("  still render p50 %.1f ms + encode p50 %.1f ms = %.1f ms; refining p50 = %.2f x (render + "
+                "encode)\n",
+                percentile(f.stillRenderMs, 50), percentile(f.stillEncodeMs, 50), renderEncode,
+                renderEncode > 0 ? refining / renderEncode : 0.0);
+    for (auto& e : errors) std::printf("  error: %s\n", e.c_str());
+  }
+  return errors.empty() ? 0 : 1;
+}
+
+// --mixed: the draggers' fps without, then with, a resting session refining beside them.
+int reportMixed(const Options& o, const std::vector<Stats>& without, const std::vector<Stats>& with) {
+  const size_t draggers = without.size();
+  std::vector<double> fpsWithout, fpsWith, latencyWithout, latencyWith;
+  double sumWithout = 0, sumWith = 0;
+  for (size_t i = 0; i < draggers; ++i) {
+    fpsWithout.push_back(double(without[i].frames) / o.seconds);
+    fpsWith.push_back(double(with[i].frames) / o.seconds);
+    sumWithout += fpsWithout.back();
+    sumWith += fpsWith.back();
+    latencyWithout.insert(latencyWithout.end(), without[i].latencyMs.begin(), without[i].latencyMs.end());
+    latencyWith.insert(latencyWith.end(), with[i].latencyMs.begin(), with[i].latencyMs.end());
+  }
+  const Stats& refiner = with.back();
+  const uint64_t refined = refiner.rest ? refiner.rest->refinementFrames : 0;
+  auto errors = errorsOf(without);
+  for (auto& e : errorsOf(with)) errors.push_back(e);
+  const double ratio = sumWithout > 0 ? sumWith / sumWithout : 0.0;
+  if (o.json) {
+    std::cout << json{{"scenario", "mixed"},
+                      {"draggers", draggers},
+                      {"seconds", o.seconds},
+                      {"width", o.width},
+                      {"height", o.height},
+                      {"fps_without", fpsWithout},
+                      {"fps_with", fpsWith},
+                      {"aggregate_fps_without", sumWithout},
+                      {"aggregate_fps_with", sumWith},
+                      {"fps_ratio", ratio},
+                      {"latency_ms_without", percentiles(latencyWithout)},
+                      {"latency_ms_with", percentiles(latencyWith)},
+                      {"refiner_frames", refiner.frames},
+                      {"refiner_refinement_frames", refined},
+                      {"errors", errors}}
+                     .dump()
+              << "\n";
+  } else {
+    std::printf("mixed: %zu dragging sessions, %.1f s each run, %ux%u\n", draggers, o.seconds, o.width,
+                o.height);
+    for (size_t i = 0; i < draggers; ++i)
+      std::printf("  session %zu: %.1f fps alone, %.1f fps beside a refining session\n", i, fpsWithout[i],
+                  fpsWith[i]);
+    std::printf("aggregate %.1f fps alone, %.1f fps with the refining one: %.1f %%; latency p50 %.0f -> "
+                "%.0f ms, p95 %.0f -> %.0f ms\n",
+                sumWithout, sumWith, 100.0 * ratio, percentile(latencyWithout, 50), percentile(latencyWith, 50),
+                percentile(latencyWithout, 95), percentile(latencyWith, 95));
+    std::printf("the resting session: %llu frames, %llu of them refinements\n",
+                static_cast<unsigned long long>(refiner.frames), static_cast<unsigned long long>(refined));
+    for (auto& e : errors) std::printf("  error: %s\n", e.c_str());
+  }
+  return errors.empty() ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  std::string url;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    auto value = [&]() -> std::optional<std::string> {
+      if (i + 1 >= argc) return std::nullopt;
+      return std::string(argv[++i]);
+    };
+    try {
+      if (a == "--url") url = value().value();
+      else if (a == "--sessions") o.sessions = std::stoi(value().value());
+      else if (a == "--seconds") o.seconds = std::stod(value().value());
+      else if (a == "--width") o.width = static_cast<unsigned>(std::stoul(value().value()));
+      else if (a == "--height") o.height = static_cast<unsigned>(std::stoul(value().value()));
+      else if (a == "--json") o.json = true;
+      else if (a == "--interactive-scale") o.interactiveScale = std::stod(value().value());
+      else if (a == "--still-samples") o.stillSamples = std::stoi(value().value());
+      else if (a == "--converge") o.scenario = Options::Scenario::Converge;
+      else if (a == "--mixed") o.scenario = Options::Scenario::Mixed;
+      else if (a == "--codec") o.codec = value().value();
+      else if (a == "--video-quality") o.videoQuality = std::stoi(value().value());
+      else if (a == "--help" || a == "-h") return usage(nullptr), 0;
+      else return usage(("unknown option " + a).c_str());
+    } catch (const std::exception&) {
+      return usage(("option " + a + " needs a valid value").c_str());
+    }
+  }
+  if (o.sessions < 1 || o.sessions > 256) return usage("--sessions must be in 1..256");
+  if (!(o.seconds > 0 && o.seconds <= 3600)) return usage("--seconds must be in (0, 3600]");
+  if (url.rfind("ws://", 0) != 0) return usage("--url must be ws://HOST:PORT/PATH");
+  if (o.codec != "jpeg" && o.codec != "vp8") return usage("--codec must be jpeg or vp8");
+  if (o.stillSamples && (*o.stillSamples < 1 || *o.stillSamples > 64))
+    return usage("--still-samples must be in 1..64 (stream.still_samples)");
+  if (o.scenario == Options::Scenario::Mixed && o.sessions < 2)
+    return usage("--mixed needs --sessions 2 or more: the draggers and one resting session");
+  {
+    std::string rest = url.substr(5);
+    auto slash = rest.find('/');
+    std::string hostport = rest.substr(0, slash);
+    o.path = slash == std::string::npos ? "/ws" : rest.substr(slash);
+    auto colon = hostport.rfind(':');
+    if (colon == std::string::npos) return usage("--url needs a port");
+    o.host = hostport.substr(0, colon);
+    o.port = hostport.substr(colon + 1);
+    if (o.host.size() > 2 && o.host.front() == '[') o.host = o.host.substr(1, o.host.size() - 2);
+  }
+
+  net::io_context ioc;
+  beast::error_code ec;
+  tcp::resolver resolver(ioc);
+  auto endpoints = resolver.resolve(o.host, o.port, ec);
+  if (ec) return usage(("cannot resolve " + o.host + ": " + ec.message()).c_str());
+  for (const auto& e : endpoints)
+    if (!e.endpoint().address().is_loopback())
+      return usage(("refusing non-loopback address " + e.endpoint().address().to_string() +
+                    ": sss-load only loads a local server")
+                       .c_str());
+
+  if (o.scenario == Options::Scenario::Drag) return reportDrag(o, runSessions(o, endpoints, {}));
+  if (o.scenario == Options::Scenario::Converge)
+    return reportConverge(o, runSessions(o, endpoints, std::vector<std::optional<RestMode>>(
+                                                              size_t(o.sessions), RestMode::Measure)));
+  // Mixed: the draggers alone, then again with a resting session refining beside them.
+  Options draggers = o;
+  draggers.sessions = o.sessions - 1;
+  const auto without = runSessions(draggers, endpoints, {});
+  std::vector<std::optional<RestMode>> roles(size_t(o.sessions));
+  roles.back() = RestMode::Refine;
+  const auto with = runSessions(o, endpoints, roles);
+  return reportMixed(o, without, with);
 }
