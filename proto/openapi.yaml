@@ -89,12 +89,23 @@ paths:
                 height: { type: integer, minimum: 16, default: 360 }
                 format: { type: string, enum: [jpeg, png], default: jpeg }
                 quality: { type: integer, minimum: 1, maximum: 100, default: 85 }
+                samples:
+                  type: integer
+                  minimum: 1
+                  maximum: 64
+                  default: 1
+                  description: |
+                    Jittered samples accumulated into the image (new sub-pixel jitter each,
+                    docs/pipeline.md). 1 is one anti-aliased frame; the web client's Save PNG
+                    asks for the session's stream.still_samples. Rendered one sample per turn on
+                    the shared renderer; equal parameters and samples give equal bytes.
             example:
               params: { camera: { yaw: 30 }, debug: { view: final } }
               width: 1280
               height: 720
               format: jpeg
               quality: 90
+              samples: 16
       responses:
         "200":
           description: The image
@@ -107,8 +118,8 @@ paths:
             image/png: {}
         "400":
           description: |
-            Bad JSON or parameters (the field is named), or too_many_pixels: width x height
-            over --max-pixels (the limit is named).
+            Bad JSON or parameters (the field is named: samples outside 1..64 names
+            "samples"), or too_many_pixels: width x height over --max-pixels (the limit is named).
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Error" }
@@ -135,7 +146,10 @@ paths:
         sssd_frames_dropped_total, sssd_updates_coalesced_total, sssd_render_errors_total,
         sssd_protocol_errors_total, sssd_bytes_sent_total, sssd_render_queue_depth,
         sssd_validation_messages, sssd_render_seconds (histogram),
-        sssd_encode_seconds (histogram), sssd_http_requests_total{route,status}.
+        sssd_encode_seconds (histogram), sssd_http_requests_total{route,status};
+        refinement of resting stills: sssd_frames_refinement_total,
+        sssd_refinement_samples_total, sssd_refinements_cancelled_total,
+        sssd_converged_still_samples (histogram).
       responses:
         "200":
           description: Text exposition format 0.0.4
