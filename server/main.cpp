@@ -38,8 +38,8 @@ namespace {
 void drainThenStop(net::io_context& ioc, ServerContext& ctx,
                    std::shared_ptr<net::steady_timer> timer,
                    std::chrono::steady_clock::time_point deadline) {
-  const bool drained =
-      ctx.registry.size() == 0 && ctx.httpInFlight.load() == 0 && ctx.render.idle();
+  const bool drained = ctx.registry.size() == 0 && ctx.viewers->size() == 0 &&
+                       ctx.httpInFlight.load() == 0 && ctx.render.idle();
   if (drained || std::chrono::steady_clock::now() >= deadline) {
     if (!drained)
       log(LogLevel::Warn, "shutdown: giving up on ", ctx.registry.size(), " session(s) and ",
@@ -100,6 +100,10 @@ int main(int argc, char** argv) {
   Metrics metrics;
   SessionRegistry registry(opts.maxSessions);
   registry.onChange([&metrics](size_t n) { metrics.sessions.set(static_cast<int64_t>(n)); });
+  // Viewers of shared sessions: a registry of their own, so they take no render slot.
+  SessionRegistry viewers(opts.maxViewers);
+  viewers.onChange([&metrics](size_t n) { metrics.viewers.set(static_cast<int64_t>(n)); });
+  ShareHub shares(opts.maxViewersPerSession);
 
   // Set once the renderer reports a lost device (render thread); main then shuts down.
   std::function<void()> deviceLost;
@@ -130,9 +134,38 @@ int main(int argc, char** argv) {
   }
   log(LogLevel::Info, "renderer on ", render->deviceName());
 
+  // The model library: the built-in head plus the uploads in --models (docs/models.md).
+  std::unique_ptr<ModelLibrary> models;
+  try {
+    ModelLibrary::Config mc;
+    mc.dir = opts.modelsDir;
+    mc.assetDir = resolveAssetDir(opts.assets);
+    mc.quotaBytes = opts.modelsQuota;
+    mc.limits.maxTriangles = opts.maxModelTriangles;
+    mc.limits.maxTextureSide = opts.maxTextureSize;
+    mc.limits.maxTextureBytes = opts.maxTextureBytes;
+    models = std::make_unique<ModelLibrary>(mc);
+  } catch (const std::exception& e) {
+    std::cerr << "sssd: cannot open the model library: " << e.what() << "\n";
+    return 1;
+  }
+  ModelImportService imports(*models);
+
   ConnectionLimiter connections(opts.maxConnectionsPerIp);
   ServerContext ctx{opts, metrics, registry, *render, {}, {}};
   ctx.connections = &connections;
+  ctx.shares = &shares;
+  ctx.viewers = &viewers;
+  ctx.imports = &imports;
+  ctx.http.models = models.get();
+  ctx.http.modelAccess.maxModelBytes = opts.maxModelBytes;
+  ctx.http.modelAccess.uploadsAllowed = opts.uploads.value_or(address.is_loopback()) && models->writable();
+  ctx.http.modelAccess.whyNot =
+      !models->writable() ? "model uploads and deletes are off: " + models->problem()
+      : opts.uploads      ? "model uploads and deletes are off on this server (--no-uploads)"
+                          : "model uploads and deletes are off: sssd listens on " + opts.host +
+                                ", not on loopback alone; start it with --allow-uploads to allow them";
+  if (!models->writable()) log(LogLevel::Warn, models->problem(), ": model uploads are off");
   ctx.http.webRoot = webRoot;
   ctx.http.maxBodyBytes = opts.maxBodyBytes;
   ctx.http.maxPixels = opts.maxPixels;
@@ -184,6 +217,7 @@ int main(int argc, char** argv) {
     auto beginShutdown = [&] {
       if (ctx.stopping.exchange(true)) return;
       listener->stop();
+      viewers.closeAll();
       registry.closeAll();
       drainThenStop(ioc, ctx, std::make_shared<net::steady_timer>(ioc),
                     std::chrono::steady_clock::now() + std::chrono::seconds(10));
@@ -225,6 +259,7 @@ int main(int argc, char** argv) {
     // Drain the renderer while the io_context still exists: late results are posted to it
     // (and destroyed with it) instead of to a dead executor.
     render->stop();
+    imports.stop();  // an import in flight finishes; its answer dies with the io_context
     {
       std::lock_guard lock(deviceLostMutex);
       deviceLost = nullptr;  // refers to the io_context that ends here
@@ -233,7 +268,7 @@ int main(int argc, char** argv) {
   }
   // Every connection and session must be gone with the io_context: anything left is a leak.
   const size_t leftConnections = connections.total();
-  const size_t leftSessions = registry.size();
+  const size_t leftSessions = registry.size() + viewers.size();
   log(leftConnections || leftSessions ? LogLevel::Error : LogLevel::Info, "stopped; ",
       metrics.framesRendered.value(), " frames rendered, ", render->validationMessages(),
       " validation messages, ", leftConnections, " connections and ", leftSessions,

@@ -84,6 +84,11 @@ class Metrics {
   Counter refinementSamples;      // refinement steps rendered (sent or accumulated only)
   Counter refinementsCancelled;   // refinements an update stopped before they converged
   Histogram convergedStillSamples;  // samples of each still refined to stream.still_samples
+  Gauge viewers;               // open view-only viewers of shared sessions
+  Counter viewerFramesSent;    // frames written to viewers
+  Counter viewerFramesSkipped;  // frames a slow viewer missed (a newer one replaced them)
+  Counter viewersStalled;      // viewers closed because they stopped reading
+  Counter viewersRejected;     // viewers refused: unknown link or a viewer limit
   Histogram renderSeconds;
   Histogram encodeSeconds;
   Histogram queueSeconds;

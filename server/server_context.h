@@ -7,11 +7,13 @@
 
 #include "connection_limiter.h"
 #include "metrics.h"
+#include "model_import_service.h"
 #include "protocol.h"
 #include "render_service.h"
 #include "request_handler.h"
 #include "server_options.h"
 #include "session_registry.h"
+#include "share_hub.h"
 
 namespace boost::asio::ssl {
 class context;
@@ -32,6 +34,11 @@ struct ServerContext {
   std::atomic<bool> stopping{false};
   ConnectionLimiter* connections = nullptr;  // --max-connections-per-ip; null = no limit
   boost::asio::ssl::context* tls = nullptr;  // --tls-cert: every connection is TLS; null = plain
+  // Shared sessions (docs/review.md): watch tokens, and the viewers (--max-viewers); null =
+  // no sharing (a viewer is refused, a share request answered with an error).
+  ShareHub* shares = nullptr;
+  SessionRegistry* viewers = nullptr;
+  ModelImportService* imports = nullptr;     // uploads (POST /api/models); null = refused
 
   // Seconds on the server clock: drives params.time for the animated light.
   double clockSeconds() const {

@@ -73,11 +73,25 @@ std::string serverUsage() {
          "TLS:\n"
          "  --tls-cert FILE        PEM certificate chain: serve HTTPS and WSS (with --tls-key)\n"
          "  --tls-key FILE         PEM private key of --tls-cert\n"
+         "shared sessions:\n"
+         "  --max-viewers-per-session N  view-only viewers of one session (default 16)\n"
+         "  --max-viewers N        viewers on the server in all; they take no --max-sessions\n"
+         "                         slot (default 64)\n"
          "access:\n"
          "  --token TOKEN          require 'Authorization: Bearer TOKEN' on /api/* and /metrics\n"
          "                         and the token on /ws (default $SSS_TOKEN; empty = open)\n"
          "  --allow-origin ORIGIN  a browser Origin allowed to open /ws (repeatable; '*' = any;\n"
-         "                         default: the Host itself, localhost and 127.0.0.1)\n";
+         "                         default: the Host itself, localhost and 127.0.0.1)\n"
+         "model library (docs/models.md):\n"
+         "  --models DIR           uploaded models (default: the repo's .data/models, created)\n"
+         "  --allow-uploads        allow uploads and deletes on any address (default: only\n"
+         "                         while --host is a loopback address)\n"
+         "  --no-uploads           no uploads or deletes at all\n"
+         "  --max-model-bytes N    largest upload, else 413 (default 67108864)\n"
+         "  --models-quota N       bytes the models folder may hold, else 507 (default 1073741824)\n"
+         "  --max-model-triangles N  triangles of one model (default 2000000)\n"
+         "  --max-texture-size N   pixels per side of one texture (default 4096)\n"
+         "  --max-texture-bytes N  decoded RGBA8 bytes of one model's textures (default 268435456)\n";
 }
 
 OptionsResult parseServerOptions(const std::vector<std::string>& args) {
@@ -161,6 +175,8 @@ OptionsResult parseServerOptions(const std::vector<std::string>& args) {
       {"--max-header-bytes", sizeOpt(o.maxHeaderBytes, 1024, 1u << 20)},
       {"--max-body-bytes", sizeOpt(o.maxBodyBytes, 1024, 64u << 20)},
       {"--max-connections-per-ip", unsignedOpt(o.maxConnectionsPerIp, 1, 100000)},
+      {"--max-viewers-per-session", unsignedOpt(o.maxViewersPerSession, 1, 1024)},
+      {"--max-viewers", unsignedOpt(o.maxViewers, 1, 100000)},
       {"--max-pixels", sizeOpt(o.maxPixels, 640ull * 360, 4096ull * 4096)},
       {"--token", [&](const std::string& v) -> std::optional<std::string> {
          if (auto problem = tokenProblem(v); !problem.empty()) return problem;
@@ -200,6 +216,16 @@ OptionsResult parseServerOptions(const std::vector<std::string>& args) {
          o.tlsKey = v;
          return std::nullopt;
        }},
+      {"--models", [&](const std::string& v) -> std::optional<std::string> {
+         if (v.empty()) return "must not be empty";
+         o.modelsDir = v;
+         return std::nullopt;
+       }},
+      {"--max-model-bytes", sizeOpt(o.maxModelBytes, 1024, (4ull << 30) - 1)},
+      {"--models-quota", sizeOpt(o.modelsQuota, 1ull << 20, 1ull << 50)},
+      {"--max-model-triangles", sizeOpt(o.maxModelTriangles, 1, 100'000'000)},
+      {"--max-texture-size", sizeOpt(o.maxTextureSize, 16, 16384)},
+      {"--max-texture-bytes", sizeOpt(o.maxTextureBytes, 1ull << 20, 16ull << 30)},
       {"--http-queue", unsignedOpt(o.httpQueue, 1, 1024)},
       {"--ws-send-buffer", unsignedOpt(o.wsSendBuffer, 0, 64u << 20)},
       {"--io-threads", unsignedOpt(o.ioThreads, 1, 64)},
@@ -209,6 +235,12 @@ OptionsResult parseServerOptions(const std::vector<std::string>& args) {
   for (size_t i = 0; i < args.size(); ++i) {
     std::string name = args[i];
     if (name == "--help" || name == "-h") return OptionsHelp{serverUsage()};
+    // Switches without a value; the last one wins, like every option (an image's entrypoint
+    // may say one and `docker run IMAGE --allow-uploads` the other).
+    if (name == "--allow-uploads" || name == "--no-uploads") {
+      o.uploads = name == "--allow-uploads";
+      continue;
+    }
     std::optional<std::string> value;
     if (auto eq = name.find('='); name.rfind("--", 0) == 0 && eq != std::string::npos) {
       value = name.substr(eq + 1);
@@ -227,6 +259,7 @@ OptionsResult parseServerOptions(const std::vector<std::string>& args) {
     return OptionsError{o.tlsCert.empty() ? "option --tls-key needs --tls-cert as well"
                                           : "option --tls-cert needs --tls-key as well"};
   if (o.webRoot.empty()) o.webRoot = SSS_DEFAULT_WEB_ROOT;
+  if (o.modelsDir.empty()) o.modelsDir = SSS_DEFAULT_MODELS_DIR;
   return o;
 }
 

@@ -66,6 +66,16 @@ class HttpOver final : public HttpTransport {
             IoHandler done) override {
     http::async_read(stream_, buffer, parser, std::move(done));
   }
+  void readHeader(beast::flat_buffer& buffer, http::request_parser<http::string_body>& parser,
+                  IoHandler done) override {
+    http::async_read_header(stream_, buffer, parser, std::move(done));
+  }
+  void writeContinue(unsigned version, IoHandler done) override {
+    auto cont = std::make_shared<http::response<http::empty_body>>(http::status::continue_, version);
+    http::async_write(stream_, *cont, [cont, done = std::move(done)](beast::error_code ec, std::size_t n) {
+      done(ec, n);
+    });
+  }
   void write(Response& response, IoHandler done) override {
     http::async_write(stream_, response, std::move(done));
   }

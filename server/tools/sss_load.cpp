@@ -4,7 +4,7 @@
 //
 //   sss-load --url ws://127.0.0.1:8080/ws --sessions 4 --seconds 10 [--width W --height H]
 //            [--interactive-scale S] [--still-samples N] [--codec jpeg|vp8] [--video-quality Q]
-//            [--converge | --mixed] [--json]
+//            [--viewers N] [--converge | --mixed] [--json]
 //
 // Scenarios (issue 13, converged stills; rest_cycle.h says what is measured):
 // - default: every session drags (an update each 1/60 s);
@@ -17,6 +17,9 @@
 // --interactive-scale sets the sessions' stream.interactive_scale (1 = every frame full size:
 // the still-quality limit); the server default applies otherwise. The report adds the render
 // and encode times the frame headers carry, so fps can be compared with 1 / (render time).
+// --viewers N shares every session (docs/review.md) and opens N view-only viewers on each
+// (/ws?watch=TOKEN) that read every frame: the drivers' fps and latency with and without
+// viewers show what the fan-out costs; the report adds the viewers' frame rates.
 //
 // A benchmark, not a test: it never fails on slow numbers. It only connects to loopback
 // addresses, and it always ends: after --seconds it closes every session (and gives up on
@@ -25,6 +28,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -62,6 +66,7 @@ struct Options {
   enum class Scenario { Drag, Converge, Mixed } scenario = Scenario::Drag;
   std::string codec = "jpeg";
   std::optional<int> videoQuality;
+  int viewers = 0;  // per session
   bool json = false;
 };
 
@@ -78,14 +83,77 @@ struct Stats {
 
 using RestMode = sss::load::RestCycle::Mode;
 
+// A view-only viewer of a shared session: reads and counts frames, sends nothing.
+class ViewerLoad : public std::enable_shared_from_this<ViewerLoad> {
+ public:
+  ViewerLoad(net::io_context& ioc, const Options& o) : opts_(o), ws_(ioc) {}
+
+  void start(const tcp::resolver::results_type& endpoints, const std::string& token,
+             Clock::time_point end) {
+    end_ = end;
+    beast::get_lowest_layer(ws_).async_connect(
+        endpoints, [self = shared_from_this(), token](beast::error_code ec, const tcp::endpoint&) {
+          if (ec) return self->fail("viewer connect", ec);
+          self->ws_.async_handshake(self->opts_.host + ":" + self->opts_.port,
+                                    self->opts_.path + "?watch=" + token,
+                                    [self](beast::error_code ec2) {
+                                      if (ec2) return self->fail("viewer handshake", ec2);
+                                      self->connected_ = true;
+                                      self->do_read();
+                                    });
+        });
+  }
+  void stop() {
+    stopping_ = true;
+    if (connected_ && !closing_) {
+      closing_ = true;
+      ws_.async_close(websocket::close_code::normal, [self = shared_from_this()](auto) {});
+    }
+  }
+  void kill() {
+    beast::error_code ec;
+    beast::get_lowest_layer(ws_).socket().close(ec);
+  }
+  uint64_t frames() const { return frames_; }
+  const std::string& error() const { return error_; }
+
+ private:
+  void fail(const char* what, beast::error_code ec) {
+    if (!stopping_ && error_.empty()) error_ = std::string(what) + ": " + ec.message();
+  }
+  void do_read() {
+    ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, size_t) {
+      if (ec) {
+        if (ec == websocket::error::closed && !self->stopping_)
+          self->error_ = "viewer closed by the server: " + std::string(self->ws_.reason().reason);
+        else
+          self->fail("viewer read", ec);
+        return;
+      }
+      if (self->ws_.got_binary() && Clock::now() < self->end_) ++self->frames_;
+      self->buffer_.consume(self->buffer_.size());
+      self->do_read();
+    });
+  }
+
+  const Options& opts_;
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer buffer_;
+  bool connected_ = false, stopping_ = false, closing_ = false;
+  uint64_t frames_ = 0;
+  std::string error_;
+  Clock::time_point end_;
+};
+
 class LoadSession : public std::enable_shared_from_this<LoadSession> {
  public:
   // `rest`: a resting viewer (rest_cycle.h) instead of one that drags all the time.
   LoadSession(net::io_context& ioc, const Options& o, int index, std::optional<RestMode> rest = {})
-      : opts_(o), index_(index), restMode_(rest), resolver_(ioc), ws_(ioc), ticker_(ioc) {}
+      : opts_(o), index_(index), restMode_(rest), ioc_(ioc), resolver_(ioc), ws_(ioc), ticker_(ioc) {}
 
   void start(const tcp::resolver::results_type& endpoints, Clock::time_point end) {
     end_ = end;
+    endpoints_ = endpoints;
     beast::get_lowest_layer(ws_).async_connect(
         endpoints, [self = shared_from_this()](beast::error_code ec, const tcp::endpoint&) {
           if (ec) return self->fail("connect", ec);
@@ -97,7 +165,7 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
                                       if (self->opts_.codec != "jpeg") {
                                         json codec = {{"type", "codec"}, {"seq", 0}, {"codec", self->opts_.codec}};
                                         if (self->opts_.videoQuality) codec["quality"] = *self->opts_.videoQuality;
-                                        self->pendingCodec_ = codec;
+                                        self->control_.push_back(codec);
                                       }
                                       json stream = json::object();
                                       if (self->opts_.interactiveScale)
@@ -105,8 +173,11 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
                                       if (self->opts_.stillSamples)
                                         stream["still_samples"] = *self->opts_.stillSamples;
                                       if (!stream.empty())
-                                        self->pendingStream_ = json{
-                                            {"type", "params"}, {"seq", 0}, {"params", {{"stream", stream}}}};
+                                        self->control_.push_back(json{
+                                            {"type", "params"}, {"seq", 0}, {"params", {{"stream", stream}}}});
+                                      if (self->opts_.viewers > 0)
+                                        self->control_.push_back(
+                                            json{{"type", "share"}, {"seq", 0}});
                                       self->send(json{{"type", "resize"},
                                                       {"seq", ++self->seq_},
                                                       {"width", self->opts_.width},
@@ -119,6 +190,7 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   void stop() {
     stopping_ = true;
     ticker_.cancel();
+    for (auto& v : viewers_) v->stop();
     if (stats_.connected && !closing_) {
       closing_ = true;
       ws_.async_close(websocket::close_code::normal, [self = shared_from_this()](auto) {});
@@ -127,11 +199,13 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   void kill() {
     beast::error_code ec;
     beast::get_lowest_layer(ws_).socket().close(ec);
+    for (auto& v : viewers_) v->kill();
   }
   const Stats& stats() {
     if (rest_) stats_.rest = rest_->figures();
     return stats_;
   }
+  const std::vector<std::shared_ptr<ViewerLoad>>& viewers() const { return viewers_; }
 
  private:
   void fail(const char* what, beast::error_code ec) {
@@ -144,12 +218,9 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   void tick() {
     if (stopping_) return;
     const double t = std::chrono::duration<double>(Clock::now() - start_).count();
-    if (!writing_ && pendingCodec_) {
-      send(*pendingCodec_);
-      pendingCodec_.reset();
-    } else if (!writing_ && pendingStream_) {
-      send(*pendingStream_);
-      pendingStream_.reset();
+    if (!writing_ && !control_.empty()) {
+      send(control_.front());
+      control_.pop_front();
     } else if (!writing_ && restMode_) {
       // A resting viewer sends what its cycle asks for (nothing until the hello is in).
       const auto what = rest_ ? rest_->onTick(Clock::now()) : sss::load::RestCycle::Send::Nothing;
@@ -237,6 +308,19 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
         rest_.emplace(*restMode_, uint32_t(opts_.stillSamples.value_or(defaultSamples)),
                       uint32_t(index_) * 7919u + 1u);
       }
+    } else if (opts_.viewers > 0 && viewers_.empty()) {
+      // The answer to our share: open the viewers on its token.
+      auto data = buffer_.data();
+      auto j = json::parse(std::string_view(static_cast<const char*>(data.data()), data.size()),
+                           nullptr, false);
+      if (j.is_object() && j.value("type", "") == "shared") {
+        for (int i = 0; i < opts_.viewers; ++i) {
+          viewers_.push_back(std::make_shared<ViewerLoad>(ioc_, opts_));
+          viewers_.back()->start(endpoints_, j.value("token", ""), end_);
+        }
+      } else if (j.is_object() && j.value("type", "") == "error") {
+        stats_.error = "share refused: " + j.dump();
+      }
     }
     buffer_.consume(buffer_.size());
   }
@@ -245,6 +329,8 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   const int index_;
   const std::optional<RestMode> restMode_;
   std::optional<sss::load::RestCycle> rest_;
+  net::io_context& ioc_;
+  tcp::resolver::results_type endpoints_;
   tcp::resolver resolver_;
   websocket::stream<beast::tcp_stream> ws_;
   net::steady_timer ticker_;
@@ -253,8 +339,8 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   bool writing_ = false, stopping_ = false, closing_ = false;
   uint32_t seq_ = 0, lastMeasuredSeq_ = 0;
   std::unordered_map<uint32_t, Clock::time_point> sent_;
-  std::optional<json> pendingStream_;  // the --interactive-scale patch, sent after the resize
-  std::optional<json> pendingCodec_;   // the --codec message, sent first
+  std::deque<json> control_;  // the --codec message, the --interactive-scale patch and the share, after the resize
+  std::vector<std::shared_ptr<ViewerLoad>> viewers_;
   Clock::time_point start_ = Clock::now(), next_ = Clock::now(), end_;
   Stats stats_;
 };
@@ -272,20 +358,33 @@ int usage(const char* why) {
   if (why) std::cerr << "sss-load: " << why << "\n";
   std::cerr << "usage: sss-load --url ws://HOST:PORT/ws [--sessions N] [--seconds T]\n"
                "                [--width W --height H] [--interactive-scale S] [--still-samples N]\n"
-               "                [--codec jpeg|vp8] [--video-quality Q] [--converge | --mixed] [--json]\n";
+               "                [--codec jpeg|vp8] [--video-quality Q] [--viewers N]\n"
+               "                [--converge | --mixed] [--json]\n";
   return 2;
 }
 
-// Runs o.sessions sessions for o.seconds (roles[i]: resting, else dragging) and returns their
-// figures. Always ends: after the window every session is closed, killed 2 s later.
-std::vector<Stats> runSessions(const Options& o, const tcp::resolver::results_type& endpoints,
-                               std::vector<std::optional<RestMode>> roles) {
+// One run: the sessions and the io_context they live on (declared first: destroyed last).
+struct Run {
+  std::unique_ptr<net::io_context> ioc = std::make_unique<net::io_context>();
+  std::vector<std::shared_ptr<LoadSession>> sessions;
+  std::vector<Stats> stats() const {
+    std::vector<Stats> out;
+    for (const auto& s : sessions) out.push_back(s->stats());
+    return out;
+  }
+};
+
+// Runs o.sessions sessions for o.seconds (roles[i]: resting, else dragging). Always ends: after
+// the window every session is closed, and killed 2 s later.
+Run runSessions(const Options& o, const tcp::resolver::results_type& endpoints,
+                std::vector<std::optional<RestMode>> roles) {
   roles.resize(size_t(o.sessions));
-  net::io_context ioc;
+  Run run;
+  net::io_context& ioc = *run.ioc;
+  std::vector<std::shared_ptr<LoadSession>>& sessions = run.sessions;
   const auto start = Clock::now();
   const auto end = start + std::chrono::duration_cast<Clock::duration>(
                                std::chrono::duration<double>(o.seconds));
-  std::vector<std::shared_ptr<LoadSession>> sessions;
   for (int i = 0; i < o.sessions; ++i) {
     sessions.push_back(std::make_shared<LoadSession>(ioc, o, i, roles[size_t(i)]));
     sessions.back()->start(endpoints, end);
@@ -302,18 +401,17 @@ std::vector<Stats> runSessions(const Options& o, const tcp::resolver::results_ty
   ioc.run_for(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds)) +
               std::chrono::seconds(5));
 
-  std::vector<Stats> stats;
-  for (auto& s : sessions) stats.push_back(s->stats());
-  return stats;
+  return run;
 }
 
 // The default scenario's report (every session drags).
-int reportDrag(const Options& o, const std::vector<Stats>& all) {
-  std::vector<double> fps, latency, render, encode;
+int reportDrag(const Options& o, const std::vector<std::shared_ptr<LoadSession>>& sessions) {
+  std::vector<double> fps, latency, render, encode, viewerFps;
   double totalFps = 0, bytes = 0, interactive = 0, frames = 0, videoFrames = 0, videoBytes = 0,
          keyframes = 0;
   std::vector<std::string> errors;
-  for (const auto& st : all) {
+  for (auto& s : sessions) {
+    const auto& st = s->stats();
     fps.push_back(st.frames / o.seconds);
     totalFps += fps.back();
     bytes += static_cast<double>(st.bytes);
@@ -326,6 +424,14 @@ int reportDrag(const Options& o, const std::vector<Stats>& all) {
     keyframes += double(st.keyframes);
     frames += double(st.frames);
     if (!st.error.empty()) errors.push_back(st.error);
+    for (const auto& v : s->viewers()) {
+      viewerFps.push_back(v->frames() / o.seconds);
+      if (!v->error().empty()) errors.push_back(v->error());
+    }
+    if (o.viewers > 0 && int(s->viewers().size()) < o.viewers)
+      errors.push_back("session " + std::to_string(&s - &sessions[0]) + ": only " +
+                       std::to_string(s->viewers().size()) + " of " + std::to_string(o.viewers) +
+                       " viewers started (no share answer)");
   }
   const double p50 = percentile(latency, 50), p95 = percentile(latency, 95),
                p99 = percentile(latency, 99);
@@ -345,6 +451,8 @@ int reportDrag(const Options& o, const std::vector<Stats>& all) {
               {"interactive_fraction", frames > 0 ? interactive / frames : 0.0},
               {"render_ms", {{"p50", percentile(render, 50)}, {"p95", percentile(render, 95)}}},
               {"encode_ms", {{"p50", percentile(encode, 50)}, {"p95", percentile(encode, 95)}}},
+              {"viewers_per_session", o.viewers},
+              {"viewer_fps", {{"min", percentile(viewerFps, 0)}, {"p50", percentile(viewerFps, 50)}}},
               {"errors", errors}};
     std::cout << j.dump() << "\n";
   } else {
@@ -360,6 +468,9 @@ int reportDrag(const Options& o, const std::vector<Stats>& all) {
     std::printf("codec %s: %.0f video frames (%.0f keyframes), video %.0f KB/s of %.0f KB/s\n",
                 o.codec.c_str(), videoFrames, keyframes, videoBytes / o.seconds / 1024.0,
                 bytes / o.seconds / 1024.0);
+    if (o.viewers > 0)
+      std::printf("viewers: %d per session, %zu in all; viewer fps p50 %.1f, min %.1f\n", o.viewers,
+                  viewerFps.size(), percentile(viewerFps, 50), percentile(viewerFps, 0));
     for (auto& e : errors) std::printf("  error: %s\n", e.c_str());
   }
   return errors.empty() ? 0 : 1;
@@ -512,6 +623,7 @@ int main(int argc, char** argv) {
       else if (a == "--mixed") o.scenario = Options::Scenario::Mixed;
       else if (a == "--codec") o.codec = value().value();
       else if (a == "--video-quality") o.videoQuality = std::stoi(value().value());
+      else if (a == "--viewers") o.viewers = std::stoi(value().value());
       else if (a == "--help" || a == "-h") return usage(nullptr), 0;
       else return usage(("unknown option " + a).c_str());
     } catch (const std::exception&) {
@@ -519,6 +631,7 @@ int main(int argc, char** argv) {
     }
   }
   if (o.sessions < 1 || o.sessions > 256) return usage("--sessions must be in 1..256");
+  if (o.viewers < 0 || o.viewers > 1024) return usage("--viewers must be in 0..1024");
   if (!(o.seconds > 0 && o.seconds <= 3600)) return usage("--seconds must be in (0, 3600]");
   if (url.rfind("ws://", 0) != 0) return usage("--url must be ws://HOST:PORT/PATH");
   if (o.codec != "jpeg" && o.codec != "vp8") return usage("--codec must be jpeg or vp8");
@@ -549,16 +662,20 @@ int main(int argc, char** argv) {
                     ": sss-load only loads a local server")
                        .c_str());
 
-  if (o.scenario == Options::Scenario::Drag) return reportDrag(o, runSessions(o, endpoints, {}));
+  if (o.scenario == Options::Scenario::Drag) {
+    const Run run = runSessions(o, endpoints, {});
+    return reportDrag(o, run.sessions);
+  }
   if (o.scenario == Options::Scenario::Converge)
     return reportConverge(o, runSessions(o, endpoints, std::vector<std::optional<RestMode>>(
-                                                              size_t(o.sessions), RestMode::Measure)));
+                                                           size_t(o.sessions), RestMode::Measure))
+                                 .stats());
   // Mixed: the draggers alone, then again with a resting session refining beside them.
   Options draggers = o;
   draggers.sessions = o.sessions - 1;
-  const auto without = runSessions(draggers, endpoints, {});
+  const auto without = runSessions(draggers, endpoints, {}).stats();
   std::vector<std::optional<RestMode>> roles(size_t(o.sessions));
   roles.back() = RestMode::Refine;
-  const auto with = runSessions(o, endpoints, roles);
+  const auto with = runSessions(o, endpoints, roles).stats();
   return reportMixed(o, without, with);
 }

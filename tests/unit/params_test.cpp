@@ -66,16 +66,18 @@ RenderParams nonDefaultParams() {
             .specular = 2.0};
   p.post = {.tonemap = Tonemap::Filmic, .exposure = 2.0};
   p.stream = {.interactiveScale = 0.25, .interactiveQuality = 30, .stillAfterMs = 400, .stillSamples = 4};
-  p.scene = {.sphere = true, .teapot = true};
+  p.scene = {.sphere = true, .teapot = true, .model = "0123abcd", .skinMaterials = {"Face", "Ears"}, .modelScale = 0.01};
   p.debug = {.view = DebugView::Depth};
+  p.compare = {.enabled = true, .split = 0.25, .b = R"({"sss":{"enabled":true}})"};
   p.time = 12.75;
   return p;
 }
 
-// Calls `visit(path, leafSchema)` for every leaf of the schema (arrays count as leaves).
+// Calls `visit(path, leafSchema)` for every leaf of the schema (arrays count as leaves, and so
+// does a patch object such as compare.b, whose value is one JSON object).
 void forEachLeaf(const json& node, const std::string& path,
                  const std::function<void(const std::string&, const json&)>& visit) {
-  if (node.value("type", "") == "object") {
+  if (node.value("type", "") == "object" && !node.contains("x-patch-of")) {
     for (const auto& [key, child] : node.at("properties").items()) {
       forEachLeaf(child, path.empty() ? key : path + "." + key, visit);
     }
@@ -136,7 +138,7 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
       "$schema",  "title",   "description", "default",
       "x-ui",     "type",    "properties",  "additionalProperties",
       "minimum",  "maximum", "enum",        "items",
-      "minItems", "maxItems", "required"};
+      "minItems", "maxItems", "required", "x-patch-of", "minLength", "maxLength"};
   int leaves = 0;
   std::function<void(const json&, const std::string&)> check = [&](const json& node,
                                                                    const std::string& path) {
@@ -147,6 +149,18 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
     ASSERT_TRUE(node.contains("type"));
     EXPECT_TRUE(node.contains("description"));
     const std::string type = node.at("type");
+    if (node.contains("x-patch-of")) {
+      // compare.b: a closed object of references to top-level members, empty by default.
+      ++leaves;
+      EXPECT_EQ(node.at("x-patch-of"), "#");
+      EXPECT_EQ(node.at("default"), json::object());
+      EXPECT_EQ(node.at("additionalProperties"), false);
+      for (const auto& [key, child] : node.at("properties").items()) {
+        EXPECT_EQ(child, json({{"$ref", "#/properties/" + key}})) << key;
+        EXPECT_TRUE(paramsSchema().at("properties").contains(key)) << key;
+      }
+      return;
+    }
     if (type == "object") {
       EXPECT_EQ(node.at("additionalProperties"), false);
       ASSERT_FALSE(node.at("properties").empty());
@@ -162,6 +176,12 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
       ASSERT_TRUE(node.contains("maximum"));
       EXPECT_LE(node.at("minimum"), node.at("default"));
       EXPECT_LE(node.at("default"), node.at("maximum"));
+    } else if (type == "string" && !node.contains("enum")) {
+      // A free string (scene.model): bounded, its default within the bounds.
+      ASSERT_TRUE(node.contains("minLength"));
+      ASSERT_TRUE(node.contains("maxLength"));
+      EXPECT_GE(node.at("default").get<std::string>().size(), node.at("minLength").get<std::size_t>());
+      EXPECT_LE(node.at("default").get<std::string>().size(), node.at("maxLength").get<std::size_t>());
     } else if (type == "string") {
       ASSERT_TRUE(node.contains("enum"));
       EXPECT_NE(std::find(node["enum"].begin(), node["enum"].end(), node["default"]),
@@ -181,6 +201,11 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
           EXPECT_TRUE(child.contains("type")) << key;
           EXPECT_TRUE(child.contains("description")) << key;
         }
+      } else if (items.at("type") == "string") {
+        // A list of names (scene.skin_materials): each bounded, the default within the counts.
+        EXPECT_TRUE(items.contains("maxLength"));
+        EXPECT_GE(node.at("default").size(), node.at("minItems").get<std::size_t>());
+        EXPECT_LE(node.at("default").size(), node.at("maxItems").get<std::size_t>());
       } else {
         EXPECT_EQ(items.at("type"), "number");
         EXPECT_TRUE(items.contains("minimum"));
@@ -192,7 +217,7 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
     }
   };
   check(paramsSchema(), "");
-  EXPECT_EQ(leaves, 40);
+  EXPECT_EQ(leaves, 47);
 }
 
 TEST(ParamsSchema, RangesAreTheAgreedOnes) {
@@ -296,8 +321,13 @@ TEST(ParamsJson, FullStateRoundTripsThroughApplyPatch) {
   EXPECT_EQ(params, nonDefaultParams());
   EXPECT_EQ(toJson(params), toJson(nonDefaultParams()));
 
-  // And back again: the defaults, written out in full, restore every field.
-  ASSERT_TRUE(Accepted(applyPatch(params, toJson(RenderParams{}))));
+  // And back again: the defaults, written out in full, restore every field but B's overrides,
+  // which merge into the current ones (compare.b is a patch, RFC 7396): a null clears them.
+  json defaults = toJson(RenderParams{});
+  ASSERT_TRUE(Accepted(applyPatch(params, defaults)));
+  EXPECT_EQ(params.compare.b, nonDefaultParams().compare.b);
+  defaults["compare"]["b"] = nullptr;
+  ASSERT_TRUE(Accepted(applyPatch(params, defaults)));
   EXPECT_EQ(params, RenderParams{});
 }
 
@@ -389,7 +419,7 @@ TEST(ParamsReject, UnknownTopLevelField) {
   expectRejection({{"zoom", 2}}, "unknown_field", "zoom");
   EXPECT_EQ(rejected({{"zoom", 2}}).message,
             "zoom: unknown field (known: camera, sss, bloom, light, lights, shadows, skin, scene, debug, "
-            "post, stream, time)");
+            "post, stream, compare, time)");
 }
 
 TEST(ParamsReject, UnknownNestedField) {
@@ -421,6 +451,41 @@ TEST(ParamsReject, WrongTypeForBoolean) {
   expectRejection({{"scene", {{"teapot", "true"}}}}, "wrong_type", "scene.teapot");
   EXPECT_TRUE(ContainsText("sss.enabled: expected a boolean",
                            rejected({{"sss", {{"enabled", 1}}}}).message));
+}
+
+TEST(ParamsModel, SceneModelFields) {
+  RenderParams p;
+  EXPECT_EQ(p.scene.model, "lee-perry-smith");
+  EXPECT_EQ(p.scene.skinMaterials, std::vector<std::string>{"*"});
+  EXPECT_EQ(p.scene.modelScale, 1.0);
+  ASSERT_TRUE(Accepted(applyPatch(
+      p, {{"scene", {{"model", "my-head"}, {"skin_materials", {"Face", "Ears"}}, {"model_scale", 0.01}}}})));
+  EXPECT_EQ(p.scene.model, "my-head");
+  EXPECT_EQ(p.scene.skinMaterials, (std::vector<std::string>{"Face", "Ears"}));
+  EXPECT_EQ(p.scene.modelScale, 0.01);
+  ASSERT_TRUE(Accepted(applyPatch(p, {{"scene", {{"skin_materials", json::array()}}}})));
+  EXPECT_TRUE(p.scene.skinMaterials.empty());
+  ASSERT_TRUE(Accepted(applyPatch(p, {{"scene", {{"model", nullptr}, {"skin_materials", nullptr}}}})));
+  EXPECT_EQ(p.scene.model, "lee-perry-smith");
+  EXPECT_EQ(p.scene.skinMaterials, std::vector<std::string>{"*"});
+}
+
+TEST(ParamsReject, SceneModelBounds) {
+  expectRejection({{"scene", {{"model", ""}}}}, "bad_value", "scene.model");
+  expectRejection({{"scene", {{"model", std::string(129, 'x')}}}}, "bad_value", "scene.model");
+  EXPECT_TRUE(ContainsText("at most 128 characters", rejected({{"scene", {{"model", std::string(129, 'x')}}}}).message));
+  // Characters, not bytes: 128 two-byte characters fit.
+  RenderParams p;
+  std::string accented;
+  for (int i = 0; i < 128; ++i) accented += "\xc3\xa9";
+  EXPECT_TRUE(Accepted(applyPatch(p, {{"scene", {{"model", accented}}}})));
+  expectRejection({{"scene", {{"model", 7}}}}, "wrong_type", "scene.model");
+  expectRejection({{"scene", {{"skin_materials", {"Face", 3}}}}}, "wrong_type", "scene.skin_materials[1]");
+  expectRejection({{"scene", {{"skin_materials", {""}}}}}, "bad_value", "scene.skin_materials[0]");
+  expectRejection({{"scene", {{"skin_materials", std::vector<std::string>(65, "m")}}}}, "bad_value",
+                  "scene.skin_materials");
+  expectRejection({{"scene", {{"model_scale", 0.0}}}}, "out_of_range", "scene.model_scale");
+  expectRejection({{"scene", {{"model_scale", 1e5}}}}, "out_of_range", "scene.model_scale");
 }
 
 TEST(ParamsReject, WrongTypeForString) {

@@ -16,10 +16,11 @@ export class RecordList {
    * @param {string} o.label   the list's label; elements are "<label> 1", "<label> 2", ...
    * @param {import('./params_store.js').ParamStore} o.store
    * @param {Function} o.number  (folder, model, prop, node, ui) -> a number controller (Panel's)
+   * @param {string} [o.prefix]  prepended to data-param / data-folder names (a B panel's "compare.b.")
    */
-  constructor({ folder, node, path, label, store, number }) {
+  constructor({ folder, node, path, label, store, number, prefix = "" }) {
     Object.assign(this, { folder, node, path, label, store, number });
-    this.key = path.join(".");
+    this.key = prefix + path.join(".");
     this.max = node.maxItems ?? Infinity;
     this.min = node.minItems ?? 0;
     this.bindings = []; // { model, prop, read, controller }
