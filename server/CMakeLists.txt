@@ -26,6 +26,7 @@ add_library(sss_server_core STATIC
   model_library.cpp
   model_routes.cpp
   protocol.cpp
+  refinement.cpp
   render_service.cpp
   request_handler.cpp
   server_options.cpp
@@ -38,6 +39,7 @@ add_library(sss_server_core STATIC
   video_encoder.cpp
   video_stream.cpp
   viewer_session.cpp
+  websocket_refinement.cpp
   websocket_session.cpp
   ws_setup.h)
 target_include_directories(sss_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -55,7 +57,7 @@ add_executable(sssd main.cpp)
 target_link_libraries(sssd PRIVATE sss_server_core)
 
 # The load generator speaks only the wire protocol: it needs Beast, not the renderer.
-add_executable(sss-load tools/sss_load.cpp frame_header.cpp)
+add_executable(sss-load tools/sss_load.cpp tools/rest_cycle.cpp frame_header.cpp)
 target_include_directories(sss-load PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sss-load PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
 target_link_libraries(sss-load PRIVATE Boost::boost Threads::Threads nlohmann_json::nlohmann_json)

@@ -159,6 +159,7 @@ void WebSocketSession::markDirty() {
   // The state that was waiting for a frame will now never get one of its own.
   if (dirty_) ctx_.metrics.updatesCoalesced.inc();
   dirty_ = true;
+  cancelStaleRefinement();
   maybe_render();
 }
 
@@ -190,13 +191,12 @@ void WebSocketSession::on_still(beast::error_code ec) {
   maybe_render();
 }
 
-void WebSocketSession::maybe_render() {
-  if (!open_ || closeRequested_ || renderInFlight_ || !dirty_) return;
+WebSocketSession::FrameState WebSocketSession::nextFrameState(bool& interactive) const {
   // Interactive frames: reduced size and quality (at least the renderer's minimum size).
   FrameState state{params_, width_, height_, quality_};
   state.params.stream = {};  // how frames are streamed does not change what they show
   state.params.compare = {};  // phase 1 of issue 16: frames do not show the comparison yet
-  const bool interactive = interacting_ && params_.stream.interactiveScale < 1.0;
+  interactive = interacting_ && params_.stream.interactiveScale < 1.0;
   if (interactive) {
     const double scale = params_.stream.interactiveScale;
     state.width = std::max<uint32_t>(Renderer::kMinSize, uint32_t(std::lround(width_ * scale)));
@@ -205,19 +205,43 @@ void WebSocketSession::maybe_render() {
   }
   // Frames of a moving view go as video; the still a person studies stays JPEG.
   state.video = video_.enabled() && (interacting_ || params_.light.animate);
+  return state;
+}
+
+void WebSocketSession::maybe_render() {
+  if (!open_ || closeRequested_ || renderInFlight_) return;
+  if (!dirty_) return maybe_refine();
+  bool interactive = false;
+  FrameState state = nextFrameState(interactive);
   if (params_.light.animate) {
     state.params.time = ctx_.clockSeconds();
   } else if (lastSubmitted_ && *lastSubmitted_ == state) {
     dirty_ = false;  // the client already has (or is about to get) exactly this frame
     ctx_.metrics.rendersSkipped.inc();
     if (std::exchange(unanswered_, false)) sendText(unchangedMessage(lastSeq_));
-    return;
+    return maybe_refine();  // a refinement of this very state goes on
   }
+  if (!mayStartRender()) return;
 
+  dirty_ = false;
+  lastSubmitted_ = state;
+  unanswered_ = false;
+  RenderRequest request{state.params, state.width, state.height, ImageFormat::Jpeg, state.quality};
+  request.interactive = interactive;
+  if (state.video) request.video = video_.request(uint64_t(ctx_.clockSeconds() * 1000.0));
+  // A full-size still is refined while the state rests; an animated light never rests.
+  if (interactive || params_.light.animate)
+    refinement_.cancel();
+  else
+    refinement_.begin(static_cast<uint32_t>(params_.stream.stillSamples));
+  submitRender(std::move(request), interactive, RefinementStep{});
+}
+
+bool WebSocketSession::mayStartRender() {
   // Backpressure: render only if nothing waits behind the frame being written (if any), and
   // at most one frame is being encoded (this render overlaps its encoding).
   const size_t waiting = framesQueued_ - ((writing_ && queue_.front().binary) ? 1 : 0);
-  if (waiting > 0 || encoding_.size() > 1) return;
+  if (waiting > 0 || encoding_.size() > 1) return false;
 
   const auto now = std::chrono::steady_clock::now();
   const auto minGap = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -231,25 +255,24 @@ void WebSocketSession::maybe_render() {
         if (!ec) self->maybe_render();
       });
     }
-    return;
+    return false;
   }
+  return true;
+}
 
-  lastRenderStart_ = now;
-  dirty_ = false;
+void WebSocketSession::submitRender(RenderRequest request, bool interactive, RefinementStep step) {
+  lastRenderStart_ = std::chrono::steady_clock::now();
   renderInFlight_ = true;
-  lastSubmitted_ = state;
-  unanswered_ = false;
-  RenderRequest request{state.params, state.width, state.height, ImageFormat::Jpeg, state.quality};
-  if (state.video) request.video = video_.request(uint64_t(ctx_.clockSeconds() * 1000.0));
   const uint64_t ordinal = ++submitted_;
   auto ex = ws_->executor();
   ctx_.render.submit(
       client_, std::move(request),
       [self = shared_from_this(), ex, seq = lastSeq_, interactive, view = std::pair(width_, height_),
-       ordinal](RenderResult result) {
+       ordinal, step](RenderResult result) {
         // Encoder thread: hop onto our strand before touching anything.
-        net::post(ex, [self = std::move(self), seq, interactive, view, ordinal, result = std::move(result)]() mutable {
-          self->on_frame(std::move(result), seq, interactive, view, ordinal);
+        net::post(ex, [self = std::move(self), seq, interactive, view, ordinal, step,
+                       result = std::move(result)]() mutable {
+          self->on_frame(std::move(result), seq, interactive, view, ordinal, step);
         });
       },
       [self = shared_from_this(), ex, ordinal] {
@@ -267,7 +290,8 @@ void WebSocketSession::on_rendered(uint64_t ordinal) {
 }
 
 void WebSocketSession::on_frame(RenderResult result, uint32_t seq, bool interactive,
-                                std::pair<uint32_t, uint32_t> view, uint64_t ordinal) {
+                                std::pair<uint32_t, uint32_t> view, uint64_t ordinal,
+                                RefinementStep step) {
   // A frame that rendered was announced by on_rendered and has been encoding since; one whose
   // render failed (or never started) is still the render in flight.
   if (auto it = std::find(encoding_.begin(), encoding_.end(), ordinal); it != encoding_.end())
@@ -276,6 +300,11 @@ void WebSocketSession::on_frame(RenderResult result, uint32_t seq, bool interact
     renderInFlight_ = false;
   if (!open_ || closeStarted_) {
     skipFrame(result);
+    maybe_close();
+    return;
+  }
+  if (step.refines() && !takeRefinementResult(step, result)) {
+    maybe_render();
     maybe_close();
     return;
   }
@@ -310,14 +339,19 @@ void WebSocketSession::on_frame(RenderResult result, uint32_t seq, bool interact
     h.renderMs = static_cast<float>(result.renderMs);
     h.encodeMs = static_cast<float>(result.encodeMs);
     h.queueMs = static_cast<float>(result.queueMs);
-    h.flags = interactive ? FrameHeader::kInteractive : 0;
+    h.flags = (interactive ? FrameHeader::kInteractive : 0) |
+              (step.refines() ? FrameHeader::kRefinement : 0);
     if (result.videoIndex) {
       h.flags |= uint32_t(video_.codec()) << FrameHeader::kCodecShift;
       if (result.keyframe) h.flags |= FrameHeader::kKeyframe;
     }
     h.viewWidth = view.first;
     h.viewHeight = view.second;
-    (interactive ? ctx_.metrics.framesInteractive : ctx_.metrics.framesStill).inc();
+    h.samples = result.samples;
+    (interactive        ? ctx_.metrics.framesInteractive
+     : step.refines()   ? ctx_.metrics.framesRefinement
+                        : ctx_.metrics.framesStill)
+        .inc();
     auto message =
         std::make_shared<const std::vector<uint8_t>>(encodeFrameMessage(h, result.image));
     share_.publish(message, params_, width_, height_, quality_);  // viewers get the same bytes

@@ -25,6 +25,11 @@
 // - Video. After {"type":"codec","codec":"vp8"} the frames rendered while the view moves
 //   (interactive and animated ones) go out as VP8 access units (VideoChannel: in order, never a
 //   delta frame after a skipped one); stills stay JPEG (docs/video.md).
+// - Refinement (websocket_refinement.cpp, refinement.h). While the state rests after the
+//   full-size still, the same state is rendered again one sample per job at the renderer's
+//   lowest priority, and frames of 2, 4, 8 ... stream.still_samples samples follow; any change
+//   of the state cancels it at once (its pending job is withdrawn, one already rendering is
+//   dropped when it comes back).
 #pragma once
 
 #include <chrono>
@@ -38,6 +43,7 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include "refinement.h"
 #include "server_context.h"
 #include "session_registry.h"
 #include "share_hub.h"
@@ -83,12 +89,22 @@ class WebSocketSession : public Closable,
   void noteInteraction();  // a state-changing update arrived: interactive until still_after_ms
   void on_still(beast::error_code ec);
   void maybe_render();
+  // Backpressure and pacing: whether a render may start now (else a later event retries).
+  bool mayStartRender();
+  void submitRender(RenderRequest request, bool interactive, RefinementStep step);
   // `view`: the session's full size, which an interactive (reduced) frame is shown at.
   void on_rendered(uint64_t ordinal);  // the in-flight render is done; its encoding started
   void on_frame(RenderResult result, uint32_t seq, bool interactive, std::pair<uint32_t, uint32_t> view,
-                uint64_t ordinal);
+                uint64_t ordinal, RefinementStep step);
   // An encoded frame that will not be sent: a video stream then needs a keyframe.
   void skipFrame(const RenderResult& result);
+
+  // Refinement (websocket_refinement.cpp).
+  void maybe_refine();           // nothing else to render: the next sample of the still
+  void cancelStaleRefinement();  // a message changed the state: stop refining the old one
+  // A refinement step came back: false when there is nothing to send (stale, or accumulated
+  // only).
+  bool takeRefinementResult(const RefinementStep& step, const RenderResult& result);
 
   void sendText(std::string text);
   void enqueue(Outgoing out);
@@ -127,7 +143,10 @@ class WebSocketSession : public Closable,
     bool video = false;  // a video frame (the still after it must still come, as JPEG)
     bool operator==(const FrameState&) const = default;
   };
+  // What the next frame shows; `interactive`: a reduced frame of an interaction.
+  FrameState nextFrameState(bool& interactive) const;
   std::optional<FrameState> lastSubmitted_;
+  Refinement refinement_;  // of lastSubmitted_, when it was a full-size still
   bool unanswered_ = false;  // a state message since the last frame submitted or "unchanged" sent
   std::chrono::steady_clock::time_point lastUpdate_{};  // last state-changing message
   bool interacting_ = false;  // updates within still_after_ms: render reduced frames

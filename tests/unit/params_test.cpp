@@ -65,7 +65,7 @@ RenderParams nonDefaultParams() {
             .specularMap = false,
             .specular = 2.0};
   p.post = {.tonemap = Tonemap::Filmic, .exposure = 2.0, .aa = AntiAliasing::None};
-  p.stream = {.interactiveScale = 0.25, .interactiveQuality = 30, .stillAfterMs = 400};
+  p.stream = {.interactiveScale = 0.25, .interactiveQuality = 30, .stillAfterMs = 400, .stillSamples = 4};
   p.scene = {.sphere = true, .teapot = true, .model = "0123abcd", .skinMaterials = {"Face", "Ears"}, .modelScale = 0.01};
   p.debug = {.view = DebugView::Depth};
   p.compare = {.enabled = true, .split = 0.25, .b = R"({"sss":{"enabled":true}})"};
@@ -217,7 +217,7 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
     }
   };
   check(paramsSchema(), "");
-  EXPECT_EQ(leaves, 47);
+  EXPECT_EQ(leaves, 48);
 }
 
 TEST(ParamsSchema, RangesAreTheAgreedOnes) {

@@ -178,6 +178,7 @@ async function boot() {
     view.acceptFromSeq(lastStateSeq);
   });
   conn.addEventListener("frame", (e) => {
+    stats.stillSamples = store.state.stream?.still_samples ?? 1;
     stats.onFrame(e.detail);
     view.show(e.detail);
   });
@@ -211,7 +212,9 @@ async function boot() {
       const size = view.wantedSize(conn.hello?.limits);
       toast.show(`Rendering ${size.width}×${size.height} PNG…`, 60000);
       try {
-        const bytes = await savePng({ params, ...size, filename: pngFileName() });
+        // As many samples as the resting view converges to: the PNG is that still, lossless.
+        const samples = store.state.stream?.still_samples ?? 1;
+        const bytes = await savePng({ params, ...size, samples, filename: pngFileName() });
         toast.show(`Saved PNG (${(bytes / 1024).toFixed(0)} KiB)`);
       } catch (err) {
         console.warn(`sss: ${err.message}`);

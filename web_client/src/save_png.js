@@ -1,13 +1,15 @@
 // "Save PNG": the current state rendered once more through POST /api/render as a lossless PNG
-// (the stream is JPEG), at the view's size, then handed to the browser as a download.
+// (the stream is JPEG), at the view's size and with the samples the resting view converges to
+// (stream.still_samples), then handed to the browser as a download.
 import { authHeaders } from "./auth.js";
 
-/** Renders `params` at width x height and downloads it; resolves to the PNG's byte size. */
-export async function savePng({ params, width, height, filename }) {
+/** Renders `params` at width x height with `samples` samples and downloads it; resolves to the
+ * PNG's byte size. */
+export async function savePng({ params, width, height, samples = 1, filename }) {
   const res = await fetch("api/render", {
     method: "POST",
     headers: { "Content-Type": "application/json", ...authHeaders() },
-    body: JSON.stringify({ params, width, height, format: "png" }),
+    body: JSON.stringify({ params, width, height, samples, format: "png" }),
   });
   if (!res.ok) {
     let message = `${res.status} ${res.statusText}`;

@@ -2,7 +2,8 @@
 // per second shown, update-to-frame latency (time from sending a message with seq N to drawing
 // the first frame whose header carries seq >= N), frame size, bandwidth, the server's render /
 // encode / queue times from the frame header, round-trip time of our pings, session id, and the
-// codec of the moving view (VP8 through WebCodecs, or JPEG) with the video bitrate and keyframes.
+// codec of the moving view (VP8 through WebCodecs, or JPEG) with the video bitrate and keyframes,
+// and the samples the still on screen holds out of the stream.still_samples it refines to.
 
 const WINDOW_MS = 2000; // rates are averaged over the last two seconds
 
@@ -14,6 +15,7 @@ export class Stats {
     this.keyframes = 0;
     this.latencies = []; // recent update-to-frame latencies, ms
     this.last = null; // header of the last drawn frame
+    this.stillSamples = null; // the session's stream.still_samples: what a resting view refines to
     this.session = null;
     this.rttMs = NaN;
     this.quality = null;
@@ -77,6 +79,8 @@ export class Stats {
       latencyMs: lat.length ? this.latencies[this.latencies.length - 1] : NaN,
       latencyP50Ms: lat.length ? lat[Math.floor(lat.length / 2)] : NaN,
       frameBytes: f?.bytes ?? 0,
+      frameSamples: f?.samples ?? 0,
+      stillSamples: this.stillSamples,
       width: f?.width ?? 0,
       height: f?.height ?? 0,
       interactive: f?.interactive ?? false,
@@ -99,6 +103,7 @@ export class Stats {
       ["fps", s.fps.toFixed(1)],
       ["latency", `${ms(s.latencyMs)} (p50 ${ms(s.latencyP50Ms)})`],
       ["frame", `${s.width}×${s.height}${s.interactive ? " (interactive)" : ""}, ${(s.frameBytes / 1024).toFixed(1)} KiB`],
+      ["samples", `${s.frameSamples}/${s.stillSamples ?? "–"}`],
       ["bandwidth", `${(s.kbps / 1000).toFixed(2)} Mbit/s`],
       ["codec", s.codec === "jpeg" ? "jpeg" : `${s.codec} ${(s.videoKbps / 1000).toFixed(2)} Mbit/s, ${s.keyframes} keyframes (stills: jpeg)`],
       ["render", ms(s.renderMs)],
