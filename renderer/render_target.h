@@ -55,6 +55,9 @@ struct RenderTarget::Impl {
   vkx::Image accum;
   std::optional<RenderParams> accumKey;
   uint32_t accumSamples = 0;
+  // accumSamples is 1 and that sample is still only in `ldr` (a one-sample still is not
+  // accumulated until a second sample of its state is asked for).
+  bool firstSampleInLdr = false;
   std::array<vkx::Buffer, 2> readback;
   uint32_t nextReadback = 0;
   vkx::Buffer frameUniforms;  // gpu::FrameUniforms, host-visible

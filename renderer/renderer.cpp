@@ -451,6 +451,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
     if (!accumulate || first == 0) {
       t.accumKey.reset();
       t.accumSamples = 0;
+      t.firstSampleInLdr = false;
     }
 
     Frame frame;
@@ -505,11 +506,16 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
         };
       FrameRecorder rec(cmd, *t.queries, RenderTarget::Impl::kMaxTimestamps, afterPass);
       Impl::SampleKeys keys;
+      // A still of one sample is not accumulated: most stills are never refined, and its
+      // composite stays in `ldr` (FXAA writes only the output), which refinement's second
+      // sample first adds to the mean, before its own composite overwrites it.
+      const bool deferFirst = accumulate && k == 0 && samples == 1;
       if (renders) {
+        if (accumulate && k == 1 && t.firstSampleInLdr) r.accumulation.accumulate(rec, t, r.samplers(), 1);
         keys = r.recordSample(rec, t, params, k, options.interactive);
         frame.sceneReused = frame.sceneReused && keys.sceneReused;
         frame.shadowMapsRendered += keys.shadowMapsRendered;
-        if (accumulate) r.accumulation.accumulate(rec, t, r.samplers(), k + 1);
+        if (accumulate && !deferFirst) r.accumulation.accumulate(rec, t, r.samplers(), k + 1);
       }
       const vkx::Buffer* readbackBuffer = nullptr;
       if (last && readback) {
@@ -529,6 +535,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
       if (renders && accumulate) {
         t.accumKey = key;
         t.accumSamples = k + 1;
+        t.firstSampleInLdr = deferFirst;
       }
       if (readbackBuffer) {
         readbackBuffer->invalidate(r.ctx.device());

@@ -33,7 +33,7 @@ AccumulatePass::AccumulatePass(const vkx::Context& ctx)
 
 void AccumulatePass::accumulate(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, uint32_t n) const {
   const auto& cmd = rec.cmd();
-  readAsTextures(cmd, {&t.output});
+  readAsTextures(cmd, {&t.ldr});  // the composite before FXAA (refinement's jitter is its AA)
   // The first sample replaces what was there: its blend factor is 1, but 0 x NaN is NaN, so the
   // old contents (undefined in a new target) are cleared, not merely ignored.
   using L = ColorAttachment::Load;
@@ -41,7 +41,7 @@ void AccumulatePass::accumulate(FrameRecorder& rec, RenderTarget::Impl& t, const
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *accumulate_);
   const float w = 1.0f / float(n);
   cmd.setBlendConstants(std::array<float, 4>{w, w, w, w}.data());
-  drawFrom(cmd, layout_, s, t.output);
+  drawFrom(cmd, layout_, s, t.ldr);
   cmd.endRendering();
   rec.endPass("accumulate");
 }

@@ -13,7 +13,7 @@ class AccumulatePass {
  public:
   explicit AccumulatePass(const vkx::Context& ctx);
 
-  // Adds target.output (the composite of sample `n`, counting from 1) to target.accum: n = 1
+  // Adds target.ldr (the composite of sample `n` before FXAA, counting from 1) to target.accum: n = 1
   // replaces what accum held.
   void accumulate(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers, uint32_t n) const;
   // target.accum -> target.output (sRGB-encoded RGBA8).

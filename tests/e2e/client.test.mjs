@@ -410,8 +410,9 @@ describe("web client in Chromium", { concurrency: false }, () => {
     const add = action("add-lights");
     const hashLights = (page) =>
       page.evaluate(() => JSON.parse(new URLSearchParams(location.hash.slice(1)).get("lights") ?? "null"));
-    // The seed's one-light scene: the list starts empty.
-    const page = await openClient("#lights=[]&camera.distance=0.4");
+    // The seed's one-light scene: the list starts empty. Refinement off: the pictures compared
+    // are one-sample stills (a refining view would be compared at whatever sample count it holds).
+    const page = await openClient("#lights=[]&camera.distance=0.4&stream.still_samples=1");
     assert.deepEqual((await state(page)).lights, []);
     assert.equal(await page.isDisabled(add), false);
     const keyOnly = await grab(page);
