@@ -34,6 +34,7 @@ using nlohmann::json;
 using OrderedJson = nlohmann::ordered_json;
 
 constexpr std::array kSssModes{SssMode::Separable, SssMode::SixGaussian};
+constexpr std::array kSssQualities{SssQuality::Fast, SssQuality::Reference};
 constexpr std::array kBrdfs{Brdf::BlinnPhong, Brdf::Ggx, Brdf::Kelemen};
 constexpr std::array kTonemaps{Tonemap::Reinhard, Tonemap::Filmic};
 constexpr std::array kDebugViews{DebugView::Final, DebugView::Diffuse, DebugView::Specular,
@@ -302,6 +303,7 @@ RenderParams fromValidatedJson(const json& j) {
   const json& sssJson = j.at("sss");
   p.sss.enabled = sssJson.at("enabled").get<bool>();
   p.sss.mode = enumFromString(sssJson.at("mode"), kSssModes);
+  p.sss.quality = enumFromString(sssJson.at("quality"), kSssQualities);
   p.sss.width = sssJson.at("width").get<double>();
   p.sss.samples = sssJson.at("samples").get<int>();
   p.sss.strength = vec3(sssJson.at("strength"));
@@ -476,6 +478,16 @@ std::string_view toString(SssMode mode) {
   return "";
 }
 
+std::string_view toString(SssQuality quality) {
+  switch (quality) {
+    case SssQuality::Fast:
+      return "fast";
+    case SssQuality::Reference:
+      return "reference";
+  }
+  return "";
+}
+
 std::string_view toString(Brdf brdf) {
   switch (brdf) {
     case Brdf::BlinnPhong:
@@ -545,6 +557,7 @@ nlohmann::json toJson(const RenderParams& p) {
       {"sss",
        {{"enabled", p.sss.enabled},
         {"mode", toString(p.sss.mode)},
+        {"quality", toString(p.sss.quality)},
         {"width", p.sss.width},
         {"samples", p.sss.samples},
         {"strength", p.sss.strength},

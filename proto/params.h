@@ -19,6 +19,9 @@
 namespace sss {
 
 enum class SssMode { Separable, SixGaussian };
+// Fast: the mode's kernel. Reference: d'Eon's six-Gaussian profile by brute force, one pixel
+// per tap (renderer/passes/sss_reference_pass.h); `mode` and `samples` are then ignored.
+enum class SssQuality { Fast, Reference };
 enum class Brdf { BlinnPhong, Ggx, Kelemen };
 enum class DebugView { Final, Diffuse, Specular, Depth, Matte, Bloom };
 enum class Tonemap { Reinhard, Filmic };
@@ -37,6 +40,7 @@ struct CameraParams {
 struct SssParams {
   bool enabled = true;
   SssMode mode = SssMode::Separable;
+  SssQuality quality = SssQuality::Fast;
   double width = 0.015;   // metres; see README "World scale and SSS width"
   int samples = 11;       // separable kernel taps: 11, 17 or 25 (computed at run time)
   std::array<double, 3> strength{0.48, 0.41, 0.28};  // per channel, Jimenez's defaults
@@ -198,6 +202,7 @@ const nlohmann::json& paramsSchema();
 std::string_view paramsSchemaText();
 
 std::string_view toString(SssMode);
+std::string_view toString(SssQuality);
 std::string_view toString(Brdf);
 std::string_view toString(DebugView);
 std::string_view toString(Tonemap);

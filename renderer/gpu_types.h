@@ -69,8 +69,29 @@ struct GaussianPush {
   glm::vec4 weight;
   float rejectPerMetre;
   float firstStep;  // 1 for the first Gaussian (its vertical pass restores the depth in alpha)
+  float maxSpacingPx;
 };
-static_assert(sizeof(GaussianPush) == 40);
+static_assert(sizeof(GaussianPush) == 44);
+// shaders/sss_downsample.frag: Push (the full-resolution pixels that hold valid data).
+struct DownsamplePush {
+  glm::ivec4 rect;  // x0, y0, x1, y1 (exclusive)
+};
+static_assert(sizeof(DownsamplePush) == 16);
+// shaders/sss_upsample.frag: Push.
+struct UpsamplePush {
+  glm::vec4 wideWeight;  // rgb: the summed weights of the Gaussians blurred at low resolution
+  float rejectPerMetre;
+};
+static_assert(sizeof(UpsamplePush) == 20);
+
+// shaders/sss_reference.frag: Push.
+struct ReferencePush {
+  glm::vec2 pxPerMmAtUnitDepth;
+  float sigmaMm;
+  float rejectPerMetre;
+  glm::vec4 weight;
+};
+static_assert(sizeof(ReferencePush) == 32);
 
 // shaders/bloom_bright.frag and bloom_blur.frag: Push.
 struct BloomBrightPush {

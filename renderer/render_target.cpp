@@ -41,6 +41,12 @@ RenderTarget::Impl::Impl(const vkx::Context& ctx, uint32_t width, uint32_t heigh
 void RenderTarget::Impl::sixGaussianScratch(const vkx::Context& ctx) {
   if (!*sssB.image)
     sssB = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_b"});
+  if (!*sssLowA.image) {
+    const vk::Extent2D quarter{(extent.width + 3) / 4, (extent.height + 3) / 4};
+    sssLowA = vkx::createImage(ctx, {quarter, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_low_a"});
+    sssLowB = vkx::createImage(ctx, {quarter, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_low_b"});
+    sssLowSum = vkx::createImage(ctx, {quarter, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_low_sum"});
+  }
 }
 
 vkx::Image& RenderTarget::Impl::shadowMap(const vkx::Context& ctx, size_t light, uint32_t size) {
@@ -53,7 +59,7 @@ vkx::Image& RenderTarget::Impl::shadowMap(const vkx::Context& ctx, size_t light,
 
 uint64_t RenderTarget::Impl::memoryBytes() const {
   uint64_t total = 0;
-  for (const vkx::Image* img : {&diffuse, &specular, &depth, &sssA, &sssB,
+  for (const vkx::Image* img : {&diffuse, &specular, &depth, &sssA, &sssB, &sssLowA, &sssLowB, &sssLowSum,
                                 &bloomA, &bloomB, &output, &accum})
     total += img->bytes;
   for (const vkx::Image& map : shadowMaps) total += map.bytes;

@@ -36,8 +36,11 @@ struct RenderTarget::Impl {
   vkx::Image depth;        // D32F
   // SSS intermediate (full resolution); the passes write their result back into `diffuse`.
   vkx::Image sssA;
-  // The six-Gaussian cascade's second intermediate, created when that mode is first used.
+  // The six-Gaussian cascade's second intermediate (the reference path's sum of terms), and the
+  // cascade's quarter-size images for its wide Gaussians (ping, pong, weighted sum): created when
+  // either is first used.
   vkx::Image sssB;
+  vkx::Image sssLowA, sssLowB, sssLowSum;
   void sixGaussianScratch(const vkx::Context& ctx);
   // Bloom ping-pong at quarter resolution.
   vkx::Image bloomA;

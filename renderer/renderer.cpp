@@ -23,6 +23,7 @@
 #include "passes/readback_pass.h"
 #include "passes/sss_separable_pass.h"
 #include "passes/shadow_pass.h"
+#include "passes/sss_reference_pass.h"
 #include "passes/sss_six_gaussian_pass.h"
 #include "render_target.h"
 #include "scene/assets.h"
@@ -230,6 +231,7 @@ struct Renderer::Impl {
   GBufferPass gbuffer;
   SssSeparablePass sssSeparable;
   SssSixGaussianPass sssSixGaussian;
+  SssReferencePass sssReference;
   BloomPass bloom;
   CompositePass composite;
   AccumulatePass accumulation;
@@ -260,6 +262,7 @@ struct Renderer::Impl {
         gbuffer(ctx),
         sssSeparable(ctx),
         sssSixGaussian(ctx),
+        sssReference(ctx),
         bloom(ctx),
         composite(ctx),
         accumulation(ctx) {}
@@ -397,11 +400,18 @@ Renderer::Impl::SampleKeys Renderer::Impl::recordSample(FrameRecorder& rec, Rend
     if (params.sss.enabled && params.sss.width > 0.0) {
       glm::vec2 uvPerMm = sssUvPerMm(params, aspect);
       float reject = params.sss.followSurface ? followSurfaceRejectPerMetre(params.sss) : 0.0f;
-      const bool separable = params.sss.mode == SssMode::Separable;
+      // Reference quality replaces the mode's kernel (sss.mode and sss.samples are ignored).
+      const bool reference = params.sss.quality == SssQuality::Reference;
+      const bool separable = !reference && params.sss.mode == SssMode::Separable;
       PixelRect rect = sssPixelRect(params, t.extent.width, t.extent.height, headPositions, headTriangles,
-                                    separable ? t.kernelReachMm : SssSixGaussianPass::passReachMm());
+                                    reference   ? SssReferencePass::passReachMm()
+                                    : separable ? t.kernelReachMm
+                                                : SssSixGaussianPass::passReachMm());
       if (!rect.empty()) {
-        if (separable) {
+        if (reference) {
+          t.sixGaussianScratch(ctx);
+          sssReference.record(rec, t, s, uvPerMm, reject, rect);
+        } else if (separable) {
           sssSeparable.record(rec, t, s, uvPerMm, params.sss.samples, reject, rect, sssTapShift(k));
         } else {
           t.sixGaussianScratch(ctx);

@@ -6,7 +6,10 @@
 // matte = 1 (linear depth > 0, the colour's alpha); elsewhere the input passes through (and
 // accumulates to itself, the weights of each channel summing to 1). The first step's vertical
 // pass also puts the depth back into the accumulation target's alpha (cleared before it).
-layout(constant_id = 0) const int HALF_TAPS = 4;    // taps = 2 * HALF_TAPS + 1 over +-3 sigma
+// Taps per side: ceil(3 sigma / maxSpacingPx) pixels of the image this pass reads, at least 2 and
+// at most HALF_TAPS (the wide steps run at a quarter of the frame's size, where 32 taps a side
+// keep them at most 1.5 texels apart up to sigma 16 texels: no lattice of sparse taps).
+layout(constant_id = 0) const int HALF_TAPS = 4;    // at most 2 * HALF_TAPS + 1 taps over +-3 sigma
 layout(constant_id = 1) const int ACCUMULATE = 0;   // 1 for the vertical pass
 layout(constant_id = 2) const int FOLLOW_SURFACE = 1;  // as in sss_separable.frag
 
@@ -19,6 +22,7 @@ layout(push_constant, std140) uniform Push {
   vec4 weight;       // rgb weight of this Gaussian in the profile
   float rejectPerMetre;
   float firstStep;   // 1 for the first Gaussian of the cascade
+  float maxSpacingPx;  // largest tap spacing in texels of srcColor
 } pc;
 
 layout(location = 0) in vec2 inUv;
@@ -32,11 +36,13 @@ void main() {
   vec3 result = centre.rgb;
   bool skin = depth > 0.0;
   if (skin) {
-    vec2 step = pc.uvPerMmAtUnitDepth * (pc.sigmaMm * 3.0 / float(HALF_TAPS)) / depth;
+    float reachPx = 3.0 * pc.sigmaMm * length(pc.uvPerMmAtUnitDepth * vec2(textureSize(srcColor, 0))) / depth;
+    int halfTaps = clamp(int(ceil(reachPx / pc.maxSpacingPx)), 2, HALF_TAPS);
+    vec2 step = pc.uvPerMmAtUnitDepth * (pc.sigmaMm * 3.0 / float(halfTaps)) / depth;
     vec3 sum = vec3(0.0);
     float total = 0.0;
-    for (int k = -HALF_TAPS; k <= HALF_TAPS; ++k) {
-      float x = 3.0 * float(k) / float(HALF_TAPS);  // in sigmas
+    for (int k = -halfTaps; k <= halfTaps; ++k) {
+      float x = 3.0 * float(k) / float(halfTaps);  // in sigmas
       vec2 uv = inUv + float(k) * step;
       float w = exp(-0.5 * x * x);
       vec4 s = textureLod(srcColor, uv, 0.0);

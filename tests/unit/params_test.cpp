@@ -217,7 +217,7 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
     }
   };
   check(paramsSchema(), "");
-  EXPECT_EQ(leaves, 46);
+  EXPECT_EQ(leaves, 47);
 }
 
 TEST(ParamsSchema, RangesAreTheAgreedOnes) {
@@ -249,6 +249,8 @@ TEST(ParamsSchema, EnumsAreTheCppEnumSpellings) {
   const json& s = paramsSchema();
   EXPECT_EQ(s.at(pointerTo("properties.sss.properties.mode")).at("enum"),
             json({toString(SssMode::Separable), toString(SssMode::SixGaussian)}));
+  EXPECT_EQ(s.at(pointerTo("properties.sss.properties.quality")).at("enum"),
+            json({toString(SssQuality::Fast), toString(SssQuality::Reference)}));
   EXPECT_EQ(s.at(pointerTo("properties.skin.properties.brdf")).at("enum"),
             json({toString(Brdf::BlinnPhong), toString(Brdf::Ggx), toString(Brdf::Kelemen)}));
   EXPECT_EQ(s.at(pointerTo("properties.post.properties.tonemap")).at("enum"),
@@ -586,6 +588,9 @@ TEST(ParamsReject, ArrayOfWrongLength) {
 
 TEST(ParamsReject, UnknownEnumValue) {
   expectRejection({{"sss", {{"mode", "foo"}}}}, "bad_enum", "sss.mode");
+  expectRejection({{"sss", {{"quality", "bogus"}}}}, "bad_enum", "sss.quality");
+  EXPECT_EQ(rejected({{"sss", {{"quality", "bogus"}}}}).message,
+            "sss.quality: \"bogus\" is not one of \"fast\", \"reference\"");
   EXPECT_EQ(rejected({{"sss", {{"mode", "foo"}}}}).message,
             "sss.mode: \"foo\" is not one of \"separable\", \"six_gaussian\"");
   expectRejection({{"skin", {{"brdf", "GGX"}}}}, "bad_enum", "skin.brdf");
