@@ -13,11 +13,10 @@
 namespace sss {
 namespace {
 
-// Taps per side over +-3 sigma, at most: the two narrowest increments (sigma 0.08 and 0.21
-// profile mm, a pixel or two at typical distances) need only 2, the third 4 (bilinear taps
-// 0.75 sigma apart); the wide steps at quarter size up to 32, at most 1.5 texels apart.
-constexpr int kHalfTaps[] = {2, 4, 32};
-constexpr float kNarrowSigmaMm = 0.25f;
+// Taps per side over +-3 sigma, at most 1.5 texels apart of the image a pass reads, and at most
+// 4 (the two narrow steps at full size: sigma 0.08 and 0.21 profile mm, one to three pixels at
+// typical distances) or 32 (the wide steps at quarter size, up to sigma 16 texels there).
+constexpr int kHalfTaps[] = {4, 32};
 constexpr float kMaxSpacingTexels = 1.5f;
 constexpr int kLowResScale = 4;
 
@@ -155,7 +154,7 @@ void SssSixGaussianPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const
       rec.endPass("sss_g_down");
       src = &t.sssLowA;
     }
-    const int taps = low ? 2 : sigma < kNarrowSigmaMm ? 0 : 1;
+    const int taps = low ? 1 : 0;
     gpu::GaussianPush push{.sigmaMm = sigma,
                            // Off the skin the full-size accumulation gets the input back at its
                            // last step; the quarter-size sum stays 0 there.

@@ -3,13 +3,14 @@
 // each vertical pass also adds its weighted result into an accumulation target, so no clear,
 // accumulation or copy passes are needed.
 //
-// The three narrow steps (sigma up to 0.37 profile mm) run at full resolution and accumulate into
+// The two narrow steps (sigma 0.08 and 0.21 profile mm) run at full resolution and accumulate into
 // the diffuse image itself (only the first step reads it, before the first vertical pass starts
-// accumulating into it). The three wide steps carry only low frequencies: as d'Eon does, they run
+// accumulating into it). The four wider steps carry only low frequencies: as d'Eon does, they run
 // at a quarter of the size per side (a matte-aware 4x4 downsample of the last narrow step), with
 // taps at most 1.5 low-resolution texels apart (up to 32 a side), and their weighted sum is added
 // back by a depth-aware bilinear upsample. Their taps were 9 per pass, about 20 px apart at the
-// default distance: a lattice and streaks in close-ups (issue 13); now the cascade costs less.
+// default distance (issue 13's lattice and streaks); on a CPU device a full-size pass costs
+// mostly its pixels, so 5 full-size passes instead of 12 also bring the cost to ~2.6x separable.
 #pragma once
 
 #include <array>
@@ -36,7 +37,7 @@ class SssSixGaussianPass {
   static float passReachMm();
 
   // The first cascade step blurred at a quarter of the size (the steps before it: full size).
-  static constexpr int kFirstLowResStep = 3;
+  static constexpr int kFirstLowResStep = 2;
 
  private:
   void blurStep(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& src, vkx::Image& mid,
@@ -45,10 +46,10 @@ class SssSixGaussianPass {
 
   vk::raii::DescriptorSetLayout setLayout_;
   vk::raii::PipelineLayout layout_;
-  // [at most 5, 9 or 65 taps][follow surface]
-  using Variants = std::array<std::array<vk::raii::Pipeline, 2>, 3>;
-  Variants horizontal_{{{nullptr, nullptr}, {nullptr, nullptr}, {nullptr, nullptr}}};
-  Variants verticalAccumulate_{{{nullptr, nullptr}, {nullptr, nullptr}, {nullptr, nullptr}}};
+  // [full size (at most 9 taps), quarter size (at most 65)][follow surface]
+  using Variants = std::array<std::array<vk::raii::Pipeline, 2>, 2>;
+  Variants horizontal_{{{nullptr, nullptr}, {nullptr, nullptr}}};
+  Variants verticalAccumulate_{{{nullptr, nullptr}, {nullptr, nullptr}}};
   // Quarter-size downsample and depth-aware upsample of the wide steps.
   vk::raii::DescriptorSetLayout downsampleSetLayout_;
   vk::raii::PipelineLayout downsampleLayout_;

@@ -171,7 +171,8 @@ TEST_F(Pipeline, FrameReportsPassTimings) {
   EXPECT_EQ(names.front(), "shadow_0") << "the key light's shadow map comes first";
   EXPECT_NE(std::find(names.begin(), names.end(), "gbuffer"), names.end());
   EXPECT_EQ(names.back(), "readback");
-  EXPECT_EQ(std::count_if(names.begin(), names.end(), [](const std::string& n) { return n.rfind("sss_g", 0) == 0; }), 12);
+  // Six Gaussians, horizontal and vertical each, plus the wide steps' downsample and upsample.
+  EXPECT_EQ(std::count_if(names.begin(), names.end(), [](const std::string& n) { return n.rfind("sss_g", 0) == 0; }), 14);
   EXPECT_GT(f.gpuMs, 0.0);
   EXPECT_GT(target->deviceMemoryBytes(), 64u * 36u * 4u * 8u);
 }

@@ -14,8 +14,10 @@ namespace {
 
 class ReferenceSss : public RenderTest {};
 
-// Measured at 320x180 (mean square, 8-bit codes): see the test below for both figures.
-constexpr double kLatticeBound = 1e9;
+// Mean square, 8-bit codes, 480x270: the cascade before (9 bilinear taps 0.75 sigma apart for
+// the four wider steps, 5 for the two narrow ones) gave 0.144 (forehead) and 0.179 (below the
+// eye), the quarter-size wide steps with taps at most 1.5 texels apart 0.069 and 0.094.
+constexpr double kForeheadBound = 0.10, kEyeBound = 0.13;
 
 // issue 13's close-up (sss-converge --view closeup), bloom off so that a difference stays where
 // the SSS made it.
@@ -117,17 +119,19 @@ TEST_F(ReferenceSss, FastKernelsApproachTheReferenceOnTheSkin) {
   std::printf("skin PSNR against the reference: six-Gaussian %.2f, separable 11 %.2f, 25 %.2f dB\n", dSix, d11, d25);
 }
 
-// The close-up's forehead (sss-converge's "forehead" crop, frame fractions 0.44, 0.22): the old
-// cascade (9 bilinear taps over +-3 sigma for the wide steps, ~10 px apart here) left a lattice
-// there; with the wide steps at quarter size the difference from the reference is smooth.
+// The close-up's forehead and eye shadow (sss-converge's crops, frame fractions (0.44, 0.22) and
+// (0.31, 0.53)): the old cascade's sparse taps (up to ~17 px apart here) left a fine lattice and
+// streaks in its difference from the reference; with taps at most 1.5 texels apart it is smooth.
 TEST_F(ReferenceSss, SixGaussianCloseupHasNoLatticeOnTheForehead) {
-  const uint32_t w = 320, h = 180;
+  const uint32_t w = 480, h = 270;
   Image reference = render(kCloseup + R"(,"sss":{"quality":"reference"}})", w, h);
   Image six = render(kCloseup + R"(,"sss":{"mode":"six_gaussian"}})", w, h);
   Classes cls = classify(kCloseup, w, h);
-  const double energy = highFrequencyEnergy(six, reference, cls.matte, uint32_t(0.44 * w), uint32_t(0.22 * h), 64);
-  std::printf("six-Gaussian - reference, forehead high-frequency energy: %.4f\n", energy);
-  EXPECT_LT(energy, kLatticeBound) << "high-frequency energy of (six-Gaussian - reference) on the forehead";
+  const double forehead = highFrequencyEnergy(six, reference, cls.matte, uint32_t(0.44 * w), uint32_t(0.22 * h), 96);
+  const double eye = highFrequencyEnergy(six, reference, cls.matte, uint32_t(0.31 * w), uint32_t(0.53 * h), 96);
+  std::printf("six-Gaussian - reference, high-frequency energy: forehead %.4f, eye shadow %.4f\n", forehead, eye);
+  EXPECT_LT(forehead, kForeheadBound) << "high-frequency energy of (six-Gaussian - reference) on the forehead";
+  EXPECT_LT(eye, kEyeBound) << "high-frequency energy of (six-Gaussian - reference) below the eye";
 }
 
 // A close view at the largest width: 3 sigma of the widest term spans thousands of pixels, the
