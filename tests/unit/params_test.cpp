@@ -43,6 +43,7 @@ RenderParams nonDefaultParams() {
       .yaw = 725.5, .pitch = -30.0, .distance = 1.25, .target = {0.1, -0.2, 0.3}, .fovy = 45.0};
   p.sss = {.enabled = false,
            .mode = SssMode::SixGaussian,
+           .quality = SssQuality::Reference,
            .width = 0.03,
            .samples = 25,
            .strength = {0.5, 0.4, 0.3},
@@ -310,6 +311,7 @@ TEST(ParamsJson, NonDefaultStateDiffersInEveryField) {
 TEST(ParamsJson, ToJsonSpellsFieldsAsTheSchema) {
   const json j = toJson(nonDefaultParams());
   EXPECT_EQ(j.at("sss").at("mode"), "six_gaussian");
+  EXPECT_EQ(j.at("sss").at("quality"), "reference");
   EXPECT_EQ(j.at("skin").at("brdf"), "blinn_phong");
   EXPECT_EQ(j.at("debug").at("view"), "depth");
   EXPECT_EQ(j.at("skin").at("fitzpatrick"), 5);
