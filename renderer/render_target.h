@@ -41,8 +41,11 @@ struct RenderTarget::Impl {
   // an 8-bit image costs lavapipe about 60 % of a half-float one).
   vkx::Image ldr;
   vkx::Image& antiAliasingSource() { return ldr; }
-  // The six-Gaussian cascade's second intermediate, created when that mode is first used.
+  // The six-Gaussian cascade's second intermediate (the reference path's sum of terms), and the
+  // cascade's quarter-size images for its wide Gaussians (ping, pong, weighted sum): created when
+  // either is first used.
   vkx::Image sssB;
+  vkx::Image sssLowA, sssLowB, sssLowSum;
   void sixGaussianScratch(const vkx::Context& ctx);
   // Bloom ping-pong at quarter resolution.
   vkx::Image bloomA;

@@ -43,6 +43,7 @@ RenderParams nonDefaultParams() {
       .yaw = 725.5, .pitch = -30.0, .distance = 1.25, .target = {0.1, -0.2, 0.3}, .fovy = 45.0};
   p.sss = {.enabled = false,
            .mode = SssMode::SixGaussian,
+           .quality = SssQuality::Reference,
            .width = 0.03,
            .samples = 25,
            .strength = {0.5, 0.4, 0.3},
@@ -217,7 +218,7 @@ TEST(ParamsSchema, EveryNodeIsClosedTypedAndDescribed) {
     }
   };
   check(paramsSchema(), "");
-  EXPECT_EQ(leaves, 48);
+  EXPECT_EQ(leaves, 49);
 }
 
 TEST(ParamsSchema, RangesAreTheAgreedOnes) {
@@ -249,6 +250,8 @@ TEST(ParamsSchema, EnumsAreTheCppEnumSpellings) {
   const json& s = paramsSchema();
   EXPECT_EQ(s.at(pointerTo("properties.sss.properties.mode")).at("enum"),
             json({toString(SssMode::Separable), toString(SssMode::SixGaussian)}));
+  EXPECT_EQ(s.at(pointerTo("properties.sss.properties.quality")).at("enum"),
+            json({toString(SssQuality::Fast), toString(SssQuality::Reference)}));
   EXPECT_EQ(s.at(pointerTo("properties.skin.properties.brdf")).at("enum"),
             json({toString(Brdf::BlinnPhong), toString(Brdf::Ggx), toString(Brdf::Kelemen)}));
   EXPECT_EQ(s.at(pointerTo("properties.post.properties.tonemap")).at("enum"),
@@ -310,6 +313,7 @@ TEST(ParamsJson, NonDefaultStateDiffersInEveryField) {
 TEST(ParamsJson, ToJsonSpellsFieldsAsTheSchema) {
   const json j = toJson(nonDefaultParams());
   EXPECT_EQ(j.at("sss").at("mode"), "six_gaussian");
+  EXPECT_EQ(j.at("sss").at("quality"), "reference");
   EXPECT_EQ(j.at("skin").at("brdf"), "blinn_phong");
   EXPECT_EQ(j.at("debug").at("view"), "depth");
   EXPECT_EQ(j.at("skin").at("fitzpatrick"), 5);
@@ -588,6 +592,9 @@ TEST(ParamsReject, ArrayOfWrongLength) {
 
 TEST(ParamsReject, UnknownEnumValue) {
   expectRejection({{"sss", {{"mode", "foo"}}}}, "bad_enum", "sss.mode");
+  expectRejection({{"sss", {{"quality", "bogus"}}}}, "bad_enum", "sss.quality");
+  EXPECT_EQ(rejected({{"sss", {{"quality", "bogus"}}}}).message,
+            "sss.quality: \"bogus\" is not one of \"fast\", \"reference\"");
   EXPECT_EQ(rejected({{"sss", {{"mode", "foo"}}}}).message,
             "sss.mode: \"foo\" is not one of \"separable\", \"six_gaussian\"");
   expectRejection({{"skin", {{"brdf", "GGX"}}}}, "bad_enum", "skin.brdf");
