@@ -42,7 +42,7 @@ struct SssParams {
   bool enabled = true;
   SssMode mode = SssMode::Separable;
   SssQuality quality = SssQuality::Fast;
-  double width = 0.015;   // metres; see README "World scale and SSS width"
+  double width = 0.015;   // metres; see docs/pipeline.md "World scale and SSS width"
   int samples = 11;       // separable kernel taps: 11, 17 or 25 (computed at run time)
   std::array<double, 3> strength{0.48, 0.41, 0.28};  // per channel, Jimenez's defaults
   std::array<double, 3> falloff{1.0, 0.37, 0.3};

@@ -56,7 +56,7 @@ std::vector<PointLight> rigLights(const RenderParams& params);
 // offset for the samples of a refined still).
 gpu::FrameUniforms makeFrameUniforms(const RenderParams& params, float aspect, glm::vec2 jitterNdc = glm::vec2(0.0f));
 
-// Profile millimetres per metre of thickness for transmittance (see README).
+// Profile millimetres per metre of thickness for transmittance (docs/pipeline.md, transmittance).
 float transmittanceMmPerMetre(const SssParams& sss);
 // Follow surface: a sample's weight falls to 0 over a depth difference of 4 kernel reaches.
 float followSurfaceRejectPerMetre(const SssParams& sss);

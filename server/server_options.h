@@ -34,7 +34,7 @@ struct ServerOptions {
   unsigned ioThreads = 2;   // threads running the io_context
   unsigned encodeThreads = 0;  // 0 = one per core, at least 1
 
-  // Limits and timeouts (README "Reliability and security").
+  // Limits and timeouts (docs/reliability-and-security.md).
   size_t maxHeaderBytes = 8 * 1024;   // request line + header fields
   size_t maxBodyBytes = 64 * 1024;    // POST bodies
   // A request must arrive in full this long after its first byte (slow-loris): then 408.

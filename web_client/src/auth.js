@@ -1,4 +1,4 @@
-// The access token of a server started with --token (README "Reliability and security").
+// The access token of a server started with --token (docs/reliability-and-security.md).
 // Open the client as http://host:8080/?token=T once: the token moves to sessionStorage and
 // out of the address bar (so it is not in the history, bookmarks or shared links), then goes
 // to the server as `Authorization: Bearer T` on API requests and as the WebSocket subprotocol
