@@ -18,6 +18,7 @@ struct FxaaPush {
   float edgeThreshold;
   float edgeThresholdMin;
 };
+static_assert(sizeof(FxaaPush) == 20);  // shaders/fxaa.frag: Push
 
 // FXAA 3.11's recommended settings for its quality variant: sub-pixel removal 0.75 (its
 // default), edge threshold 0.166 (its default) and the minimum 0.0833 (its "upper limit,
