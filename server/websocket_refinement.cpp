@@ -3,6 +3,10 @@
 // to do with a step's result. Kept apart from websocket_session.cpp, which only calls in.
 #include "websocket_session.h"
 
+#include <utility>
+
+#include "protocol.h"
+
 namespace sss::server {
 
 void WebSocketSession::maybe_refine() {
@@ -26,13 +30,30 @@ void WebSocketSession::cancelStaleRefinement() {
   bool interactive = false;
   const bool resting = lastSubmitted_ && nextFrameState(interactive) == *lastSubmitted_;
   // The same state (a stream-only change): the refinement goes on, to the new still_samples.
-  if (resting && refinement_.retarget(uint32_t(params_.stream.stillSamples))) return;
+  if (resting && refinement_.retarget(uint32_t(params_.stream.stillSamples))) {
+    // The answer cannot wait for the step in flight: at the lowest priority it may wait as
+    // long as other sessions keep the renderer busy.
+    if (renderInFlight_ && refinement_.stepInFlight() && !params_.light.animate) {
+      dirty_ = false;
+      if (std::exchange(unanswered_, false)) sendText(unchangedMessage(lastSeq_));
+    }
+    return;
+  }
   if (!refinement_.underWay()) return;
   // A step not yet started is withdrawn, so the new state renders next; one already rendering
   // comes back stale and is dropped (takeRefinementResult).
   if (renderInFlight_ && refinement_.stepInFlight() && ctx_.render.withdraw(client_))
     renderInFlight_ = false;
   if (refinement_.cancel()) ctx_.metrics.refinementsCancelled.inc();
+}
+
+void WebSocketSession::stopRefinement() {
+  // A step waiting for the renderer is at the lowest priority and may wait as long as other
+  // sessions keep it busy; its job holds this session, so the session (its slot in
+  // --max-sessions, its close handshake) would outlive its connection until the step ran.
+  if (renderInFlight_ && refinement_.stepInFlight() && ctx_.render.withdraw(client_))
+    renderInFlight_ = false;
+  refinement_.cancel();
 }
 
 bool WebSocketSession::takeRefinementResult(const RefinementStep& step, const RenderResult& result) {

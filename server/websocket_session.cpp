@@ -84,6 +84,7 @@ void WebSocketSession::on_read(beast::error_code ec, std::size_t) {
     open_ = false;
     paceTimer_.cancel();
     stillTimer_.cancel();
+    stopRefinement();
     return;
   }
   if (closeRequested_) return;  // the close handshake reads the rest
@@ -444,6 +445,7 @@ void WebSocketSession::beginClose(websocket::close_code code, std::string reason
   dirty_ = false;
   paceTimer_.cancel();
   stillTimer_.cancel();
+  stopRefinement();
   log(LogLevel::Debug, "session ", ticket_.id(), " closing: ", static_cast<int>(code), " ",
       reason);
   maybe_close();

@@ -484,7 +484,8 @@ describe("web client in Chromium", { concurrency: false }, () => {
   });
 
   t("stopping or killing and restarting the server: the client reconnects and restores its state", async () => {
-    const page = await openClient("#camera.yaw=40&sss.enabled=false&light.temperature=2700");
+    // Refinement off: the views compared are one-sample stills, not whatever samples each holds.
+    const page = await openClient("#camera.yaw=40&sss.enabled=false&light.temperature=2700&stream.still_samples=1");
     await drag(page, { dx: 30 });
     await settled(page);
     const want = await state(page);

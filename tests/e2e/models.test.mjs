@@ -110,6 +110,8 @@ describe("model library in Chromium", { concurrency: false }, () => {
     const glb = cardGlb();
     await dropFile(page, "my card.glb", glb);
     await page.waitForFunction(() => document.getElementById("upload")?.dataset.state === "done", null, { timeout: 30000 });
+    // (the client switches the view to the new model once the upload's answer is read)
+    await page.waitForFunction(() => /^[0-9a-f]{64}$/.test(window.sss.state.scene.model), null, { timeout: 30000 });
     const id = await page.evaluate(() => window.sss.state.scene.model);
     assert.match(id, /^[0-9a-f]{64}$/);
     const listing = await (await fetch(`${server.url}api/models`)).json();
