@@ -4,6 +4,7 @@
 // Small frames (160x90, 320x180) and few samples keep it quick on lavapipe; every wait is for
 // an event with a bound, never a sleep that a result depends on.
 #include <algorithm>
+#include <atomic>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -249,4 +250,41 @@ TEST_F(Refinement, ARefiningSessionDoesNotHoldUpAnother) {
   ASSERT_FALSE(frames.empty());
   EXPECT_EQ(frames.back().samples, 64u);
   EXPECT_TRUE(frames.back().refinement());
+}
+
+TEST_F(Refinement, AStarvedStepNeitherDelaysAnAnswerNorOutlivesItsSession) {
+  // While B keeps the renderer busy, A's next refinement step waits at the lowest priority. A
+  // message that leaves A's picture unchanged is answered at once, not after that step, and
+  // closing A frees its session although the step never ran (soak_short found both: read
+  // timeouts and 503s for reconnects).
+  WsClient a(port()), b(port());
+  ASSERT_TRUE(open(b, 1));
+  ASSERT_TRUE(open(a, 64, 320, 180));
+  ASSERT_TRUE(a.sendJson(paramsMsg(2, {{"camera", {{"yaw", 40}}}})));
+  ASSERT_TRUE(a.readFrameWithSeq(2)) << a.error();
+  std::atomic<bool> stop{false};
+  std::atomic<int> bFrames{0};
+  std::thread busy([&] {
+    for (uint32_t i = 0; i < 1000 && !stop; ++i) {
+      if (!b.sendJson(paramsMsg(10 + i, {{"camera", {{"yaw", -30.0 + 0.1 * i}}}}))) return;
+      if (!b.readFrameWithSeq(10 + i, 30s)) return;
+      ++bFrames;
+    }
+  });
+  while (bFrames < 5) std::this_thread::sleep_for(10ms);
+  ASSERT_TRUE(a.sendJson({{"type", "resize"}, {"seq", 3}, {"width", 320}, {"height", 180}}));
+  auto unchanged = a.readType("unchanged", 5s);
+  EXPECT_TRUE(unchanged) << "no answer while B keeps the renderer busy: " << a.error();
+  if (unchanged) EXPECT_EQ((*unchanged)["seq"], 3);
+  a.close();
+  bool released = false;
+  for (int i = 0; i < 100 && !released; ++i) {
+    released = metricValue(metrics(), "sssd_sessions") == 1;
+    if (!released) std::this_thread::sleep_for(50ms);
+  }
+  const int bDuring = bFrames;
+  stop = true;
+  busy.join();
+  EXPECT_TRUE(released) << "A's session outlived its connection while its step waited";
+  EXPECT_GE(bDuring, 5);
 }
