@@ -123,11 +123,8 @@ TEST_F(BadInput, CatalogueAnswersEveryCaseAndKeepsRendering) {
 
   // The witness: another session that must keep getting frames after every case.
   WsClient witness(p);
-  ASSERT_TRUE(witness.connect()) << witness.error();
-  ASSERT_TRUE(witness.readType("hello"));
-  uint32_t witnessSeq = 1;
-  ASSERT_TRUE(witness.sendJson({{"type", "resize"}, {"seq", witnessSeq}, {"width", 160}, {"height", 90}}));
-  ASSERT_TRUE(witness.readFrameWithSeq(witnessSeq)) << witness.error();
+  ASSERT_TRUE(witness.openSession(160, 90)) << witness.error();
+  uint32_t witnessSeq = 1;  // openSession's resize
 
   // One session for schema errors: it answers each with an error message and stays open.
   WsClient probe(p);

@@ -122,6 +122,27 @@ std::optional<nlohmann::json> WsClient::readType(const std::string& type,
   return std::nullopt;
 }
 
+std::optional<nlohmann::json> WsClient::openSession(int w, int h, const nlohmann::json& stream,
+                                                    std::optional<Frame>* first) {
+  if (!connect()) return std::nullopt;
+  auto hello = readType("hello");
+  if (!hello) {
+    error_ = "no hello: " + error_;
+    return std::nullopt;
+  }
+  if (!stream.is_null() &&
+      !sendJson({{"type", "params"}, {"seq", 0}, {"params", {{"stream", stream}}}}))
+    return std::nullopt;
+  if (!sendJson({{"type", "resize"}, {"seq", 1}, {"width", w}, {"height", h}})) return std::nullopt;
+  auto f = readFrameWithSeq(1);
+  if (!f) {
+    error_ = "no first frame: " + error_;
+    return std::nullopt;
+  }
+  if (first) *first = std::move(f);
+  return hello;
+}
+
 std::optional<Frame> WsClient::readFrameWithSeq(uint32_t seq, std::chrono::milliseconds timeout,
                                                 int* framesSeen) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;

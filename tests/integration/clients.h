@@ -67,6 +67,11 @@ class WsClient {
   // Reads until a frame whose header seq >= `seq` arrives; counts frames seen on the way.
   std::optional<Frame> readFrameWithSeq(uint32_t seq, std::chrono::milliseconds timeout = 30s,
                                         int* framesSeen = nullptr);
+  // The usual start of a session: connects, reads the hello, sends `stream` as a
+  // params.stream patch (seq 0; nothing when null), resizes to w x h (seq 1) and waits for that
+  // first frame (kept in `first` if given). The hello, or nullopt with error() saying why.
+  std::optional<nlohmann::json> openSession(int w, int h, const nlohmann::json& stream = nullptr,
+                                            std::optional<Frame>* first = nullptr);
   // After the server closed: read until the close arrives and return its reason.
   std::optional<websocket::close_reason> awaitClose(std::chrono::milliseconds timeout = 10s);
 

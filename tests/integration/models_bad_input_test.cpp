@@ -63,11 +63,8 @@ TEST(ModelsBadInput, CatalogueAnswersEveryCaseStoresNothingAndKeepsRendering) {
   const unsigned short p = server.port();
 
   WsClient witness(p);
-  ASSERT_TRUE(witness.connect()) << witness.error();
-  ASSERT_TRUE(witness.readType("hello"));
-  uint32_t witnessSeq = 1;
-  ASSERT_TRUE(witness.sendJson({{"type", "resize"}, {"seq", witnessSeq}, {"width", 160}, {"height", 90}}));
-  ASSERT_TRUE(witness.readFrameWithSeq(witnessSeq)) << witness.error();
+  ASSERT_TRUE(witness.openSession(160, 90)) << witness.error();
+  uint32_t witnessSeq = 1;  // openSession's resize
 
   const std::string good = cardModel().glb();
   auto up = [&](const std::string& bytes, const std::string& name = "bad") { return uploadModel(p, bytes, name); };

@@ -47,11 +47,8 @@ class Refinement : public ::testing::Test {
   // A session at w x h that converges to `stillSamples`, streaming full-size frames only
   // (still_after_ms 0), after its first frame of that size (seq 1).
   static ::testing::AssertionResult open(WsClient& c, int stillSamples, int w = 160, int h = 90) {
-    if (!c.connect()) return ::testing::AssertionFailure() << "connect: " << c.error();
-    if (!c.readType("hello")) return ::testing::AssertionFailure() << "no hello";
-    c.sendJson(paramsMsg(0, {{"stream", {{"still_after_ms", 0}, {"still_samples", stillSamples}}}}));
-    c.sendJson({{"type", "resize"}, {"seq", 1}, {"width", w}, {"height", h}});
-    if (!c.readFrameWithSeq(1)) return ::testing::AssertionFailure() << "no first frame: " << c.error();
+    if (!c.openSession(w, h, {{"still_after_ms", 0}, {"still_samples", stillSamples}}))
+      return ::testing::AssertionFailure() << c.error();
     return ::testing::AssertionSuccess();
   }
 

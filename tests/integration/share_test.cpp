@@ -65,18 +65,8 @@ class SssdShare : public ::testing::Test {
 
   // A driver at w x h streaming full-size frames only; returns its hello.
   static std::optional<json> openDriver(WsClient& c, int w = 160, int h = 90) {
-    if (!c.connect()) {
-      ADD_FAILURE() << c.error();
-      return std::nullopt;
-    }
-    auto hello = c.readType("hello");
-    if (!hello) {
-      ADD_FAILURE() << "no hello: " << c.error();
-      return hello;
-    }
-    c.sendJson(paramsMsg(1, {{"stream", {{"still_after_ms", 0}}}}));
-    c.sendJson({{"type", "resize"}, {"seq", 2}, {"width", w}, {"height", h}});
-    if (!c.readFrameWithSeq(2)) ADD_FAILURE() << "no first frame: " << c.error();
+    auto hello = c.openSession(w, h, {{"still_after_ms", 0}});
+    if (!hello) ADD_FAILURE() << c.error();
     return hello;
   }
 
@@ -189,7 +179,7 @@ TEST_F(SssdShare, RolesShareReplyAndViewerHelloDescribeTheDriversView) {
   EXPECT_EQ((*vh)["width"], 200);
   EXPECT_EQ((*vh)["params"]["stream"]["still_after_ms"], 0) << "the driver's state, not defaults";
   // It sees the frame on the driver's screen at once, without the driver doing anything.
-  auto first = viewer.readFrameWithSeq(2, 10s);
+  auto first = viewer.readFrameWithSeq(1, 10s);  // the driver's first frame (openSession's resize)
   ASSERT_TRUE(first) << viewer.error();
   EXPECT_EQ(first->header.width, 200u);
   EXPECT_TRUE(awaitViewerCount(driver, 1));

@@ -86,25 +86,10 @@ class Sssd : public ::testing::Test {
   // (still_samples 1): one frame per state (refinement_test.cpp tests the refined frames).
   static std::optional<json> open(WsClient& c, int w = 160, int h = 90,
                                   std::optional<Frame>* first = nullptr, bool interactive = false) {
-    if (!c.connect()) {
-      ADD_FAILURE() << c.error();
-      return std::nullopt;
-    }
-    auto hello = c.readType("hello");
-    if (!hello) {
-      ADD_FAILURE() << "no hello: " << c.error();
-      return std::nullopt;
-    }
     json stream = {{"still_samples", 1}};
     if (!interactive) stream["still_after_ms"] = 0;
-    if (!c.sendJson(paramsMsg(0, {{"stream", stream}}))) return std::nullopt;
-    if (!c.sendJson(resizeMsg(1, w, h))) return std::nullopt;
-    auto f = c.readFrameWithSeq(1);
-    if (!f) {
-      ADD_FAILURE() << "no first frame: " << c.error();
-      return std::nullopt;
-    }
-    if (first) *first = f;
+    auto hello = c.openSession(w, h, stream, first);
+    if (!hello) ADD_FAILURE() << c.error();
     return hello;
   }
 
