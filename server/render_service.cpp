@@ -40,11 +40,9 @@ void RenderService::submit(ClientId client, RenderRequest request, RenderCallbac
   {
     std::lock_guard lock(mutex_);
     if (!stopping_) {
-      const auto priority = request.background ? Priority::Background : Priority::Normal;
-      if (priority == Priority::Normal) lastNormalWork_ = Clock::now();
       Pending job{std::move(request), std::move(done), Clock::now(), std::move(rendered)};
       job.step = job.request.samples;  // the target holds the samples before: one step
-      replaced = scheduler_.submit(client, std::move(job), priority);
+      replaced = enqueueLocked(client, std::move(job));
       cv_.notify_one();
       done = nullptr;
     }
@@ -84,9 +82,7 @@ bool RenderService::submitOneShot(RenderRequest request, RenderCallback done) {
   const ClientId key = nextId_++;
   oneShot_.insert(key);
   ++oneShotPending_;
-  const auto priority = request.background ? Priority::Background : Priority::Normal;
-  if (priority == Priority::Normal) lastNormalWork_ = Clock::now();
-  scheduler_.submit(key, Pending{std::move(request), std::move(done), Clock::now()}, priority);
+  enqueueLocked(key, Pending{std::move(request), std::move(done), Clock::now()});
   cv_.notify_one();
   return true;
 }
@@ -296,9 +292,14 @@ void RenderService::requeueStep(ClientId key, Pending job) {
   ++job.step;
   scheduler_.finish(key);
   // Behind everyone waiting now: round robin, one sample a turn.
-  const auto priority = job.request.background ? Priority::Background : Priority::Normal;
-  scheduler_.submit(key, std::move(job), priority);
+  enqueueLocked(key, std::move(job));
   cv_.notify_one();
+}
+
+std::optional<RenderService::Pending> RenderService::enqueueLocked(ClientId key, Pending job) {
+  const bool background = job.request.background;
+  if (!background) lastNormalWork_ = Clock::now();
+  return scheduler_.submit(key, std::move(job), background ? Priority::Background : Priority::Normal);
 }
 
 void RenderService::accumulated(ClientId key) {

@@ -118,6 +118,9 @@ class RenderService {
   void encoded(ClientId key, std::shared_ptr<RenderTarget> target, bool background);
   // On the render thread, a one-shot job's step done: the next step goes back in line.
   void requeueStep(ClientId key, Pending job);
+  // Queues `job` for `key` at its request's priority (normal work also restarts the grace of
+  // background work); returns the job it replaced. mutex_ held.
+  std::optional<Pending> enqueueLocked(ClientId key, Pending job);
   // On the render thread, a step without readback done: the key may render again at once.
   void accumulated(ClientId key);
   // With mutex_ held: a closed or one-shot key with nothing rendering or encoding is released.
