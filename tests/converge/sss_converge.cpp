@@ -210,12 +210,9 @@ std::optional<std::string> applySets(sss::RenderParams& params, const std::vecto
   return std::nullopt;
 }
 
-// Sets post.aa to "none" where the renderer has the parameter (issue 13's anti-aliasing): the
-// reference is anti-aliased by its supersampling, and the masks must be the plain debug views.
-void antiAliasingOff(sss::RenderParams& params) {
-  const auto& post = sss::paramsSchema()["properties"]["post"]["properties"];
-  if (post.contains("aa")) (void)sss::applyPatch(params, nlohmann::json{{"post", {{"aa", "none"}}}});
-}
+// No anti-aliasing: the reference is anti-aliased by its supersampling, and the masks must be
+// the plain debug views.
+void antiAliasingOff(sss::RenderParams& params) { params.post.aa = sss::AntiAliasing::None; }
 
 nlohmann::json psnrJson(double db) {
   if (std::isinf(db)) return "inf";
