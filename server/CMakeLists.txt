@@ -34,7 +34,8 @@ add_library(sss_server_core STATIC
   share_hub.cpp
   static_files.cpp
   tls_context.cpp
-  transport.cpp
+  transport_plain.cpp
+  transport_tls.cpp
   video_channel.cpp
   video_encoder.cpp
   video_stream.cpp

@@ -1,7 +1,7 @@
 // The byte stream under a connection, plain TCP or TLS (--tls-cert), behind the few calls the
 // HTTP and WebSocket sessions make: so the sessions are written once and know nothing of TLS.
 // Implemented by one template over beast::tcp_stream and beast::ssl_stream<beast::tcp_stream>
-// (transport.cpp). Handlers run on the stream's executor (the connection's strand).
+// (transport_over.h; transport_plain.cpp, transport_tls.cpp). Handlers run on the stream's executor (the connection's strand).
 #pragma once
 
 #include <cstddef>

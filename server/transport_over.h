@@ -1,17 +1,17 @@
+// The stream-independent part of the transports of transport.h: one template over the stream
+// type, instantiated once in transport_plain.cpp (beast::tcp_stream) and once in
+// transport_tls.cpp (beast::ssl_stream<beast::tcp_stream>). Two translation units because the
+// Beast WebSocket and HTTP templates over a TLS stream are the slowest code of the project to
+// compile: apart, the two instantiations build in parallel. What differs between the streams
+// (secure, handshake, shutdown) each file adds in its final class.
+#pragma once
+
+#include <memory>
+#include <utility>
+
 #include "transport.h"
 
-#include <type_traits>
-
-#include <boost/asio/post.hpp>
-#include <boost/beast/ssl.hpp>
-#include <boost/beast/websocket/ssl.hpp>
-
-namespace sss::server {
-namespace {
-
-using TlsStream = beast::ssl_stream<beast::tcp_stream>;
-template <class Stream>
-constexpr bool kTls = std::is_same_v<Stream, TlsStream>;
+namespace sss::server::detail {
 
 template <class Stream>
 class WsOver final : public WsTransport {
@@ -46,19 +46,12 @@ class WsOver final : public WsTransport {
 };
 
 template <class Stream>
-class HttpOver final : public HttpTransport {
+class HttpOver : public HttpTransport {
  public:
   template <class... Args>
   explicit HttpOver(Args&&... args) : stream_(std::forward<Args>(args)...) {}
   net::any_io_executor executor() override { return stream_.get_executor(); }
   beast::tcp_stream& tcp() override { return beast::get_lowest_layer(stream_); }
-  bool secure() const override { return kTls<Stream>; }
-  void handshake(DoneHandler done) override {
-    if constexpr (kTls<Stream>)
-      stream_.async_handshake(net::ssl::stream_base::server, std::move(done));
-    else
-      net::post(stream_.get_executor(), [done = std::move(done)] { done({}); });
-  }
   void readSome(net::mutable_buffer buffer, IoHandler done) override {
     stream_.async_read_some(buffer, std::move(done));
   }
@@ -79,31 +72,12 @@ class HttpOver final : public HttpTransport {
   void write(Response& response, IoHandler done) override {
     http::async_write(stream_, response, std::move(done));
   }
-  void shutdown(DoneHandler done) override {
-    if constexpr (kTls<Stream>) {
-      stream_.async_shutdown(std::move(done));
-    } else {
-      beast::error_code ec;
-      stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
-      net::post(stream_.get_executor(), [done = std::move(done), ec] { done(ec); });
-    }
-  }
   std::unique_ptr<WsTransport> toWebSocket() override {
     return std::make_unique<WsOver<Stream>>(std::move(stream_));
   }
 
- private:
+ protected:
   Stream stream_;
 };
 
-}  // namespace
-
-std::unique_ptr<HttpTransport> plainTransport(tcp::socket&& socket) {
-  return std::make_unique<HttpOver<beast::tcp_stream>>(std::move(socket));
-}
-
-std::unique_ptr<HttpTransport> tlsTransport(tcp::socket&& socket, net::ssl::context& tls) {
-  return std::make_unique<HttpOver<TlsStream>>(std::move(socket), tls);
-}
-
-}  // namespace sss::server
+}  // namespace sss::server::detail
