@@ -13,6 +13,10 @@ import crypto from "node:crypto";
 
 const base = new URL(process.argv[2] || process.env.SSS_URL || "http://127.0.0.1:8080/");
 const quick = process.argv.includes("--quick"); // health + one render (the baked-assets image)
+// A server started with --token (the Kubernetes Deployment reads it from a Secret) needs it on
+// /api, /metrics and /ws: docs/reliability-and-security.md.
+const token = process.env.SSS_TOKEN || "";
+const auth = token ? { authorization: `Bearer ${token}` } : {};
 
 // ---- tiny runner ---------------------------------------------------------------------------
 const results = [];
@@ -44,7 +48,8 @@ function eq(actual, expected, what) {
 
 // ---- HTTP ------------------------------------------------------------------------------------
 async function http(path, init = {}) {
-  const res = await fetch(new URL(path, base), { ...init, signal: AbortSignal.timeout(30000) });
+  const headers = { ...auth, ...(init.headers || {}) };
+  const res = await fetch(new URL(path, base), { ...init, headers, signal: AbortSignal.timeout(30000) });
   const body = Buffer.from(await res.arrayBuffer());
   return { status: res.status, type: res.headers.get("content-type") || "", headers: res.headers, body };
 }
@@ -95,7 +100,8 @@ class Ws {
       sock.once("error", fail);
       sock.once("connect", () =>
         sock.write(`GET ${path} HTTP/1.1\r\nHost: ${base.host}\r\nUpgrade: websocket\r\n` +
-                   `Connection: Upgrade\r\nSec-WebSocket-Key: ${key}\r\nSec-WebSocket-Version: 13\r\n\r\n`));
+                   `Connection: Upgrade\r\nSec-WebSocket-Key: ${key}\r\nSec-WebSocket-Version: 13\r\n` +
+                   (token ? `Authorization: Bearer ${token}\r\n` : "") + `\r\n`));
       const onData = (chunk) => {
         head = Buffer.concat([head, chunk]);
         const end = head.indexOf("\r\n\r\n");

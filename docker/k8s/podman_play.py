@@ -19,6 +19,12 @@ What changes, and why (printed to stderr too):
   - the startupProbe and readinessProbe stay in the manifest, but podman 4.3 does not run them:
     they are written to --probes (path, port, period, timeout, thresholds) and the test script
     runs them from the host against the published port, as the kubelet would;
+  - each Secret a secretKeyRef names and each PersistentVolumeClaim a volume names gets a name
+    of this run ({name}-sss-token, {name}-sss-models), and --probes lists them: the test
+    script creates the podman secret (a random value per key) and removes it and the named
+    volume that podman makes for the claim afterwards (podman plays a secretKeyRef from a
+    `podman secret` and a claim as a named volume, and neither may outlive or collide with a
+    run);
   - the rest (resources, securityContext, read-only root, the emptyDir, env, args) podman
     applies as it is; preStop and terminationGracePeriodSeconds it ignores (sssd drains itself
     on SIGTERM within podman's 10 s stop timeout).
@@ -78,6 +84,23 @@ def main():
     http["hostIP"] = "127.0.0.1"
     notes.append(f"port {http['containerPort']} published as 127.0.0.1:{a.host_port}")
 
+    secrets = {}
+    for env in c.get("env", []):
+        ref = (env.get("valueFrom") or {}).get("secretKeyRef")
+        if ref:
+            local = f"{a.name}-{ref['name']}"
+            notes.append(f"env {env['name']}: secret {ref['name']} -> {local} (made by the test)")
+            ref["name"] = local
+            secrets.setdefault(local, {})[ref["key"]] = env["name"]
+    claims = []
+    for vol in pod.get("volumes", []):
+        pvc = vol.get("persistentVolumeClaim")
+        if pvc:
+            local = f"{a.name}-{pvc['claimName']}"
+            notes.append(f"volume {vol['name']}: claim {pvc['claimName']} -> named volume {local}")
+            pvc["claimName"] = local
+            claims.append(local)
+
     probes = {}
     for kind in ("startupProbe", "readinessProbe", "livenessProbe"):
         probe = c.get(kind)
@@ -105,7 +128,7 @@ def main():
         yaml.safe_dump(dep, f, sort_keys=False)
     with open(a.probes, "w", encoding="utf-8") as f:
         json.dump({"pod": f"{a.name}-pod-0", "container": f"{a.name}-pod-0-{c['name']}",
-                   "probes": probes}, f, indent=2)
+                   "probes": probes, "secrets": secrets, "volumes": claims}, f, indent=2)
     for n in notes:
         print(f"podman_play.py: {n}", file=sys.stderr)
 

@@ -8,12 +8,14 @@
 #   1. docker/k8s/podman_play.py writes a playable copy of the Deployment (this image, a name of
 #      this run, replicas 1, the port published on a free 127.0.0.1 port, the liveness probe as
 #      an exec of the image's /healthz check) and says what it changed;
-#   2. podman kube play starts the pod;
+#   2. the Secret the Deployment reads (sss-token) is made as a podman secret of this run with a
+#      random token, and podman kube play starts the pod;
 #   3. the startup and readiness probes run from the host as the kubelet would
 #      (docker/k8s/kubelet_probe.py), then the liveness probe with `podman healthcheck run`;
 #   4. the pod runs as the manifest says: uid 10001, read-only root, the 1 GiB memory limit;
-#   5. docker/container_test.mjs --quick: /healthz and a render on the published port;
-#   6. podman kube down, and the pod is gone. On failure the pod's log is printed and the pod is
+#   5. the token from the Secret guards the API (401 without it), and docker/container_test.mjs
+#      --quick with it: /healthz and a render on the published port;
+#   6. podman kube down, and the pod is gone; the secret and the claim's named volume are removed. On failure the pod's log is printed and the pod is
 #      torn down all the same (trap).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -29,6 +31,8 @@ py=/usr/bin/python3
 
 work="$(mktemp -d "${TMPDIR:-/tmp}/sss-kube-play.XXXXXX")"
 played=""
+secrets=()
+volumes=()
 teardown() {
   local rc=$?
   set +e
@@ -39,6 +43,8 @@ teardown() {
     fi
     podman kube down "$work/play.yaml" >/dev/null 2>&1
   fi
+  for s in "${secrets[@]}"; do podman secret rm "$s" >/dev/null 2>&1; done
+  for v in "${volumes[@]}"; do podman volume rm -f "$v" >/dev/null 2>&1; done
   rm -rf "$work"
   exit $rc
 }
@@ -54,6 +60,35 @@ name="sss-kube-test-$$-$(date +%s)"
 "$py" docker/k8s/podman_play.py docker/k8s/deployment.yaml --image "$image" --name "$name" \
   --host-port "$port" --out "$work/play.yaml" --probes "$work/probes.json" 2>&1 | sed 's/^/  /'
 read -r pod container < <("$py" -c 'import json, sys; p = json.load(open(sys.argv[1])); print(p["pod"], p["container"])' "$work/probes.json")
+
+# The Secrets: podman reads a secretKeyRef from a podman secret holding a JSON object of
+# base64 values (what `kubectl create secret generic` would hold). The value of SSS_TOKEN is
+# kept for the API calls below.
+token=""
+while read -r secret file env_token; do
+  podman secret create "$secret" "$file" >/dev/null || die "podman secret create $secret failed"
+  secrets+=("$secret")
+  [ -n "$env_token" ] && token="$(cat "$env_token")"
+done < <("$py" - "$work" <<'PY'
+import base64, json, os, secrets, sys
+work = sys.argv[1]
+facts = json.load(open(os.path.join(work, "probes.json")))
+for name, keys in facts["secrets"].items():
+    values = {key: secrets.token_hex(24) for key in keys}
+    path = os.path.join(work, f"secret-{name}.json")
+    with open(os.open(path, os.O_WRONLY | os.O_CREAT, 0o600), "w") as f:
+        json.dump({k: base64.b64encode(v.encode()).decode() for k, v in values.items()}, f)
+    token_file = ""
+    for key, env in keys.items():
+        if env == "SSS_TOKEN":
+            token_file = os.path.join(work, "token")
+            with open(os.open(token_file, os.O_WRONLY | os.O_CREAT, 0o600), "w") as f:
+                f.write(values[key])
+    print(name, path, token_file)
+PY
+)
+[ -n "$token" ] || die "the Deployment reads no SSS_TOKEN from a Secret (its --allow-uploads needs one)"
+mapfile -t volumes < <("$py" -c 'import json, sys; print("\n".join(json.load(open(sys.argv[1]))["volumes"]))' "$work/probes.json")
 
 log "podman kube play (Deployment as $name, published on 127.0.0.1:$port)"
 played=1
@@ -75,7 +110,12 @@ log "probes pass: startup and readiness (from the host, as the kubelet), livenes
   || die "the memory limit of $container is not the manifest's 1Gi"
 log "runs as uid 10001 with a read-only root and a 1 GiB memory limit"
 
-timeout 120 node docker/container_test.mjs "http://127.0.0.1:$port/" --quick || die "health and render on the pod's port failed"
+status="$(curl -s -o /dev/null -w '%{http_code}' -X POST -H 'content-type: application/json' -d '{}' \
+  "http://127.0.0.1:$port/api/render")"
+[ "$status" = "401" ] || die "POST /api/render without the Secret's token answered $status, not 401"
+log "the API needs the token of the Secret (401 without it)"
+SSS_TOKEN="$token" timeout 120 node docker/container_test.mjs "http://127.0.0.1:$port/" --quick \
+  || die "health and render on the pod's port failed"
 
 podman kube down "$work/play.yaml" > /dev/null 2> "$work/down.log" || { cat "$work/down.log" >&2; die "podman kube down failed"; }
 played=""
