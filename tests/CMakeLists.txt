@@ -4,6 +4,24 @@ include(GoogleTest)
 # Every test runs with the Vulkan validation layer on; a validation message fails the test.
 set(SSS_TEST_ENV "SSS_VALIDATION=1")
 
+# One ctest test per gtest test (the default: `ctest -R Name` runs one, a failure names it), or,
+# with SSS_TESTS_PER_BINARY (the asan and tsan presets), one ctest test per suite binary: one
+# process runs all of its tests, so a fixture's sssd (SetUpTestSuite) starts once for all the
+# tests of that fixture instead of once per test. That start-up, a second or so here, takes
+# several under a sanitizer, and was most of the integration suite's time in those stages
+# (docs/ci.md). The gtest output (every test by name) is printed when the binary fails.
+option(SSS_TESTS_PER_BINARY "Register each gtest binary as one ctest test (sanitizer presets)" OFF)
+function(sss_add_gtests target label timeout)
+  if(SSS_TESTS_PER_BINARY)
+    add_test(NAME ${target} COMMAND ${target})
+    set_tests_properties(${target} PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS ${label}
+                         TIMEOUT 3600)
+  else()
+    gtest_discover_tests(${target} PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS ${label}
+                         DISCOVERY_TIMEOUT 60 TIMEOUT ${timeout})
+  endif()
+endfunction()
+
 # support/: the test glTF writer (models are generated in code), shared by unit, integration
 # and fuzz-seed code.
 add_library(sss_test_glb STATIC support/glb_writer.cpp)
@@ -16,8 +34,7 @@ add_executable(unit_tests ${SSS_UNIT_TESTS})
 target_link_libraries(unit_tests PRIVATE sss_proto sss_scene sss_codec sss_test_glb GTest::gtest_main
                       nlohmann_json::nlohmann_json PkgConfig::TURBOJPEG PkgConfig::STB)
 target_compile_definitions(unit_tests PRIVATE SSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-gtest_discover_tests(unit_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS unit
-                     DISCOVERY_TIMEOUT 60)
+sss_add_gtests(unit_tests unit 1500)
 
 # render/: images rendered on the Vulkan device (lavapipe in CI) with validation on.
 file(GLOB SSS_RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)

@@ -15,5 +15,4 @@ target_link_libraries(integration_tests PRIVATE GTest::gtest_main Boost::boost T
                       nlohmann_json::nlohmann_json PkgConfig::TURBOJPEG PkgConfig::STB
                       PkgConfig::VPX OpenSSL::SSL sss_test_glb OpenSSL::Crypto)
 add_dependencies(integration_tests sssd)
-gtest_discover_tests(integration_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS integration
-                     DISCOVERY_TIMEOUT 60 TIMEOUT 120)
+sss_add_gtests(integration_tests integration 120)

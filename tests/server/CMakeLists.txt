@@ -6,5 +6,4 @@ file(GLOB SSS_SERVER_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_
 add_executable(server_unit_tests ${SSS_SERVER_UNIT_TESTS})
 target_link_libraries(server_unit_tests PRIVATE sss_server_core sss_test_glb GTest::gtest_main Boost::boost
                       Threads::Threads nlohmann_json::nlohmann_json)
-gtest_discover_tests(server_unit_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS server_unit
-                     DISCOVERY_TIMEOUT 60)
+sss_add_gtests(server_unit_tests server_unit 1500)
