@@ -68,7 +68,6 @@ TEST(ModelsBadInput, CatalogueAnswersEveryCaseStoresNothingAndKeepsRendering) {
 
   const std::string good = cardModel().glb();
   auto up = [&](const std::string& bytes, const std::string& name = "bad") { return uploadModel(p, bytes, name); };
-  using K = std::vector<std::string>;
 
   const std::vector<Case> cases = {
       // ---- the container ----

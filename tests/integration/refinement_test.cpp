@@ -39,7 +39,9 @@ class Refinement : public ::testing::Test {
   void TearDown() override {
     // Every refinement sample went through the validation layer (SSS_VALIDATION=1).
     auto h = httpGet(port(), "/healthz");
-    if (h.ok) EXPECT_EQ(h.json()["validation_messages"], 0) << h.response.body();
+    if (h.ok) {
+      EXPECT_EQ(h.json()["validation_messages"], 0) << h.response.body();
+    }
   }
   static unsigned short port() { return server_->port(); }
   static std::string metrics() { return httpGet(port(), "/metrics").response.body(); }
@@ -272,7 +274,9 @@ TEST_F(Refinement, AStarvedStepNeitherDelaysAnAnswerNorOutlivesItsSession) {
   ASSERT_TRUE(a.sendJson({{"type", "resize"}, {"seq", 3}, {"width", 320}, {"height", 180}}));
   auto unchanged = a.readType("unchanged", 5s);
   EXPECT_TRUE(unchanged) << "no answer while B keeps the renderer busy: " << a.error();
-  if (unchanged) EXPECT_EQ((*unchanged)["seq"], 3);
+  if (unchanged) {
+    EXPECT_EQ((*unchanged)["seq"], 3);
+  }
   a.close();
   bool released = false;
   for (int i = 0; i < 100 && !released; ++i) {

@@ -57,7 +57,9 @@ class SssdShare : public ::testing::Test {
   }
   void TearDown() override {
     auto h = httpGet(port(), "/healthz");
-    if (h.ok) EXPECT_EQ(h.json()["validation_messages"], 0) << h.response.body();
+    if (h.ok) {
+      EXPECT_EQ(h.json()["validation_messages"], 0) << h.response.body();
+    }
   }
 
   static unsigned short port() { return server_->port(); }

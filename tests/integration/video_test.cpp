@@ -225,7 +225,9 @@ TEST_F(VideoSkip, NoDeltaFrameFollowsASkippedFrame) {
     f = s.video();
     ASSERT_TRUE(f);
     keyframes += f->header.keyframe() ? 1 : 0;
-    if (f->header.frame == 5) EXPECT_EQ(keyframes, 1) << "frames 2..5: one keyframe, then deltas";
+    if (f->header.frame == 5) {
+      EXPECT_EQ(keyframes, 1) << "frames 2..5: one keyframe, then deltas";
+    }
   } while (f->header.frame < 6);
   ASSERT_EQ(f->header.frame, 6u);
   EXPECT_TRUE(f->header.keyframe()) << "frame 6 is a delta frame after a skipped frame";

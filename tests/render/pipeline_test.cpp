@@ -69,7 +69,9 @@ void expectSssOnlyOnSkin(const std::string& mode, bool objects) {
     }
   }
   EXPECT_GT(skinChanged, 500u) << "SSS must visibly change the skin";
-  if (objects) EXPECT_GT(nonSkinGeometry, 300u) << "the sphere and teapot must be in view";
+  if (objects) {
+    EXPECT_GT(nonSkinGeometry, 300u) << "the sphere and teapot must be in view";
+  }
 }
 
 TEST_F(Pipeline, SeparableSssChangesOnlySkinPixels) { expectSssOnlyOnSkin("separable", false); }

@@ -20,8 +20,9 @@ void RenderTest::SetUp() {
 }
 
 void RenderTest::TearDown() {
-  if (renderer_)
+  if (renderer_) {
     EXPECT_EQ(renderer_->validationMessageCount(), messagesBefore_) << "Vulkan validation reported messages";
+  }
 }
 
 RenderParams RenderTest::paramsFrom(const std::string& patch) {
