@@ -53,6 +53,13 @@ target_link_libraries(sss_server_core
   PUBLIC Boost::boost Threads::Threads sss_proto sss_renderer nlohmann_json::nlohmann_json
          OpenSSL::SSL PkgConfig::VPX
   PRIVATE OpenSSL::Crypto)  # share_hub.cpp: RAND_bytes and SHA-256 for watch tokens
+# Under a sanitizer (CMakePresets.json: asan, tsan) the two transports build without
+# optimisation: Beast's WebSocket and HTTP templates over a TLS stream, instrumented, took 2-3
+# minutes of one core each at -O1, and a sanitizer run does not measure how fast they move
+# bytes. Everywhere else they keep the build's flags.
+if(SSS_SANITIZE)
+  set_source_files_properties(transport_plain.cpp transport_tls.cpp PROPERTIES COMPILE_OPTIONS -O0)
+endif()
 
 add_executable(sssd main.cpp)
 target_link_libraries(sssd PRIVATE sss_server_core)

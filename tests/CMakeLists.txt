@@ -11,7 +11,13 @@ set(SSS_TEST_ENV "SSS_VALIDATION=1")
 # several under a sanitizer, and was most of the integration suite's time in those stages
 # (docs/ci.md). The gtest output (every test by name) is printed when the binary fails.
 option(SSS_TESTS_PER_BINARY "Register each gtest binary as one ctest test (sanitizer presets)" OFF)
+#
+# The suites' own code is compiled without optimisation (-O0 comes after the build type's -O):
+# its speed does not matter, since what it tests (sssd, the renderer, the libraries) keeps the
+# build's flags, and the test files (Beast clients, gtest) were more than half of the compile
+# time of every build that has them (docs/ci.md). Sanitizers instrument -O0 code all the same.
 function(sss_add_gtests target label timeout)
+  target_compile_options(${target} PRIVATE -O0)
   if(SSS_TESTS_PER_BINARY)
     add_test(NAME ${target} COMMAND ${target})
     set_tests_properties(${target} PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS ${label}
@@ -43,8 +49,7 @@ if(SSS_RENDER_TESTS)
   # sss_converge_metrics: anti_aliasing_test measures the outline as sss-converge does.
   target_link_libraries(render_tests PRIVATE sss_renderer sss_converge_metrics GTest::gtest_main PkgConfig::STB)
   target_compile_definitions(render_tests PRIVATE SSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  gtest_discover_tests(render_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS render
-                       DISCOVERY_TIMEOUT 60 TIMEOUT 600)
+  sss_add_gtests(render_tests render 600)
 endif()
 
 if(SSS_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)
@@ -68,8 +73,7 @@ target_link_libraries(cli_tests PRIVATE sss_proto GTest::gtest_main nlohmann_jso
                       PkgConfig::TURBOJPEG)
 target_compile_definitions(cli_tests PRIVATE SSS_RENDER_BIN="$<TARGET_FILE:sss-render>")
 add_dependencies(cli_tests sss-render)
-gtest_discover_tests(cli_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS cli
-                     DISCOVERY_TIMEOUT 60)
+sss_add_gtests(cli_tests cli 1500)
 
 # converge/: sss-converge (issue 13's convergence measurement) and its tests; no server needed.
 add_subdirectory(converge)

@@ -13,5 +13,4 @@ target_link_libraries(converge_tests PRIVATE sss_converge_metrics sss_proto GTes
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(converge_tests PRIVATE SSS_CONVERGE_BIN="$<TARGET_FILE:sss-converge>")
 add_dependencies(converge_tests sss-converge)
-gtest_discover_tests(converge_tests PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS converge
-                     DISCOVERY_TIMEOUT 60 TIMEOUT 300)
+sss_add_gtests(converge_tests converge 300)
