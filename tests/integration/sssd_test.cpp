@@ -620,13 +620,16 @@ TEST_F(SssdShutdownWithHttpRenders, SigtermFinishesQueuedRendersFirst) {
       results[i] = postRender(port(), {{"width", 1280}, {"height", 720},
                                        {"params", {{"camera", {{"yaw", 10 * i}}}}}});
     });
-  // Await the event: a render is queued behind the one in flight.
+  // Await the event: a render is queued behind the one in flight. SIGTERM goes the moment it is
+  // seen (a 720p render takes about 0.1 s here): asking /metrics again first could find the
+  // queue already empty, and the signal would then come after both renders had started.
   const auto deadline = std::chrono::steady_clock::now() + 20s;
-  while (metricValue(metrics(), "sssd_render_queue_depth") < 1 &&
+  double queued = 0;
+  while ((queued = metricValue(metrics(), "sssd_render_queue_depth")) < 1 &&
          std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(5ms);  // polling an observable: the queue depth
-  EXPECT_GE(metricValue(metrics(), "sssd_render_queue_depth"), 1);
   server_->signal(SIGTERM);
+  EXPECT_GE(queued, 1) << "no render was ever seen waiting behind the one in flight";
   for (auto& t : threads) t.join();
   for (const auto& r : results) {
     ASSERT_TRUE(r.ok) << r.error;
