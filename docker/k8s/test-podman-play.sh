@@ -15,8 +15,8 @@
 #   4. the pod runs as the manifest says: uid 10001, read-only root, the 1 GiB memory limit;
 #   5. the token from the Secret guards the API (401 without it), and docker/container_test.mjs
 #      --quick with it: /healthz and a render on the published port;
-#   6. podman kube down, and the pod is gone; the secret and the claim's named volume are removed. On failure the pod's log is printed and the pod is
-#      torn down all the same (trap).
+#   6. podman kube down, and the pod is gone; the secret and the claim's named volume are
+#      removed. On failure the pod's log is printed and all of it is torn down the same (trap).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$root"
