@@ -8,25 +8,28 @@ namespace {
 
 using U = vk::ImageUsageFlagBits;
 constexpr vk::ImageUsageFlags kColorTarget = U::eColorAttachment | U::eSampled;
+// The G-buffer's colour images are also copied from side A into a comparison's side B.
+constexpr vk::ImageUsageFlags kGBufferColor = kColorTarget | U::eTransferSrc | U::eTransferDst;
 
 }  // namespace
 
-RenderTarget::Impl::Impl(const vkx::Context& ctx, uint32_t width, uint32_t height)
+RenderTarget::Impl::Impl(const vkx::Context& ctx, uint32_t width, uint32_t height, bool frame)
     : extent{width, height}, bloomExtent{std::max(1u, (width + 3) / 4), std::max(1u, (height + 3) / 4)} {
-  diffuse = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "diffuse"});
-  specular = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "specular"});
+  diffuse = vkx::createImage(ctx, {extent, fmt::kHdr, kGBufferColor, 1, vk::ImageAspectFlagBits::eColor, "diffuse"});
+  specular = vkx::createImage(ctx, {extent, fmt::kHdr, kGBufferColor, 1, vk::ImageAspectFlagBits::eColor, "specular"});
   depth = vkx::createImage(ctx, {extent, fmt::kDepth, U::eDepthStencilAttachment, 1, vk::ImageAspectFlagBits::eDepth, "depth"});
   sssA = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "sss_a"});
   bloomA = vkx::createImage(ctx, {bloomExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_a"});
   bloomB = vkx::createImage(ctx, {bloomExtent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "bloom_b"});
-  output = vkx::createImage(ctx, {extent, fmt::kOutput, U::eColorAttachment | U::eTransferSrc | U::eSampled, 1,
+  output = vkx::createImage(ctx, {extent, fmt::kOutput, U::eColorAttachment | U::eTransferSrc | U::eTransferDst | U::eSampled, 1,
                                   vk::ImageAspectFlagBits::eColor, "output"});
   accum = vkx::createImage(ctx, {extent, fmt::kHdr, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "accum"});
   ldr = vkx::createImage(ctx, {extent, fmt::kOutput, kColorTarget, 1, vk::ImageAspectFlagBits::eColor, "ldr"});
-  for (auto& buffer : readback)
-    buffer = vkx::createBuffer(ctx, vk::DeviceSize(width) * height * 4, vk::BufferUsageFlagBits::eTransferDst, true);
   frameUniforms = vkx::createBuffer(ctx, sizeof(gpu::FrameUniforms), vk::BufferUsageFlagBits::eUniformBuffer, true);
   kernel = vkx::createBuffer(ctx, sizeof(gpu::SeparableKernel), vk::BufferUsageFlagBits::eUniformBuffer, true);
+  if (!frame) return;
+  for (auto& buffer : readback)
+    buffer = vkx::createBuffer(ctx, vk::DeviceSize(width) * height * 4, vk::BufferUsageFlagBits::eTransferDst, true);
 
   pool = vk::raii::CommandPool(ctx.device(), vk::CommandPoolCreateInfo{
                                                  .flags = vk::CommandPoolCreateFlagBits::eResetCommandBuffer,
@@ -65,6 +68,7 @@ uint64_t RenderTarget::Impl::memoryBytes() const {
     total += img->bytes;
   for (const vkx::Image& map : shadowMaps) total += map.bytes;
   for (const vkx::Buffer* buf : {&readback[0], &readback[1], &frameUniforms, &kernel}) total += buf->bytes;
+  if (compareB) total += compareB->memoryBytes();
   return total;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,7 +23,9 @@ constexpr vk::Format kOutput = vk::Format::eR8G8B8A8Unorm;
 }  // namespace fmt
 
 struct RenderTarget::Impl {
-  Impl(const vkx::Context& ctx, uint32_t width, uint32_t height);
+  // `frame`: the target a client renders into (with its readback buffers, command buffer, fence
+  // and queries); false: a comparison's side B, recorded into its frame target's command buffer.
+  Impl(const vkx::Context& ctx, uint32_t width, uint32_t height, bool frame = true);
 
   vk::Extent2D extent;
   vk::Extent2D bloomExtent;  // a quarter of `extent` per side (bloom is a wide, soft glow)
@@ -87,11 +90,16 @@ struct RenderTarget::Impl {
   std::optional<RenderParams> sceneKey;
   uint32_t sceneSample = 0;
 
+  // A comparison's side B (passes/compare_pass.h): its own G-buffer, SSS, bloom, accumulation
+  // and output images at this size, created by the first frame with `compare.enabled` and
+  // released by the first frame without it. Counted in memoryBytes().
+  std::unique_ptr<Impl> compareB;
+
   vk::raii::CommandPool pool{nullptr};
   vk::raii::CommandBuffer cmd{nullptr};
   vk::raii::Fence fence{nullptr};
   vk::raii::QueryPool queries{nullptr};
-  static constexpr uint32_t kMaxTimestamps = 32;
+  static constexpr uint32_t kMaxTimestamps = 64;  // both sides of a comparison
 
   uint64_t memoryBytes() const;
 };

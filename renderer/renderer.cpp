@@ -1,7 +1,9 @@
 // Renderer facade (see renderer.h): owns the Vulkan context, the shared scene (meshes,
 // textures, samplers) and every pass; renders one frame into a client's RenderTarget:
 //   shadow maps -> gbuffer -> SSS (separable or six-Gaussian) -> bloom -> composite -> FXAA or
-//   accumulate / resolve -> readback.
+//   accumulate / resolve -> readback,
+// and for an A/B comparison side B's chain into a second set of images (sharing A's shadow maps
+// and G-buffer where they would be equal), merged right of the split line before readback.
 #include "renderer.h"
 
 #include <time.h>
@@ -19,6 +21,7 @@
 #include "mipmaps.h"
 #include "passes/accumulate_pass.h"
 #include "passes/bloom_pass.h"
+#include "passes/compare_pass.h"
 #include "passes/composite_pass.h"
 #include "passes/fxaa_pass.h"
 #include "passes/gbuffer_pass.h"
@@ -158,10 +161,13 @@ std::vector<glm::vec3> worldPositions(const MeshData& mesh, const glm::mat4& mod
 
 // What an accumulation of samples shows: everything but how frames are streamed and the
 // single-frame anti-aliasing (samples are accumulated before it).
+// A comparison's sides accumulate separately (each its own target), so `compare` is not part
+// of either's key: moving the split line keeps both accumulations.
 RenderParams accumulationKeyOf(const RenderParams& p) {
   RenderParams key = p;
   key.stream = {};
   key.post.aa = PostParams{}.aa;
+  key.compare = {};
   return key;
 }
 
@@ -209,8 +215,24 @@ RenderParams sceneKeyOf(const RenderParams& p) {
   key.debug = {};
   key.post = {};
   key.stream = {};
+  key.compare = {};
   if (!key.light.animate) key.time = 0.0;
   return key;
+}
+
+// The parameters the shadow maps and the G-buffer depend on beyond their uniforms: a
+// comparison's side B can take side A's G-buffer when these and the uniforms are equal. SSS is
+// left out because the G-buffer reads only its transmittance, which is in the uniforms.
+RenderParams gbufferKeyOf(const RenderParams& p) {
+  RenderParams key = sceneKeyOf(p);
+  key.sss = {};
+  return key;
+}
+
+// Two sides' G-buffer uniforms are equal but for their transmittance (transmit).
+bool sameButTransmittance(gpu::FrameUniforms a, gpu::FrameUniforms b) {
+  a.transmit = b.transmit = glm::vec4(0.0f);
+  return std::memcmp(&a, &b, sizeof(a)) == 0;
 }
 
 }  // namespace
@@ -293,12 +315,38 @@ struct Renderer::Impl {
     bool sceneReused = false;
     uint32_t shadowMapsRendered = 0;
   };
+  // The shadow maps a sample's G-buffer reads, and what each holds (a comparison's side B reads
+  // side A's where its own would be equal).
+  struct ShadowMaps {
+    std::array<vkx::Image*, gpu::kMaxLights> maps{};
+    std::array<std::optional<RenderTarget::Impl::ShadowKey>, gpu::kMaxLights> keys;
+  };
 
-  // Records sample k of `params` into the target up to the composite (target.output):
-  // shadow maps, G-buffer and SSS (each skipped when its inputs did not change), bloom,
-  // composite.
-  SampleKeys recordSample(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k,
-                          bool interactive);
+  // Writes sample k's uniforms (returned) and SSS kernel into the target and says whether its
+  // G-buffer and SSS result can be kept (keys.sceneReused). Clears the target's scene key: its
+  // images are about to change.
+  SampleKeys beginSample(RenderTarget::Impl& t, const RenderParams& params, uint32_t k, bool interactive,
+                         gpu::FrameUniforms& uniforms);
+  // Shadow maps (each skipped when its light and casters did not move, or taken from `shared`
+  // when that holds an equal one) and the G-buffer. Not called when keys.sceneReused.
+  ShadowMaps recordScene(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params,
+                         const gpu::FrameUniforms& uniforms, SampleKeys& keys, bool interactive,
+                         const ShadowMaps* shared, vkx::Image* diffuseB = nullptr);
+  // SSS: blurs diffuse in place, only within the rectangle around the skin. Not called when
+  // keys.sceneReused.
+  void recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k);
+  // Bloom and composite into target.output (and its ldr copy).
+  void recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params);
+  // The shadow maps the target holds from earlier frames, with what each holds: what a
+  // comparison's side B may take when side A's scene is reused.
+  ShadowMaps heldShadowMaps(RenderTarget::Impl& t) {
+    ShadowMaps held;
+    for (size_t i = 0; i < held.maps.size(); ++i) {
+      held.maps[i] = &t.shadowMaps[i];
+      held.keys[i] = t.shadowKeys[i];
+    }
+    return held;
+  }
   // After the sample's commands completed: its images may be reused.
   static void commit(RenderTarget::Impl& t, const SampleKeys& keys) {
     t.sceneKey = keys.scene;
@@ -361,18 +409,31 @@ std::unique_ptr<RenderTarget> Renderer::createTarget(uint32_t width, uint32_t he
   }
 }
 
-Renderer::Impl::SampleKeys Renderer::Impl::recordSample(FrameRecorder& rec, RenderTarget::Impl& t,
-                                                        const RenderParams& params, uint32_t k,
-                                                        bool interactive) {
+Renderer::Impl::SampleKeys Renderer::Impl::beginSample(RenderTarget::Impl& t, const RenderParams& params, uint32_t k,
+                                                       bool interactive, gpu::FrameUniforms& uniforms) {
   const float aspect = float(t.extent.width) / float(t.extent.height);
   const glm::vec2 jitter = cameraJitterPx(k);
-  auto uniforms = makeFrameUniforms(params, aspect, jitter * 2.0f / glm::vec2(t.extent.width, t.extent.height));
+  uniforms = makeFrameUniforms(params, aspect, jitter * 2.0f / glm::vec2(t.extent.width, t.extent.height));
   uniforms.sampleJitter = glm::vec4(shadowJitterTexels(k), 0.0f, 0.0f);
   uniforms.maps.z = specularMapScale;
   std::memcpy(t.frameUniforms.mapped, &uniforms, sizeof(uniforms));
   t.frameUniforms.flush(ctx.device());
   updateKernel(ctx, t, params.sss);
 
+  // Invalid until this sample has completed: a failed frame leaves nothing to reuse.
+  SampleKeys keys;
+  keys.scene = sceneKeyOf(params);
+  // An interactive frame's G-buffer is of the cheaper tier: never reused for a still.
+  keys.sceneSample = interactive ? kInteractiveSample : k;
+  keys.sceneReused = t.sceneKey && *t.sceneKey == keys.scene && t.sceneSample == k;
+  t.sceneKey.reset();
+  return keys;
+}
+
+Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, RenderTarget::Impl& t,
+                                                       const RenderParams& params, const gpu::FrameUniforms& uniforms,
+                                                       SampleKeys& keys, bool interactive, const ShadowMaps* shared,
+                                                       vkx::Image* diffuseB) {
   std::vector<GBufferPass::Draw> draws;
   std::vector<ShadowPass::Caster> casters;
   draws.push_back({&head, {headModel, glm::vec4(1.0f), glm::vec4(1.0f, 1.0f, 0.0f, 0.0f)}, &albedo, &normalMap});
@@ -388,62 +449,63 @@ Renderer::Impl::SampleKeys Renderer::Impl::recordSample(FrameRecorder& rec, Rend
     casters.push_back({&teapot, teapotModelMatrix()});
   }
 
-  // Invalid until this sample has completed: a failed frame leaves nothing to reuse.
-  SampleKeys keys;
-  keys.scene = sceneKeyOf(params);
-  // An interactive frame's G-buffer is of the cheaper tier: never reused for a still.
-  keys.sceneSample = interactive ? kInteractiveSample : k;
-  keys.sceneReused = t.sceneKey && *t.sceneKey == keys.scene && t.sceneSample == k;
-  t.sceneKey.reset();
-  Samplers s = samplers();
-  if (!keys.sceneReused) {
-    std::array<vkx::Image*, gpu::kMaxLights> shadowMaps{&noShadow, &noShadow, &noShadow};
-    auto lights = rigLights(params);
-    for (size_t i = 0; i < lights.size(); ++i) {
-      if (!lights[i].shadow) continue;
-      shadowMaps[i] = &t.shadowMap(ctx, i, uint32_t(params.shadows.mapSize));
-      // A camera drag moves no light: the map from the last frame is still right.
-      RenderTarget::Impl::ShadowKey key{uniforms.lights[i].shadowViewProj, params.scene.sphere, params.scene.teapot,
-                                        uint32_t(params.shadows.mapSize)};
-      keys.shadows[i] = key;
-      if (t.shadowKeys[i] == key) continue;
-      t.shadowKeys[i].reset();
-      shadows.record(rec, *shadowMaps[i], key.viewProj, casters, "shadow_" + std::to_string(i));
-      ++keys.shadowMapsRendered;
+  ShadowMaps used;
+  used.maps = {&noShadow, &noShadow, &noShadow};
+  auto lights = rigLights(params);
+  for (size_t i = 0; i < lights.size(); ++i) {
+    if (!lights[i].shadow) continue;
+    RenderTarget::Impl::ShadowKey key{uniforms.lights[i].shadowViewProj, params.scene.sphere, params.scene.teapot,
+                                      uint32_t(params.shadows.mapSize)};
+    used.keys[i] = key;
+    if (shared && shared->keys[i] == key) {
+      used.maps[i] = shared->maps[i];
+      continue;
     }
-    gbuffer.record(rec, t, s, draws, kBackgroundColor, shadowMaps, interactive);
-
-    // SSS blurs diffuse in place, only within the rectangle around the skin.
-    if (params.sss.enabled && params.sss.width > 0.0) {
-      glm::vec2 uvPerMm = sssUvPerMm(params, aspect);
-      float reject = params.sss.followSurface ? followSurfaceRejectPerMetre(params.sss) : 0.0f;
-      // Reference quality replaces the mode's kernel (sss.mode and sss.samples are ignored).
-      const bool reference = params.sss.quality == SssQuality::Reference;
-      const bool separable = !reference && params.sss.mode == SssMode::Separable;
-      PixelRect rect = sssPixelRect(params, t.extent.width, t.extent.height, headPositions, headTriangles,
-                                    reference   ? SssReferencePass::passReachMm()
-                                    : separable ? t.kernelReachMm
-                                                : SssSixGaussianPass::passReachMm());
-      if (!rect.empty()) {
-        if (reference) {
-          t.sixGaussianScratch(ctx);
-          sssReference.record(rec, t, s, uvPerMm, reject, rect);
-        } else if (separable) {
-          sssSeparable.record(rec, t, s, uvPerMm, params.sss.samples, reject, rect, sssTapShift(k));
-        } else {
-          t.sixGaussianScratch(ctx);
-          sssSixGaussian.record(rec, t, s, uvPerMm, reject, rect);
-        }
-      }
-    }
+    used.maps[i] = &t.shadowMap(ctx, i, uint32_t(params.shadows.mapSize));
+    // A camera drag moves no light: the map from the last frame is still right.
+    keys.shadows[i] = key;
+    if (t.shadowKeys[i] == key) continue;
+    t.shadowKeys[i].reset();
+    shadows.record(rec, *used.maps[i], key.viewProj, casters, "shadow_" + std::to_string(i));
+    ++keys.shadowMapsRendered;
   }
+  gbuffer.record(rec, t, samplers(), draws, kBackgroundColor, used.maps, interactive, diffuseB);
+  return used;
+}
+
+void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k) {
+  if (!params.sss.enabled || params.sss.width <= 0.0) return;
+  const float aspect = float(t.extent.width) / float(t.extent.height);
+  const Samplers s = samplers();
+  glm::vec2 uvPerMm = sssUvPerMm(params, aspect);
+  float reject = params.sss.followSurface ? followSurfaceRejectPerMetre(params.sss) : 0.0f;
+  // Reference quality replaces the mode's kernel (sss.mode and sss.samples are ignored).
+  const bool reference = params.sss.quality == SssQuality::Reference;
+  const bool separable = !reference && params.sss.mode == SssMode::Separable;
+  PixelRect rect = sssPixelRect(params, t.extent.width, t.extent.height, headPositions, headTriangles,
+                                reference   ? SssReferencePass::passReachMm()
+                                : separable ? t.kernelReachMm
+                                            : SssSixGaussianPass::passReachMm());
+  if (rect.empty()) return;
+  if (reference) {
+    t.sixGaussianScratch(ctx);
+    sssReference.record(rec, t, s, uvPerMm, reject, rect);
+  } else if (separable) {
+    sssSeparable.record(rec, t, s, uvPerMm, params.sss.samples, reject, rect, sssTapShift(k));
+  } else {
+    t.sixGaussianScratch(ctx);
+    sssSixGaussian.record(rec, t, s, uvPerMm, reject, rect);
+  }
+}
+
+void Renderer::Impl::recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params) {
+  const Samplers s = samplers();
   float sigmaPixels = float(params.bloom.radius) * float(t.extent.height) / 720.0f;
   vkx::Image& bloomImage = params.bloom.enabled
                                ? bloom.record(rec, t, s, t.diffuse, float(params.bloom.threshold), sigmaPixels)
                                : bloom.recordCleared(rec, t);
   composite.record(rec, t, s, t.diffuse, bloomImage, params.debug.view,
                    params.bloom.enabled ? float(params.bloom.intensity) : 0.0f, params.post);
-  return keys;
 }
 
 Frame Renderer::render(RenderTarget& target, const RenderParams& params, const FrameOptions& options) {
@@ -454,21 +516,49 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
     // Stills accumulate every sample (the first included), so that refinement can continue
     // from them; interactive frames are transient and accumulate nothing.
     const bool accumulate = !options.interactive;
-    const RenderParams key = accumulationKeyOf(params);
-    uint32_t first = 0;  // the samples the target already holds of this state are kept
-    if (accumulate && samples > 1 && t.accumKey && *t.accumKey == key && t.accumSamples <= samples)
-      first = t.accumSamples;
-    if (!accumulate || first == 0) {
-      t.accumKey.reset();
-      t.accumSamples = 0;
-      t.firstSampleInLdr = false;
+
+    // A comparison renders side B (A with compare.b applied) into t.compareB for the same
+    // camera and samples, and merges it into the right of the split before readback.
+    const bool compare = params.compare.enabled;
+    RenderParams paramsB;
+    if (compare) {
+      if (auto error = compareSideB(params, paramsB)) throw std::invalid_argument(error->message);
+      if (!t.compareB) t.compareB = std::make_unique<RenderTarget::Impl>(r.ctx, t.extent.width, t.extent.height, false);
+    } else {
+      t.compareB.reset();  // the previous frame has completed: nothing uses its images
     }
+    struct Side {
+      RenderTarget::Impl* t;
+      const RenderParams* params;
+      const char* passPrefix;
+      RenderParams key;   // what its accumulation holds samples of
+      uint32_t first = 0; // the samples its target already holds of this state
+      Impl::SampleKeys keys;
+    };
+    std::vector<Side> sides{{&t, &params, "", accumulationKeyOf(params)}};
+    if (compare) sides.push_back({t.compareB.get(), &paramsB, "b_", accumulationKeyOf(paramsB)});
+    for (Side& side : sides) {
+      const RenderTarget::Impl& st = *side.t;
+      if (accumulate && samples > 1 && st.accumKey && *st.accumKey == side.key && st.accumSamples <= samples)
+        side.first = st.accumSamples;
+    }
+    // The samples both sides already hold are kept; if they hold different counts, both start again.
+    uint32_t first = sides[0].first;
+    for (const Side& side : sides)
+      if (side.first != first) first = 0;
+    if (!accumulate || first == 0)
+      for (Side& side : sides) {
+        side.t->accumKey.reset();
+        side.t->accumSamples = 0;
+        side.t->firstSampleInLdr = false;
+      }
 
     Frame frame;
     frame.width = t.extent.width;
     frame.height = t.extent.height;
     frame.samples = samples;
     frame.sceneReused = first < samples;  // and'ed over the samples rendered below
+    frame.compared = compare;
     const double msPerTick = r.ctx.timestampPeriodNs() * 1e-6;
     auto addTimings = [&](const FrameRecorder& rec, const std::vector<double>& passCpu) {
       uint32_t count = rec.timestampCount();
@@ -515,23 +605,62 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
           cpuMark = now;
         };
       FrameRecorder rec(cmd, *t.queries, RenderTarget::Impl::kMaxTimestamps, afterPass);
-      Impl::SampleKeys keys;
       // A still of one sample is not accumulated: most stills are never refined, and its
       // composite stays in `ldr` (FXAA writes only the output), which refinement's second
       // sample first adds to the mean, before its own composite overwrites it.
       const bool deferFirst = accumulate && k == 0 && samples == 1;
       if (renders) {
-        if (accumulate && k == 1 && t.firstSampleInLdr) r.accumulation.accumulate(rec, t, r.samplers(), 1);
-        keys = r.recordSample(rec, t, params, k, options.interactive);
-        frame.sceneReused = frame.sceneReused && keys.sceneReused;
-        frame.shadowMapsRendered += keys.shadowMapsRendered;
-        if (accumulate && !deferFirst) r.accumulation.accumulate(rec, t, r.samplers(), k + 1);
+        std::array<gpu::FrameUniforms, 2> uniforms{};
+        for (size_t i = 0; i < sides.size(); ++i)
+          sides[i].keys = r.beginSample(*sides[i].t, *sides[i].params, k, options.interactive, uniforms[i]);
+        // Side B takes A's G-buffer when its own would be the same image (the same objects,
+        // lights, shadows and skin, equal G-buffer uniforms: camera, jitter, transmittance),
+        // or one that differs only in transmittance: then A's G-buffer pass also writes B's
+        // diffuse, with B's transmittance in A's uniforms (transmit.zw).
+        const bool shareGBuffer = compare && !sides[0].keys.sceneReused && !sides[1].keys.sceneReused &&
+                                  gbufferKeyOf(params) == gbufferKeyOf(paramsB) &&
+                                  sameButTransmittance(uniforms[0], uniforms[1]);
+        const bool writeDiffuseB = shareGBuffer && uniforms[0].transmit != uniforms[1].transmit;
+        if (writeDiffuseB) {
+          uniforms[0].transmit.z = uniforms[1].transmit.x;
+          uniforms[0].transmit.w = uniforms[1].transmit.y;
+          std::memcpy(t.frameUniforms.mapped, &uniforms[0], sizeof(uniforms[0]));
+          t.frameUniforms.flush(r.ctx.device());
+        }
+        frame.gbufferShared = frame.gbufferShared || shareGBuffer;
+        Impl::ShadowMaps mapsA = r.heldShadowMaps(t);
+        for (size_t i = 0; i < sides.size(); ++i) {
+          Side& side = sides[i];
+          RenderTarget::Impl& st = *side.t;
+          rec.setPassPrefix(side.passPrefix);
+          if (accumulate && k == 1 && st.firstSampleInLdr) r.accumulation.accumulate(rec, st, r.samplers(), 1);
+          if (!side.keys.sceneReused) {
+            if (i == 0)
+              mapsA = r.recordScene(rec, st, *side.params, uniforms[i], side.keys, options.interactive, nullptr,
+                                    writeDiffuseB ? &t.compareB->diffuse : nullptr);
+            else if (!shareGBuffer)
+              r.recordScene(rec, st, *side.params, uniforms[i], side.keys, options.interactive, &mapsA);
+            // (before A's SSS blurs its diffuse in place)
+            if (i == 0 && shareGBuffer) recordSceneCopy(rec, t, *t.compareB, !writeDiffuseB);
+            r.recordSss(rec, st, *side.params, k);
+          }
+          r.recordPost(rec, st, *side.params);
+          if (accumulate && !deferFirst) r.accumulation.accumulate(rec, st, r.samplers(), k + 1);
+          frame.sceneReused = frame.sceneReused && side.keys.sceneReused;
+          frame.shadowMapsRendered += side.keys.shadowMapsRendered;
+        }
       }
       const vkx::Buffer* readbackBuffer = nullptr;
       if (last && readback) {
-        if (samples > 1) r.accumulation.resolve(rec, t, r.samplers());
-        else if (params.post.aa == AntiAliasing::Fxaa && params.debug.view == DebugView::Final)
-          r.fxaa.record(rec, t, r.samplers(), r.antiAliasingRect(params, t));
+        for (Side& side : sides) {
+          rec.setPassPrefix(side.passPrefix);
+          const RenderParams& sp = *side.params;
+          if (samples > 1) r.accumulation.resolve(rec, *side.t, r.samplers());
+          else if (sp.post.aa == AntiAliasing::Fxaa && sp.debug.view == DebugView::Final)
+            r.fxaa.record(rec, *side.t, r.samplers(), r.antiAliasingRect(sp, *side.t));
+        }
+        rec.setPassPrefix("");
+        if (compare) recordMerge(rec, t, *t.compareB, splitColumn(params.compare.split, t.extent.width));
         readbackBuffer = &t.readback[t.nextReadback];
         recordReadback(rec, t, *readbackBuffer);
       }
@@ -541,11 +670,14 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
       frame.submitToFenceMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - submitted).count();
       addTimings(rec, passCpu);
       // Completed: what the images now hold may be reused by the next sample or frame.
-      if (renders) r.commit(t, keys);
-      if (renders && accumulate) {
-        t.accumKey = key;
-        t.accumSamples = k + 1;
-        t.firstSampleInLdr = deferFirst;
+      for (Side& side : sides) {
+        if (!renders) break;
+        r.commit(*side.t, side.keys);
+        if (accumulate) {
+          side.t->accumKey = side.key;
+          side.t->accumSamples = k + 1;
+          side.t->firstSampleInLdr = deferFirst;
+        }
       }
       if (readbackBuffer) {
         readbackBuffer->invalidate(r.ctx.device());

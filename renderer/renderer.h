@@ -82,6 +82,11 @@ struct Frame {
   bool sceneReused = false;
   uint32_t shadowMapsRendered = 0;  // shadow maps re-rendered (0 when the lights did not move)
   uint32_t samples = 1;  // samples the image holds (FrameOptions::samples)
+  // params.compare.enabled: A left of the split, B right of it. Side B's passes are named
+  // "b_<pass>"; `gbufferShared`: B took A's G-buffer instead of rendering its own (B differs
+  // from A only in SSS, bloom, tone mapping, debug view or AA; docs/review.md).
+  bool compared = false;
+  bool gbufferShared = false;
   size_t sizeBytes() const { return size_t(width) * height * 4; }
 };
 
@@ -124,6 +129,8 @@ class Renderer {
   // Renders `params` into `target` and reads the result back (blocking until the GPU is done).
   // Work whose inputs are unchanged since the target's last frame is skipped: shadow maps when
   // the lights and casters did not move, the G-buffer and SSS when only post-processing changed.
+  // With params.compare.enabled the frame is an A/B comparison (Frame::compared); the target
+  // then holds a second set of images for side B until a frame without comparison.
   Frame render(RenderTarget& target, const RenderParams& params, const FrameOptions& options = {});
 
   std::string deviceName() const;

@@ -196,7 +196,6 @@ WebSocketSession::FrameState WebSocketSession::nextFrameState(bool& interactive)
   // Interactive frames: reduced size and quality (at least the renderer's minimum size).
   FrameState state{params_, width_, height_, quality_};
   state.params.stream = {};  // how frames are streamed does not change what they show
-  state.params.compare = {};  // phase 1 of issue 16: frames do not show the comparison yet
   interactive = interacting_ && params_.stream.interactiveScale < 1.0;
   if (interactive) {
     const double scale = params_.stream.interactiveScale;

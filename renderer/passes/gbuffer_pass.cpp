@@ -39,14 +39,16 @@ vk::raii::Pipeline makeDepthPipeline(const vk::raii::Device& device, const vk::r
 
 // `interactive`: the quality tier of frames shown while the view moves (gbuffer.frag's
 // INTERACTIVE), cheaper shadow filtering; the still that follows restores the full one.
-vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout, bool interactive) {
+// `sideB`: gbuffer_compare.frag, a third target with a comparison's side-B diffuse.
+vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout, bool interactive,
+                                bool sideB = false) {
   vkx::SpecConstants vertex, fragment;
   vertex.add(int32_t(0));
   fragment.add(int32_t(interactive ? 1 : 0));
-  return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", "gbuffer.frag"))
+  return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", sideB ? "gbuffer_compare.frag" : "gbuffer.frag"))
       .vertexSpec(vertex)
       .fragmentSpec(fragment)
-      .colorFormats({fmt::kHdr, fmt::kHdr})
+      .colorFormats(sideB ? std::vector<vk::Format>{fmt::kHdr, fmt::kHdr, fmt::kHdr} : std::vector<vk::Format>{fmt::kHdr, fmt::kHdr})
       .depthFormat(fmt::kDepth)
       .depthEqualNoWrite()
       .build(layout);
@@ -55,7 +57,8 @@ vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::
 }  // namespace
 
 GBufferPass::GBufferPass(const vkx::Context& ctx)
-    : setLayout_(vkx::makePushDescriptorLayout(ctx.device(), kBindings)),
+    : device_(ctx.device()),
+      setLayout_(vkx::makePushDescriptorLayout(ctx.device(), kBindings)),
       layout_(vkx::makePipelineLayout(ctx.device(), setLayout_, sizeof(gpu::ObjectConstants))),
       depthPipeline_(makeDepthPipeline(ctx.device(), layout_)),
       pipeline_(makePipeline(ctx.device(), layout_, false)),
@@ -63,8 +66,12 @@ GBufferPass::GBufferPass(const vkx::Context& ctx)
 
 void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& samplers,
                          std::span<const Draw> draws, glm::vec3 bg,
-                         std::span<vkx::Image* const, gpu::kMaxLights> shadowMaps, bool interactive) const {
+                         std::span<vkx::Image* const, gpu::kMaxLights> shadowMaps, bool interactive,
+                         vkx::Image* diffuseB) {
   const auto& cmd = rec.cmd();
+  // Side B's pipelines are made on first use: most sessions never compare.
+  vk::raii::Pipeline& sideBPipeline = interactive ? interactiveSideBPipeline_ : sideBPipeline_;
+  if (diffuseB && !*sideBPipeline) sideBPipeline = makePipeline(device_, layout_, interactive, true);
   std::array<vk::DescriptorImageInfo, gpu::kMaxLights> compare, raw;
   for (int i = 0; i < gpu::kMaxLights; ++i) {
     readAsTextures(cmd, {shadowMaps[i]});
@@ -94,11 +101,16 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
   rec.endPass("depth_prepass");
 
   using L = ColorAttachment::Load;
-  beginRendering(cmd,
-                 {{&t.diffuse, L::Clear, {std::array<float, 4>{bg.r, bg.g, bg.b, 0.0f}}},  // depth 0: background
-                  {&t.specular, L::Clear, {std::array<float, 4>{0, 0, 0, 1}}}},
-                 &t.depth, DepthLoad::Keep);
-  cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, interactive ? *interactivePipeline_ : *pipeline_);
+  const vk::ClearColorValue background{std::array<float, 4>{bg.r, bg.g, bg.b, 0.0f}};  // depth 0: background
+  const vk::ClearColorValue noSpecular{std::array<float, 4>{0, 0, 0, 1}};
+  if (diffuseB) {
+    beginRendering(cmd, {{&t.diffuse, L::Clear, background}, {&t.specular, L::Clear, noSpecular}, {diffuseB, L::Clear, background}},
+                   &t.depth, DepthLoad::Keep);
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *sideBPipeline);
+  } else {
+    beginRendering(cmd, {{&t.diffuse, L::Clear, background}, {&t.specular, L::Clear, noSpecular}}, &t.depth, DepthLoad::Keep);
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, interactive ? *interactivePipeline_ : *pipeline_);
+  }
   for (const auto& draw : draws) {
     vk::DescriptorImageInfo albedo = sampled(samplers.texture, *draw.albedo),
                             normal = sampled(samplers.texture, *draw.normalMap);

@@ -26,17 +26,23 @@ class GBufferPass {
   };
   // `shadowMaps` holds one image per light slot, in SHADER_READ_ONLY layout (a 1x1 stand-in
   // for lights without a shadow). `interactive`: the interactive quality tier (one bilinear
-  // shadow comparison instead of four; see gbuffer.frag).
+  // shadow comparison instead of four; see gbuffer_shading.glsl). `diffuseB`: also write an A/B
+  // comparison's side-B diffuse there, with the transmittance in the uniforms' transmit.zw
+  // (gbuffer_compare.frag).
   void record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers,
               std::span<const Draw> draws, glm::vec3 backgroundLinear,
-              std::span<vkx::Image* const, gpu::kMaxLights> shadowMaps, bool interactive = false) const;
+              std::span<vkx::Image* const, gpu::kMaxLights> shadowMaps, bool interactive = false,
+              vkx::Image* diffuseB = nullptr);
 
  private:
+  const vk::raii::Device& device_;
   vk::raii::DescriptorSetLayout setLayout_;
   vk::raii::PipelineLayout layout_;
   vk::raii::Pipeline depthPipeline_;
   vk::raii::Pipeline pipeline_;
   vk::raii::Pipeline interactivePipeline_;
+  vk::raii::Pipeline sideBPipeline_{nullptr};
+  vk::raii::Pipeline interactiveSideBPipeline_{nullptr};
 };
 
 }  // namespace sss

@@ -14,7 +14,7 @@ FrameRecorder::FrameRecorder(const vk::raii::CommandBuffer& cmd, vk::QueryPool q
 
 void FrameRecorder::endPass(std::string name) {
   if (names_.size() + 1 >= maxTimestamps_) throw std::logic_error("too many passes for the timestamp pool");
-  names_.push_back(std::move(name));
+  names_.push_back(prefix_ + name);
   cmd_.writeTimestamp2(vk::PipelineStageFlagBits2::eAllCommands, queries_, static_cast<uint32_t>(names_.size()));
   if (afterPass_) afterPass_(names_.back());
 }

@@ -36,6 +36,8 @@ class FrameRecorder {
   const vk::raii::CommandBuffer& cmd() const { return cmd_; }
   // Closes the current pass's timing window: GPU time since the previous mark.
   void endPass(std::string name);
+  // Prepended to the names of the passes that follow ("b_" for a comparison's side B).
+  void setPassPrefix(std::string prefix) { prefix_ = std::move(prefix); }
   const std::vector<std::string>& passNames() const { return names_; }
   uint32_t timestampCount() const { return static_cast<uint32_t>(names_.size()) + 1; }
 
@@ -44,6 +46,7 @@ class FrameRecorder {
   vk::QueryPool queries_;
   uint32_t maxTimestamps_;
   std::vector<std::string> names_;
+  std::string prefix_;
   std::function<void(const std::string&)> afterPass_;
 };
 

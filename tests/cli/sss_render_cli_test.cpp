@@ -137,4 +137,25 @@ TEST(SssRenderCli, SamplesAccumulateDeterministically) {
   for (const auto& p : {a, b, one}) std::filesystem::remove(p);
 }
 
+TEST(SssRenderCli, CompareRendersBothSidesInOneImage) {
+  // Split at the right edge the image is A's, byte for byte; at the left edge B's; in between
+  // neither.
+  const std::string common = "--width 96 --height 64 --set compare.enabled=true --set compare.b.debug.view=matte ";
+  auto atOne = tempFile("c1.png"), atZero = tempFile("c0.png"), half = tempFile("ch.png"), a = tempFile("ca.png"),
+       b = tempFile("cb.png");
+  for (const auto& [args, file] : {std::pair{common + "--set compare.split=1", atOne},
+                                   std::pair{common + "--set compare.split=0", atZero},
+                                   std::pair{common + "--set compare.split=0.5", half},
+                                   std::pair{std::string("--width 96 --height 64"), a},
+                                   std::pair{std::string("--width 96 --height 64 --set debug.view=matte"), b}}) {
+    CommandResult r = run(args + " -o " + file.string());
+    ASSERT_EQ(r.exitCode, 0) << args << "\n" << r.output;
+  }
+  EXPECT_EQ(readFile(atOne), readFile(a)) << "split 1: not A";
+  EXPECT_EQ(readFile(atZero), readFile(b)) << "split 0: not B";
+  EXPECT_NE(readFile(half), readFile(a));
+  EXPECT_NE(readFile(half), readFile(b));
+  for (const auto& p : {atOne, atZero, half, a, b}) std::filesystem::remove(p);
+}
+
 }  // namespace

@@ -1,5 +1,6 @@
 // Compare and share in Chromium against a real sssd (issue 16, docs/review.md): the split line
-// and the B section reach the state, the URL hash carries the comparison, and a share link
+// and the B section reach the state, the URL hash carries the comparison, the picture shows A
+// and B on either side of the split, and a share link
 // opens a view-only viewer page that gets the driver's frames and none of its controls.
 // Run: node --test tests/e2e/review.test.mjs   (see harness.mjs for the environment)
 import assert from "node:assert/strict";
@@ -29,6 +30,22 @@ const overlayGeometry = (page) =>
     const line = document.querySelector("#compare .split").getBoundingClientRect();
     return { x: line.left + line.width / 2, box: window.sss.overlay.pictureBox(), hidden: document.getElementById("compare").hidden };
   });
+
+/** The view as grey levels with its size. */
+const grabColumns = (page) =>
+  page.evaluate(() => {
+    const c = document.getElementById("frame");
+    return { w: c.width, h: c.height, px: Array.from(window.sss.thumbnail(c.width, c.height)) };
+  });
+
+/** Mean absolute grey difference of columns [x0, x1) of two grabs of one size. */
+function columnsDiff(a, b, x0, x1) {
+  let sum = 0;
+  let n = 0;
+  for (let y = 0; y < a.h; y++)
+    for (let x = x0; x < x1; x++, n++) sum += Math.abs(a.px[y * a.w + x] - b.px[y * a.w + x]);
+  return sum / n;
+}
 
 describe("compare and share in Chromium", { concurrency: false }, () => {
   before(async () => {
@@ -109,6 +126,24 @@ describe("compare and share in Chromium", { concurrency: false }, () => {
     assert.deepEqual([...page.consoleErrors, ...again.consoleErrors], []);
     await again.close();
     await page.close();
+  });
+
+  t("the picture shows A left of the split and B right of it", async (tc) => {
+    // One-sample stills (refinement off), so that both pages show one settled frame.
+    const plain = await openClient("#stream.still_samples=1");
+    const a = await grabColumns(plain);
+    const page = await openClient("#stream.still_samples=1&compare.enabled=true&compare.split=0.5&compare.b.debug.view=matte");
+    const both = await grabColumns(page);
+    assert.equal(both.w, a.w);
+    // Away from the split (JPEG blocks straddle it): the left 40 % is A's, the right 40 % is not.
+    const left = columnsDiff(both, a, 0, Math.floor(0.4 * a.w));
+    const right = columnsDiff(both, a, Math.ceil(0.6 * a.w), a.w);
+    tc.diagnostic(`left of the split ${left.toFixed(2)}, right ${right.toFixed(2)} grey levels from A`);
+    assert.ok(left < 1.5, `left of the split is not A's picture (${left.toFixed(2)})`);
+    assert.ok(right > 5, `right of the split is still A's picture (${right.toFixed(2)})`);
+    assert.deepEqual(page.consoleErrors, []);
+    await page.close();
+    await plain.close();
   });
 
   t("Share gives a link; the viewer page shows the driver's frames, has no controls and is read-only", async () => {

@@ -2,6 +2,7 @@
 // server on a free port; ctest runs every case in its own process, so cases never share one.
 #include <signal.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -168,6 +169,44 @@ TEST_F(Sssd, DebugViewAndCameraChangeTheImage) {
   auto turnedImg = frameImage(*turned);
   ASSERT_TRUE(turnedImg);
   EXPECT_GT(meanAbsDiff(*base, *turnedImg), 2.0) << "camera.yaw=90 did not change the image";
+}
+
+// Columns [x0, x1) of `img` against the same columns of `other`: mean absolute difference.
+double columnsDiff(const Image& img, const Image& other, int x0, int x1) {
+  double sum = 0.0;
+  size_t n = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = x0; x < x1; ++x)
+      for (int c = 0; c < 3; ++c, ++n) {
+        const size_t i = (size_t(y) * img.width + x) * 3 + c;
+        sum += std::abs(int(img.rgb[i]) - int(other.rgb[i]));
+      }
+  return n ? sum / double(n) : 0.0;
+}
+
+TEST_F(Sssd, SessionStreamsTheComparisonAndRendersAChangeOfCompareAlone) {
+  WsClient c(port());
+  std::optional<Frame> first;
+  ASSERT_TRUE(open(c, 160, 90, &first));
+  auto a = frameImage(*first);
+  ASSERT_TRUE(a);
+  // B: the matte debug view, right of the middle.
+  ASSERT_TRUE(c.sendJson(paramsMsg(2, {{"compare", {{"enabled", true}, {"split", 0.5}, {"b", {{"debug", {{"view", "matte"}}}}}}}})));
+  auto compared = c.readFrameWithSeq(2);
+  ASSERT_TRUE(compared) << c.error();
+  auto both = frameImage(*compared);
+  ASSERT_TRUE(both);
+  EXPECT_LT(columnsDiff(*both, *a, 0, 76), 2.0) << "left of the split is not A";
+  EXPECT_GT(columnsDiff(*both, *a, 84, 160), 10.0) << "right of the split is not B's matte view";
+  // Moving the split line alone is a new frame (not "unchanged"), with more of B in it.
+  ASSERT_TRUE(c.sendJson(paramsMsg(3, {{"compare", {{"split", 0.25}}}})));
+  auto moved = c.readFrameWithSeq(3);
+  ASSERT_TRUE(moved) << c.error();
+  auto movedImg = frameImage(*moved);
+  ASSERT_TRUE(movedImg);
+  EXPECT_LT(columnsDiff(*movedImg, *a, 0, 36), 2.0);
+  EXPECT_GT(columnsDiff(*movedImg, *a, 44, 76), 10.0) << "the split did not move";
+  EXPECT_LT(columnsDiff(*movedImg, *both, 84, 160), 2.0) << "B's side changed with the split";
 }
 
 TEST_F(Sssd, ResizeChangesTheFrameSize) {
@@ -370,6 +409,25 @@ TEST_F(Sssd, HttpRendersJpegAndPng) {
   ASSERT_TRUE(p);
   EXPECT_EQ(p->width, 200);
   EXPECT_EQ(p->height, 120);
+}
+
+TEST_F(Sssd, HttpRenderComparesAAndBInOneImage) {
+  // PNG: lossless, so each half is exactly what that side renders alone.
+  auto renderPng = [&](const json& params) {
+    auto r = postRender(port(), {{"params", params}, {"width", 200}, {"height", 120}, {"format", "png"}});
+    EXPECT_TRUE(r.ok) << r.error;
+    EXPECT_EQ(r.status(), 200u) << r.response.body();
+    const auto& body = r.response.body();
+    return decodePng(reinterpret_cast<const uint8_t*>(body.data()), body.size());
+  };
+  const json b = {{"sss", {{"enabled", false}}}, {"skin", {{"fitzpatrick", 5}}}};
+  auto both = renderPng({{"compare", {{"enabled", true}, {"split", 0.4}, {"b", b}}}});
+  auto a = renderPng(json::object());
+  auto bAlone = renderPng(b);
+  ASSERT_TRUE(both && a && bAlone);
+  EXPECT_EQ(columnsDiff(*both, *a, 0, 80), 0.0) << "left of the split is not A";
+  EXPECT_EQ(columnsDiff(*both, *bAlone, 80, 200), 0.0) << "right of the split is not B";
+  EXPECT_GT(columnsDiff(*a, *bAlone, 80, 200), 2.0) << "A and B look alike: the test proves nothing";
 }
 
 TEST_F(Sssd, DefaultsAndSchemaEndpoints) {

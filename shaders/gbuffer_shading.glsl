@@ -1,0 +1,207 @@
+// G-buffer pass, fragment stage (included by gbuffer.frag, and by gbuffer_compare.frag with
+// SIDE_B_DIFFUSE for an A/B comparison). Deferred MRT: diffuse irradiance times albedo with
+// the linear view depth signed by the skin matte in its alpha, and specular, for up to three
+// point lights with PCF shadow maps plus a small ambient term. Diffuse and specular are kept
+// apart so that only diffuse light is scattered under the skin. On the head: tangent-space
+// normal map, specular map, and light transmitted through thin parts (Jimenez et al. 2010),
+// added to diffuse so that the SSS pass blurs it too.
+#include "frame_uniforms.glsl"
+#include "brdf.glsl"
+
+layout(set = 0, binding = 1) uniform sampler2D albedoTex;    // sRGB format: reads are linear
+// rgb: tangent-space normal, OpenGL (green up); a: specular intensity (the specular map, packed
+// at load: one fetch for both).
+layout(set = 0, binding = 2) uniform sampler2D normalTex;
+// One binding per light (no sampler arrays: lavapipe cannot index them dynamically).
+layout(set = 0, binding = 4) uniform sampler2DShadow shadowCompare0;  // comparison, for PCF
+layout(set = 0, binding = 5) uniform sampler2DShadow shadowCompare1;
+layout(set = 0, binding = 6) uniform sampler2DShadow shadowCompare2;
+layout(set = 0, binding = 7) uniform sampler2D shadowDepth0;  // raw depth, for thickness
+layout(set = 0, binding = 8) uniform sampler2D shadowDepth1;
+layout(set = 0, binding = 9) uniform sampler2D shadowDepth2;
+
+// 1: the interactive quality tier (frames shown while the view moves; the still that follows
+// has the full quality): one bilinear shadow comparison (2x2 texels) instead of four.
+layout(constant_id = 0) const int INTERACTIVE = 0;
+
+layout(location = 0) in vec3 inWorld;
+layout(location = 1) in vec3 inNormal;
+layout(location = 2) in vec2 inUv;
+layout(location = 3) in float inViewDepth;
+layout(location = 4) in vec4 inLightClip[MAX_LIGHTS];
+layout(location = 7) in vec4 inLightClipN[MAX_LIGHTS];
+
+// rgb diffuse; a: view-space distance along -Z signed by the matte (> 0 skin, < 0 other
+// geometry, 0 background). One target instead of three: every SSS tap fetches colour and depth
+// at once, and half floats keep 11 bits of depth (0.25 mm at half a metre, against a follow-
+// surface fade over centimetres).
+layout(location = 0) out vec4 outDiffuse;
+layout(location = 1) out vec4 outSpecular;
+#ifdef SIDE_B_DIFFUSE
+// gbuffer_compare.frag: side B's diffuse (the same alpha), with B's transmittance
+// (frame.transmit.zw: on, profile millimetres per metre), for an A/B comparison whose sides
+// differ in nothing else the G-buffer reads.
+layout(location = 2) out vec4 outDiffuseB;
+#endif
+
+// Light i's clip-space position of this point moved `offset` metres along the (geometric)
+// normal: both are interpolated from the vertex stage; normalScale = +-1 / |inNormal|.
+vec4 lightClip(int i, float offset, float normalScale) {
+  return inLightClip[i] + (offset * normalScale) * inLightClipN[i];
+}
+vec3 shadowCoordOf(vec4 clip) {
+  vec3 ndc = clip.xyz / clip.w;
+  return vec3(ndc.xy * 0.5 + 0.5, ndc.z);
+}
+
+float linearShadowDepth(int i, float depth01) {
+  float n = frame.lights[i].shadow.x, f = frame.lights[i].shadow.y;
+  return n * f / (f - depth01 * (f - n));
+}
+
+// A bilinearly filtered comparison from one gather of four comparisons (the depth format has
+// no linear filtering on every device, so the shader weighs them itself).
+float bilinearCompare(sampler2DShadow map, vec2 uv, float z, float texel) {
+  vec4 c = textureGather(map, uv, z);  // (-,+) (+,+) (+,-) (-,-) around uv
+  vec2 f = fract(uv / texel - 0.5);
+  return mix(mix(c.w, c.z, f.x), mix(c.x, c.y, f.x), f.y);
+}
+
+// Four filtered comparisons one texel apart: a 4x4-texel footprint weighted as a tent, which
+// hides the map's texel steps where a 3x3 box showed them; refinement samples move it by
+// sampleJitter (up to a texel each way), so a converged still averages a wider footprint.
+float shadowVisibility(int i, sampler2DShadow map, float normalScale) {
+  vec3 c = shadowCoordOf(lightClip(i, frame.lights[i].shadow.w, normalScale));
+  if (any(lessThan(c.xy, vec2(0.0))) || any(greaterThan(c.xy, vec2(1.0))) || c.z >= 1.0) return 1.0;
+  float texel = frame.lights[i].shadow.z;
+  if (INTERACTIVE == 1) return bilinearCompare(map, c.xy, c.z, texel);
+  c.xy += frame.sampleJitter.xy * texel;
+  float t = texel;
+  float sum = bilinearCompare(map, c.xy + vec2(-t, -t), c.z, texel) + bilinearCompare(map, c.xy + vec2(t, -t), c.z, texel) +
+              bilinearCompare(map, c.xy + vec2(-t, t), c.z, texel) + bilinearCompare(map, c.xy + vec2(t, t), c.z, texel);
+  return sum * 0.25;
+}
+
+// d'Eon's six Gaussians evaluated at distance d (profile millimetres) as Jimenez's
+// transmittance does: exp(-d^2 / v) per term.
+vec3 transmittanceProfile(float d) {
+  float dd = -d * d;
+  return vec3(0.233, 0.455, 0.649) * exp(dd / 0.0064) + vec3(0.100, 0.336, 0.344) * exp(dd / 0.0484) +
+         vec3(0.118, 0.198, 0.000) * exp(dd / 0.187) + vec3(0.113, 0.007, 0.007) * exp(dd / 0.567) +
+         vec3(0.358, 0.004, 0.000) * exp(dd / 1.99) + vec3(0.078, 0.000, 0.000) * exp(dd / 7.41);
+}
+
+// Light that enters where the light hits the far side and leaves here: thickness is the
+// distance, along the light's view, from the first surface the shadow map saw to this point
+// (shrunk 1 mm inwards so that the surface itself reads as thin).
+// Returns x: the thickness in metres, y: the weight of the light arriving (0 outside the map);
+// `mmPerMetre` (frame.transmit.y, or .w for a comparison's side B) scales it to the profile.
+vec2 transmissionPath(int i, sampler2D depthMap, float normalScale, vec3 geomN, vec3 L) {
+  vec4 clip = lightClip(i, -0.001, normalScale);
+  vec3 c = shadowCoordOf(clip);
+  if (any(lessThan(c.xy, vec2(0.0))) || any(greaterThan(c.xy, vec2(1.0)))) return vec2(0.0);
+  // The mean of four texels (in the projection's depth, linearised once: over a few texels the
+  // difference is far below a millimetre): a single one aliased into stripes where the light
+  // grazes the head.
+  vec4 d = textureGather(depthMap, c.xy, 0);
+  float first = linearShadowDepth(i, 0.25 * (d.x + d.y + d.z + d.w));
+  float here = clip.w;  // a perspective projection's w is the view depth
+  // Jimenez weighs by saturate(0.3 + N.-L); on this scan the 0.3 wrap lit a hard band along the
+  // rim light's terminator, where the shadow map's thickness drops to zero, so the weight here
+  // falls to zero at the terminator instead (squared: the chord there is short but the shadow
+  // map cannot resolve it).
+  float facing = clamp(dot(geomN, -L), 0.0, 1.0);
+  return vec2(max(here - first, 0.0), facing * facing);
+}
+vec3 transmitted(vec2 path, float mmPerMetre) {
+  if (path.y == 0.0) return vec3(0.0);
+  return transmittanceProfile(path.x * mmPerMetre) * path.y;
+}
+
+// Per-pixel tangent frame from screen-space derivatives (Schüler's cotangent frame, as three.js
+// does for meshes without tangents). The scan's UV islands split vertices, and per-vertex
+// tangents interpolated across those seams showed as bands; the derivative frame has no seams.
+// The sign of the screen basis' orientation makes it independent of Vulkan's y-down origin.
+mat3 cotangentFrame(vec3 N, vec3 p, vec2 uv) {
+  vec3 dp1 = dFdx(p), dp2 = dFdy(p);
+  vec2 duv1 = dFdx(uv), duv2 = dFdy(uv);
+  vec3 dp2perp = cross(dp2, N), dp1perp = cross(N, dp1);
+  vec3 T = dp2perp * duv1.x + dp1perp * duv2.x;
+  vec3 B = dp2perp * duv1.y + dp1perp * duv2.y;
+  float orientation = dot(cross(dp1, dp2), N) < 0.0 ? -1.0 : 1.0;
+  float invMax = inversesqrt(max(max(dot(T, T), dot(B, B)), 1e-20));
+  return mat3(T * (invMax * orientation), B * (invMax * orientation), N);
+}
+
+// `diffuseB`: side B's diffuse (SIDE_B_DIFFUSE), summed in the same order as `diffuse` so that
+// it is bit for bit what B's own G-buffer would hold.
+void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool head, vec3 N, vec3 geomN,
+                float normalScale, vec3 V, vec3 albedo, inout vec3 diffuse, inout vec3 diffuseB, inout vec3 specular) {
+  if (frame.lights[i].position.w < 0.5) return;
+  vec3 L = normalize(frame.lights[i].position.xyz - inWorld);
+  vec3 light = frame.lights[i].color.rgb;
+  bool shadowed = frame.lights[i].color.w > 0.5;
+  float visibility = shadowed ? shadowVisibility(i, compareMap, normalScale) : 1.0;
+  vec3 lambert = albedo * light * (max(dot(N, L), 0.0) * visibility);
+  diffuse += lambert;
+#ifdef SIDE_B_DIFFUSE
+  diffuseB += lambert;
+  bool anyTransmit = frame.transmit.x > 0.5 || frame.transmit.z > 0.5;
+#else
+  bool anyTransmit = frame.transmit.x > 0.5;
+#endif
+  if (head && shadowed && anyTransmit) {
+    vec2 path = transmissionPath(i, depthMap, normalScale, geomN, L);
+    if (frame.transmit.x > 0.5) diffuse += albedo * light * transmitted(path, frame.transmit.y);
+#ifdef SIDE_B_DIFFUSE
+    if (frame.transmit.z > 0.5) diffuseB += albedo * light * transmitted(path, frame.transmit.w);
+#endif
+  }
+  float roughness = frame.skin.x, f0 = frame.skin.z;
+  float spec = frame.skin.y > 1.5   ? specularKelemen(N, V, L, roughness, f0)
+               : frame.skin.y > 0.5 ? specularGgx(N, V, L, roughness, f0)
+                                    : specularBlinnPhong(N, V, L, roughness, f0);
+  specular += light * (spec * visibility);
+}
+
+void main() {
+  float normalScale = (gl_FrontFacing ? 1.0 : -1.0) * inversesqrt(dot(inNormal, inNormal));
+  vec3 geomN = inNormal * normalScale;  // flipped on back faces: the head scan is open at the neck
+  bool head = object.material.y > 0.5;
+  vec3 N = geomN;
+  // Normal (rgb) and specular (a) maps in one fetch; uniform control flow (per draw / frame).
+  vec4 maps = head && (frame.maps.x > 0.0 || frame.maps.y > 0.5) ? texture(normalTex, inUv) : vec4(0.5, 0.5, 1.0, 1.0);
+  if (head && frame.maps.x > 0.0) {
+    mat3 tbn = cotangentFrame(geomN, inWorld, inUv);
+    vec3 n = maps.xyz * 2.0 - 1.0;
+    n.xy *= frame.maps.x;
+    N = normalize(tbn * vec3(n.xy, max(n.z, 1e-3)));
+  }
+  vec3 V = normalize(frame.cameraPos.xyz - inWorld);
+
+  vec3 tint = head ? frame.skinTint.rgb : vec3(1.0);
+  vec3 albedo = texture(albedoTex, inUv).rgb * object.color.rgb * tint;
+  float specularScale = frame.skin.w;
+  float ambientOcclusion = 1.0;
+  if (head && frame.maps.y > 0.5) {
+    // One grey channel: normalised to mean 1 it redistributes specular over the face; where it
+    // is dark (creases, eyelids) it also occludes some of the ambient light.
+    float s = maps.a * frame.maps.z;
+    specularScale *= s;
+    ambientOcclusion = clamp(s, 0.35, 1.0);
+  }
+
+  vec3 diffuse = albedo * frame.ambient.rgb * ambientOcclusion;
+  vec3 specular = vec3(0.0);
+  vec3 diffuseB = diffuse;
+  shadeLight(0, shadowCompare0, shadowDepth0, head, N, geomN, normalScale, V, albedo, diffuse, diffuseB, specular);
+  shadeLight(1, shadowCompare1, shadowDepth1, head, N, geomN, normalScale, V, albedo, diffuse, diffuseB, specular);
+  shadeLight(2, shadowCompare2, shadowDepth2, head, N, geomN, normalScale, V, albedo, diffuse, diffuseB, specular);
+
+  float signedDepth = object.material.x > 0.5 ? inViewDepth : -inViewDepth;
+  outDiffuse = vec4(diffuse, signedDepth);
+#ifdef SIDE_B_DIFFUSE
+  outDiffuseB = vec4(diffuseB, signedDepth);
+#endif
+  outSpecular = vec4(specular * specularScale, 1.0);
+}
