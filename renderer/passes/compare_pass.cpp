@@ -35,7 +35,7 @@ void recordMerge(FrameRecorder& rec, RenderTarget::Impl& a, RenderTarget::Impl& 
 }
 
 uint32_t splitColumn(double split, uint32_t width) {
-  return uint32_t(std::clamp(std::lround(std::clamp(split, 0.0, 1.0) * double(width)), 0l, long(width)));
+  return uint32_t(std::lround(std::clamp(split, 0.0, 1.0) * double(width)));
 }
 
 }  // namespace sss

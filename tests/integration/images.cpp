@@ -52,4 +52,13 @@ double meanAbsDiff(const Image& a, const Image& b) {
   return sum / a.rgb.size();
 }
 
+double meanAbsDiff(const Image& a, const Image& b, int x0, int x1) {
+  if (a.width != b.width || a.height != b.height || a.rgb.empty() || x0 < 0 || x1 > a.width || x0 >= x1) return 1e9;
+  double sum = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (size_t i = (size_t(y) * a.width + x0) * 3; i < (size_t(y) * a.width + x1) * 3; ++i)
+      sum += std::abs(int(a.rgb[i]) - int(b.rgb[i]));
+  return sum / (double(a.height) * (x1 - x0) * 3);
+}
+
 }  // namespace sss::test

@@ -20,6 +20,8 @@ std::optional<Image> decodeJpeg(const uint8_t* data, size_t size);
 std::optional<Image> decodePng(const uint8_t* data, size_t size);
 // Mean absolute difference per channel (0..255); a large value when sizes differ.
 double meanAbsDiff(const Image& a, const Image& b);
+// The same over columns [x0, x1) of both images (e.g. one side of a comparison's split).
+double meanAbsDiff(const Image& a, const Image& b, int x0, int x1);
 
 inline std::optional<Image> decodeJpeg(const std::string& s) {
   return decodeJpeg(reinterpret_cast<const uint8_t*>(s.data()), s.size());

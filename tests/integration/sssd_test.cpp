@@ -2,7 +2,6 @@
 // server on a free port; ctest runs every case in its own process, so cases never share one.
 #include <signal.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -171,19 +170,6 @@ TEST_F(Sssd, DebugViewAndCameraChangeTheImage) {
   EXPECT_GT(meanAbsDiff(*base, *turnedImg), 2.0) << "camera.yaw=90 did not change the image";
 }
 
-// Columns [x0, x1) of `img` against the same columns of `other`: mean absolute difference.
-double columnsDiff(const Image& img, const Image& other, int x0, int x1) {
-  double sum = 0.0;
-  size_t n = 0;
-  for (int y = 0; y < img.height; ++y)
-    for (int x = x0; x < x1; ++x)
-      for (int c = 0; c < 3; ++c, ++n) {
-        const size_t i = (size_t(y) * img.width + x) * 3 + c;
-        sum += std::abs(int(img.rgb[i]) - int(other.rgb[i]));
-      }
-  return n ? sum / double(n) : 0.0;
-}
-
 TEST_F(Sssd, SessionStreamsTheComparisonAndRendersAChangeOfCompareAlone) {
   WsClient c(port());
   std::optional<Frame> first;
@@ -196,17 +182,17 @@ TEST_F(Sssd, SessionStreamsTheComparisonAndRendersAChangeOfCompareAlone) {
   ASSERT_TRUE(compared) << c.error();
   auto both = frameImage(*compared);
   ASSERT_TRUE(both);
-  EXPECT_LT(columnsDiff(*both, *a, 0, 76), 2.0) << "left of the split is not A";
-  EXPECT_GT(columnsDiff(*both, *a, 84, 160), 10.0) << "right of the split is not B's matte view";
+  EXPECT_LT(meanAbsDiff(*both, *a, 0, 76), 2.0) << "left of the split is not A";
+  EXPECT_GT(meanAbsDiff(*both, *a, 84, 160), 10.0) << "right of the split is not B's matte view";
   // Moving the split line alone is a new frame (not "unchanged"), with more of B in it.
   ASSERT_TRUE(c.sendJson(paramsMsg(3, {{"compare", {{"split", 0.25}}}})));
   auto moved = c.readFrameWithSeq(3);
   ASSERT_TRUE(moved) << c.error();
   auto movedImg = frameImage(*moved);
   ASSERT_TRUE(movedImg);
-  EXPECT_LT(columnsDiff(*movedImg, *a, 0, 36), 2.0);
-  EXPECT_GT(columnsDiff(*movedImg, *a, 44, 76), 10.0) << "the split did not move";
-  EXPECT_LT(columnsDiff(*movedImg, *both, 84, 160), 2.0) << "B's side changed with the split";
+  EXPECT_LT(meanAbsDiff(*movedImg, *a, 0, 36), 2.0);
+  EXPECT_GT(meanAbsDiff(*movedImg, *a, 44, 76), 10.0) << "the split did not move";
+  EXPECT_LT(meanAbsDiff(*movedImg, *both, 84, 160), 2.0) << "B's side changed with the split";
 }
 
 TEST_F(Sssd, ResizeChangesTheFrameSize) {
@@ -425,9 +411,9 @@ TEST_F(Sssd, HttpRenderComparesAAndBInOneImage) {
   auto a = renderPng(json::object());
   auto bAlone = renderPng(b);
   ASSERT_TRUE(both && a && bAlone);
-  EXPECT_EQ(columnsDiff(*both, *a, 0, 80), 0.0) << "left of the split is not A";
-  EXPECT_EQ(columnsDiff(*both, *bAlone, 80, 200), 0.0) << "right of the split is not B";
-  EXPECT_GT(columnsDiff(*a, *bAlone, 80, 200), 2.0) << "A and B look alike: the test proves nothing";
+  EXPECT_EQ(meanAbsDiff(*both, *a, 0, 80), 0.0) << "left of the split is not A";
+  EXPECT_EQ(meanAbsDiff(*both, *bAlone, 80, 200), 0.0) << "right of the split is not B";
+  EXPECT_GT(meanAbsDiff(*a, *bAlone, 80, 200), 2.0) << "A and B look alike: the test proves nothing";
 }
 
 TEST_F(Sssd, DefaultsAndSchemaEndpoints) {

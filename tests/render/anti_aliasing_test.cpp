@@ -18,14 +18,12 @@ constexpr uint32_t kW = 192, kH = 108;
 const std::string kAaNone = R"({"post":{"aa":"none"}})";
 const std::string kAaFxaa = R"({"post":{"aa":"fxaa"}})";
 
-Image grab(const Frame& f) { return {f.width, f.height, std::vector<uint8_t>(f.rgba, f.rgba + f.sizeBytes())}; }
-
 Image renderWith(const RenderParams& p, uint32_t samples, bool interactive = false) {
   auto target = RenderTest::renderer().createTarget(kW, kH);
   FrameOptions o;
   o.samples = samples;
   o.interactive = interactive;
-  return grab(RenderTest::renderer().render(*target, p, o));
+  return imageOf(RenderTest::renderer().render(*target, p, o));
 }
 
 bench::RgbaImage asRgba(const Image& img) { return {img.width, img.height, img.rgba.data()}; }
@@ -129,13 +127,13 @@ TEST_F(RenderTest, RefinementAccumulatesTheImageBeforeFxaa) {
 
   auto target = renderer().createTarget(kW, kH);
   FrameOptions first;  // the first still: one sample, anti-aliased
-  Image still = grab(renderer().render(*target, paramsFrom(kAaFxaa), first));
+  Image still = imageOf(renderer().render(*target, paramsFrom(kAaFxaa), first));
   EXPECT_FALSE(still == render(kAaNone, kW, kH)) << "the first still should be anti-aliased";
   FrameOptions more;
   more.samples = 4;
   Frame refined = renderer().render(*target, paramsFrom(kAaFxaa), more);
   EXPECT_FALSE(refined.sceneReused) << "samples 2..4 must be rendered, not the first one kept";
-  EXPECT_TRUE(grab(refined) == refinedFxaa) << "refinement started from the anti-aliased first still";
+  EXPECT_TRUE(imageOf(refined) == refinedFxaa) << "refinement started from the anti-aliased first still";
 
   // Switching post.aa keeps the accumulated samples: it is not part of what they show.
   auto other = renderer().createTarget(kW, kH);
@@ -146,7 +144,7 @@ TEST_F(RenderTest, RefinementAccumulatesTheImageBeforeFxaa) {
   EXPECT_TRUE(std::none_of(again.passes.begin(), again.passes.end(),
                            [](const PassTiming& p) { return p.name == "composite"; }))
       << "post.aa restarted the accumulation";
-  EXPECT_TRUE(grab(again) == refinedNone);
+  EXPECT_TRUE(imageOf(again) == refinedNone);
 }
 
 TEST_F(RenderTest, InteractiveFramesAreAntiAliasedLikeTheFirstStill) {

@@ -11,11 +11,6 @@ namespace {
 
 constexpr uint32_t kW = 192, kH = 108;
 
-Image copyOf(const Frame& f) { return {f.width, f.height, std::vector<uint8_t>(f.rgba, f.rgba + f.sizeBytes())}; }
-
-bool hasPass(const Frame& f, const std::string& name) {
-  return std::any_of(f.passes.begin(), f.passes.end(), [&](const PassTiming& p) { return p.name == name; });
-}
 bool hasPassStartingWith(const Frame& f, const std::string& prefix) {
   return std::any_of(f.passes.begin(), f.passes.end(), [&](const PassTiming& p) { return p.name.starts_with(prefix); });
 }
@@ -51,11 +46,11 @@ Halves renderHalves(const std::string& patch, uint32_t samples = 1) {
   auto target = RenderTest::renderer().createTarget(kW, kH);
   Halves h;
   h.frame = RenderTest::renderer().render(*target, params, {.samples = samples});
-  h.both = copyOf(h.frame);
+  h.both = imageOf(h.frame);
   auto ta = RenderTest::renderer().createTarget(kW, kH);
-  h.a = copyOf(RenderTest::renderer().render(*ta, aAlone, {.samples = samples}));
+  h.a = imageOf(RenderTest::renderer().render(*ta, aAlone, {.samples = samples}));
   auto tb = RenderTest::renderer().createTarget(kW, kH);
-  h.b = copyOf(RenderTest::renderer().render(*tb, sideB(params), {.samples = samples}));
+  h.b = imageOf(RenderTest::renderer().render(*tb, sideB(params), {.samples = samples}));
   return h;
 }
 
@@ -132,13 +127,13 @@ TEST_F(RenderTest, CompareRefinesBothSides) {
   const RenderParams params = paramsFrom(patch);
   auto target = renderer().createTarget(kW, kH);
   for (uint32_t n : {1u, 2u}) (void)renderer().render(*target, params, {.samples = n});
-  EXPECT_EQ(copyOf(renderer().render(*target, params, {.samples = 4})), h.both);
+  EXPECT_EQ(imageOf(renderer().render(*target, params, {.samples = 4})), h.both);
   RenderParams moved = params;
   moved.compare.split = 0.25;
   const Frame f = renderer().render(*target, moved, {.samples = 4});
   EXPECT_FALSE(hasPass(f, "gbuffer"));
   EXPECT_FALSE(hasPass(f, "b_composite"));
-  const Image img = copyOf(f);
+  const Image img = imageOf(f);
   EXPECT_TRUE(sameColumns(img, h.a, 0, kW / 4));
   EXPECT_TRUE(sameColumns(img, h.b, kW / 4, kW));
 }
@@ -148,11 +143,11 @@ TEST_F(RenderTest, CompareInteractiveFramesShowBothSides) {
   RenderParams aAlone = params;
   aAlone.compare = {};
   auto target = renderer().createTarget(kW, kH);
-  const Image both = copyOf(renderer().render(*target, params, {.interactive = true}));
+  const Image both = imageOf(renderer().render(*target, params, {.interactive = true}));
   auto ta = renderer().createTarget(kW, kH);
-  const Image a = copyOf(renderer().render(*ta, aAlone, {.interactive = true}));
+  const Image a = imageOf(renderer().render(*ta, aAlone, {.interactive = true}));
   auto tb = renderer().createTarget(kW, kH);
-  const Image b = copyOf(renderer().render(*tb, sideB(params), {.interactive = true}));
+  const Image b = imageOf(renderer().render(*tb, sideB(params), {.interactive = true}));
   EXPECT_TRUE(sameColumns(both, a, 0, kW / 2));
   EXPECT_TRUE(sameColumns(both, b, kW / 2, kW));
 }

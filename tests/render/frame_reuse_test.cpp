@@ -6,14 +6,6 @@
 namespace sss::test {
 namespace {
 
-Image copyOf(const Frame& f) { return {f.width, f.height, std::vector<uint8_t>(f.rgba, f.rgba + f.sizeBytes())}; }
-
-bool hasPass(const Frame& f, const std::string& name) {
-  for (const auto& p : f.passes)
-    if (p.name == name) return true;
-  return false;
-}
-
 constexpr uint32_t kW = 192, kH = 108;
 
 TEST_F(RenderTest, PostProcessingChangesReuseTheGBufferAndSss) {
@@ -30,7 +22,7 @@ TEST_F(RenderTest, PostProcessingChangesReuseTheGBufferAndSss) {
     EXPECT_FALSE(hasPass(f, "gbuffer"));
     EXPECT_FALSE(hasPass(f, "sss_h"));
     EXPECT_TRUE(hasPass(f, "composite"));
-    EXPECT_EQ(copyOf(f), render(patch, kW, kH)) << "the reused frame differs from a fresh render";
+    EXPECT_EQ(imageOf(f), render(patch, kW, kH)) << "the reused frame differs from a fresh render";
   }
 }
 
@@ -43,7 +35,7 @@ TEST_F(RenderTest, SceneChangesRenderTheGBufferAgain) {
     Frame f = renderer().render(*target, paramsFrom(patch));
     EXPECT_FALSE(f.sceneReused);
     EXPECT_TRUE(hasPass(f, "gbuffer"));
-    EXPECT_EQ(copyOf(f), render(patch, kW, kH));
+    EXPECT_EQ(imageOf(f), render(patch, kW, kH));
   }
 }
 
@@ -55,12 +47,12 @@ TEST_F(RenderTest, ShadowMapsAreRenderedOnlyWhenALightOrCasterChanges) {
   const char* orbit = R"({"camera":{"yaw":30,"pitch":10}})";
   Frame orbited = renderer().render(*target, paramsFrom(orbit));
   EXPECT_EQ(orbited.shadowMapsRendered, 0u);
-  EXPECT_EQ(copyOf(orbited), render(orbit, kW, kH));
+  EXPECT_EQ(imageOf(orbited), render(orbit, kW, kH));
   // Moving the key light re-renders its map only.
   const char* moved = R"({"camera":{"yaw":30,"pitch":10},"light":{"position":[0.2,0.5,0.4]}})";
   Frame lit = renderer().render(*target, paramsFrom(moved));
   EXPECT_EQ(lit.shadowMapsRendered, 1u);
-  EXPECT_EQ(copyOf(lit), render(moved, kW, kH));
+  EXPECT_EQ(imageOf(lit), render(moved, kW, kH));
   // A new caster changes every map.
   const char* sphere = R"({"camera":{"yaw":30,"pitch":10},"light":{"position":[0.2,0.5,0.4]},"scene":{"sphere":true}})";
   EXPECT_EQ(renderer().render(*target, paramsFrom(sphere)).shadowMapsRendered, 2u);
@@ -69,7 +61,7 @@ TEST_F(RenderTest, ShadowMapsAreRenderedOnlyWhenALightOrCasterChanges) {
 TEST_F(RenderTest, ConsecutiveFramesUseAlternateReadbackBuffers) {
   auto target = renderer().createTarget(kW, kH);
   Frame a = renderer().render(*target, paramsFrom("{}"));
-  Image kept = copyOf(a);
+  Image kept = imageOf(a);
   Frame b = renderer().render(*target, paramsFrom(R"({"camera":{"yaw":40}})"));
   EXPECT_NE(a.rgba, b.rgba);
   // Frame a's pixels survive the next render (it may still be being encoded).

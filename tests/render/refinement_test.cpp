@@ -11,17 +11,13 @@ namespace {
 
 constexpr uint32_t kW = 160, kH = 90;
 
-Image grab(const Frame& f) {
-  return {f.width, f.height, std::vector<uint8_t>(f.rgba, f.rgba + f.sizeBytes())};
-}
-
 Image renderSamples(const std::string& patch, uint32_t samples) {
   auto target = RenderTest::renderer().createTarget(kW, kH);
   FrameOptions o;
   o.samples = samples;
   Frame f = RenderTest::renderer().render(*target, RenderTest::paramsFrom(patch), o);
   EXPECT_EQ(f.samples, samples);
-  return grab(f);
+  return imageOf(f);
 }
 
 // Pixels whose luminance differs by more than `threshold` levels.
@@ -64,7 +60,7 @@ TEST_F(RenderTest, OneSampleAtATimeEqualsAllAtOnce) {
     f = renderer().render(*target, p, o);
     EXPECT_EQ(f.rgba == nullptr, !o.readback) << "sample " << n;
   }
-  Image stepwise = grab(f);
+  Image stepwise = imageOf(f);
   EXPECT_TRUE(stepwise == renderSamples("{}", 4)) << "samples added one by one differ from four at once";
 }
 
@@ -76,7 +72,7 @@ TEST_F(RenderTest, AChangedStateRestartsTheAccumulation) {
   // A different camera: its 4 samples must not include the old state's.
   const std::string moved = R"({"camera":{"yaw":20}})";
   Frame f = renderer().render(*target, paramsFrom(moved), o);
-  EXPECT_TRUE(grab(f) == renderSamples(moved, 4));
+  EXPECT_TRUE(imageOf(f) == renderSamples(moved, 4));
   // An interactive frame accumulates nothing: refining afterwards starts again from sample 1.
   FrameOptions interactive;
   interactive.interactive = true;
@@ -84,10 +80,10 @@ TEST_F(RenderTest, AChangedStateRestartsTheAccumulation) {
   FrameOptions two;
   two.samples = 2;
   f = renderer().render(*target, paramsFrom(moved), two);
-  EXPECT_TRUE(grab(f) == renderSamples(moved, 2));
+  EXPECT_TRUE(imageOf(f) == renderSamples(moved, 2));
   // stream.* changes how frames are streamed, not what they show: the samples are kept.
   Frame more = renderer().render(*target, paramsFrom(R"({"camera":{"yaw":20},"stream":{"interactive_scale":0.5}})"), o);
-  EXPECT_TRUE(grab(more) == renderSamples(moved, 4));
+  EXPECT_TRUE(imageOf(more) == renderSamples(moved, 4));
 }
 
 TEST_F(RenderTest, RefinementAntiAliasesTheOutline) {
@@ -117,8 +113,8 @@ TEST_F(RenderTest, InteractiveTierChangesShadowEdgesOnlyAndIsNotReusedForTheStil
   auto target = renderer().createTarget(kW, kH);
   FrameOptions interactive;
   interactive.interactive = true;
-  Image moving = grab(renderer().render(*target, p, interactive));
-  Image after = grab(renderer().render(*target, p, FrameOptions{}));
+  Image moving = imageOf(renderer().render(*target, p, interactive));
+  Image after = imageOf(renderer().render(*target, p, FrameOptions{}));
   EXPECT_TRUE(after == still) << "the still after an interactive frame reused its cheaper G-buffer";
   const size_t changed = differing(moving, still, 2);
   EXPECT_GT(changed, 0u) << "the interactive tier filters shadows as the still does";
@@ -126,7 +122,7 @@ TEST_F(RenderTest, InteractiveTierChangesShadowEdgesOnlyAndIsNotReusedForTheStil
   Image unshadowedStill = renderSamples(R"({"lights":[],"light":{"position":[0.6,0.1,0.1],"shadow":false}})", 1);
   auto t2 = renderer().createTarget(kW, kH);
   Image unshadowedMoving =
-      grab(renderer().render(*t2, paramsFrom(R"({"lights":[],"light":{"position":[0.6,0.1,0.1],"shadow":false}})"), interactive));
+      imageOf(renderer().render(*t2, paramsFrom(R"({"lights":[],"light":{"position":[0.6,0.1,0.1],"shadow":false}})"), interactive));
   EXPECT_TRUE(unshadowedMoving == unshadowedStill) << "without shadows both tiers are one image";
 }
 

@@ -35,9 +35,7 @@ RenderParams RenderTest::paramsFrom(const std::string& patch) {
 
 Image RenderTest::render(const std::string& patch, uint32_t width, uint32_t height, uint32_t samples) {
   auto target = renderer_->createTarget(width, height);
-  Frame frame = renderer_->render(*target, paramsFrom(patch), FrameOptions{.samples = samples});
-  Image img{frame.width, frame.height, std::vector<uint8_t>(frame.rgba, frame.rgba + frame.sizeBytes())};
-  return img;
+  return imageOf(renderer_->render(*target, paramsFrom(patch), FrameOptions{.samples = samples}));
 }
 
 // The blur step is divided by linear depth: from closer, the blur covers more pixels. With the

@@ -24,6 +24,16 @@ struct Image {
   bool operator==(const Image&) const = default;
 };
 
+// A copy of a frame's pixels (Frame::rgba lives only until the target's render after next).
+inline Image imageOf(const Frame& f) { return {f.width, f.height, std::vector<uint8_t>(f.rgba, f.rgba + f.sizeBytes())}; }
+
+// The frame's pass list has a pass of that name (one skipped shows as absent).
+inline bool hasPass(const Frame& f, const std::string& name) {
+  for (const auto& p : f.passes)
+    if (p.name == name) return true;
+  return false;
+}
+
 class RenderTest : public ::testing::Test {
  public:
   static void SetUpTestSuite();
