@@ -650,6 +650,12 @@ std::optional<ParamError> compareSideB(const RenderParams& a, RenderParams& out)
     e->message = "compare.b: " + e->message;
     return e;
   }
+  // Both halves show one model (the renderer draws one per frame); B may change its skin
+  // materials and scale.
+  if (b.scene.model != a.scene.model)
+    return error("bad_value", "compare.b.scene.model",
+                 "compare.b.scene.model: both sides of a comparison show A's model (scene.model); B may set "
+                 "scene.skin_materials and scene.model_scale");
   out = std::move(b);
   return std::nullopt;
 }

@@ -19,7 +19,7 @@ add_library(sss_codec STATIC image_codec.cpp)
 target_include_directories(sss_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sss_codec PRIVATE PkgConfig::TURBOJPEG PkgConfig::STB)
 
-add_library(sss_renderer STATIC renderer.cpp render_target.cpp mipmaps.cpp ${SSS_RENDERER_SOURCES})
+add_library(sss_renderer STATIC renderer.cpp render_target.cpp gpu_model.cpp mipmaps.cpp ${SSS_RENDERER_SOURCES})
 target_include_directories(sss_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sss_renderer PUBLIC VULKAN_HPP_NO_CONSTRUCTORS
                            VULKAN_HPP_NO_SPACESHIP_OPERATOR)

@@ -39,14 +39,21 @@ struct ShadowPush {
   glm::mat4 modelViewProj;
 };
 static_assert(sizeof(ShadowPush) == 64);
+// shaders/shadow_mask.vert / .frag: Push of alpha-masked casters.
+struct ShadowMaskPush {
+  glm::mat4 modelViewProj;
+  glm::vec4 mask;  // x alpha cutoff, y the material's base-colour alpha factor
+};
+static_assert(sizeof(ShadowMaskPush) == 80);
 
 // shaders/frame_uniforms.glsl: ObjectConstants (push constants of the G-buffer pass).
 struct ObjectConstants {
   glm::mat4 model;
   glm::vec4 color;
-  glm::vec4 material;  // x matte, y skin tint applies
+  glm::vec4 material;  // x matte, y skin shading, z specular map, w normal map
+  glm::vec4 surface{1.0f, -1.0f, 0.0f, 0.0f};  // x normal scale, y roughness, z alpha cutoff, w metallic
 };
-static_assert(sizeof(ObjectConstants) == 96);
+static_assert(sizeof(ObjectConstants) == 112);
 
 // shaders/sss_separable.frag: Kernel (binding 3) and Push.
 constexpr int kMaxKernelTaps = 25;

@@ -82,6 +82,8 @@ struct RenderTarget::Impl {
     glm::mat4 viewProj;
     bool sphere = false, teapot = false;
     uint32_t size = 0;
+    uint64_t model = 0;  // GpuModel::serial of the casters (0: the built-in head)
+    double modelScale = 1.0;
     bool operator==(const ShadowKey&) const = default;
   };
   std::array<std::optional<ShadowKey>, 3> shadowKeys;

@@ -14,9 +14,11 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
-#include <utility>
 #include <stdexcept>
+#include <unordered_map>
+#include <utility>
 
+#include "gpu_model.h"
 #include "gpu_types.h"
 #include "mipmaps.h"
 #include "passes/accumulate_pass.h"
@@ -33,6 +35,7 @@
 #include "render_target.h"
 #include "scene/assets.h"
 #include "scene/gltf_loader.h"
+#include "scene/model.h"
 #include "scene/procedural.h"
 #include "sss_kernel.h"
 #include "view_setup.h"
@@ -229,6 +232,28 @@ RenderParams gbufferKeyOf(const RenderParams& p) {
   return key;
 }
 
+// A reuse key names the model drawn by its upload serial, not by the session's spelling of
+// scene.model (a name comes to mean a newer upload; the built-in head is drawn without one).
+RenderParams withModel(RenderParams key, const GpuModel* model) {
+  key.scene.model = model ? "#" + std::to_string(model->serial) : std::string(kDefaultModel);
+  return key;
+}
+
+// The draw constants of a glTF material (gbuffer_shading.glsl): skin materials are shaded with
+// the session's skin parameters (tint, roughness, specular model, transmittance) and get SSS;
+// the others GGX with their own roughness and metallic.
+gpu::ObjectConstants materialConstants(const ModelMaterial& m, bool skin, const glm::mat4& model) {
+  gpu::ObjectConstants c{};
+  c.model = model;
+  c.color = m.baseColorFactor;
+  c.material = glm::vec4(skin ? 1.0f : 0.0f, skin ? 1.0f : 0.0f, 0.0f, m.normalTexture ? 1.0f : 0.0f);
+  const bool masked = m.alphaMode != AlphaMode::Opaque;
+  c.surface = glm::vec4(m.normalScale, skin ? -1.0f : std::clamp(m.roughnessFactor, 0.02f, 1.0f),
+                        masked ? std::max(m.alphaCutoff, 0.0f) : 0.0f,
+                        skin ? 0.0f : std::clamp(m.metallicFactor, 0.0f, 1.0f));
+  return c;
+}
+
 // Two sides' G-buffer uniforms are equal but for their transmittance (transmit).
 bool sameButTransmittance(gpu::FrameUniforms a, gpu::FrameUniforms b) {
   a.transmit = b.transmit = glm::vec4(0.0f);
@@ -241,6 +266,14 @@ struct Renderer::Impl {
   // Member order is destruction order reversed: everything below `ctx` is destroyed first.
   vkx::Context ctx;
   vk::raii::CommandPool uploadPool;
+  // Uploaded models on the device, by the address of their ModelData; an entry goes once every
+  // owner of its ModelData has let go (checked at each render, when no frame is in flight).
+  struct ModelEntry {
+    std::weak_ptr<const ModelData> source;
+    GpuModel gpu;
+  };
+  std::unordered_map<const ModelData*, ModelEntry> models;
+  uint64_t nextModelSerial = 1;
   vk::raii::Sampler linearClamp;
   vk::raii::Sampler nearestClamp;
   vk::raii::Sampler textureSampler;
@@ -300,10 +333,23 @@ struct Renderer::Impl {
   Samplers samplers() const { return {*linearClamp, *nearestClamp, *textureSampler, *shadowSampler}; }
 
   // Where single-frame anti-aliasing can change pixels: the head's screen rectangle, or the
-  // whole frame when the sphere or the teapot (no CPU copy of their meshes) is in the scene.
-  PixelRect antiAliasingRect(const RenderParams& params, const RenderTarget::Impl& t) const {
-    if (params.scene.sphere || params.scene.teapot) return {0, 0, t.extent.width, t.extent.height};
+  // whole frame when the sphere, the teapot or an uploaded model (no CPU copy of their meshes)
+  // is in the scene.
+  PixelRect antiAliasingRect(const RenderParams& params, const RenderTarget::Impl& t, const GpuModel* model) const {
+    if (params.scene.sphere || params.scene.teapot || model) return {0, 0, t.extent.width, t.extent.height};
     return sssPixelRect(params, t.extent.width, t.extent.height, headPositions, headTriangles, 0.0f);
+  }
+
+  // The GPU copy of `model` (made on first use), after dropping the copies nobody owns any
+  // more; null for the built-in head.
+  const GpuModel* gpuModel(const std::shared_ptr<const ModelData>& model) {
+    for (auto it = models.begin(); it != models.end();)
+      it = it->second.source.expired() ? models.erase(it) : std::next(it);
+    if (!model) return nullptr;
+    auto it = models.find(model.get());
+    if (it == models.end())
+      it = models.emplace(model.get(), ModelEntry{model, uploadModel(ctx, uploadPool, *model, nextModelSerial++)}).first;
+    return &it->second.gpu;
   }
 
   // What one sample's images hold once its commands have completed (see commit).
@@ -326,15 +372,16 @@ struct Renderer::Impl {
   // G-buffer and SSS result can be kept (keys.sceneReused). Clears the target's scene key: its
   // images are about to change.
   SampleKeys beginSample(RenderTarget::Impl& t, const RenderParams& params, uint32_t k, bool interactive,
-                         gpu::FrameUniforms& uniforms);
+                         const GpuModel* model, gpu::FrameUniforms& uniforms);
   // Shadow maps (each skipped when its light and casters did not move, or taken from `shared`
   // when that holds an equal one) and the G-buffer. Not called when keys.sceneReused.
   ShadowMaps recordScene(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params,
                          const gpu::FrameUniforms& uniforms, SampleKeys& keys, bool interactive,
-                         const ShadowMaps* shared, vkx::Image* diffuseB = nullptr);
+                         const GpuModel* model, const ShadowMaps* shared, vkx::Image* diffuseB = nullptr);
   // SSS: blurs diffuse in place, only within the rectangle around the skin. Not called when
   // keys.sceneReused.
-  void recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k);
+  void recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k,
+                 const GpuModel* model);
   // Bloom and composite into target.output (and its ldr copy).
   void recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params);
   // The shadow maps the target holds from earlier frames, with what each holds: what a
@@ -410,10 +457,14 @@ std::unique_ptr<RenderTarget> Renderer::createTarget(uint32_t width, uint32_t he
 }
 
 Renderer::Impl::SampleKeys Renderer::Impl::beginSample(RenderTarget::Impl& t, const RenderParams& params, uint32_t k,
-                                                       bool interactive, gpu::FrameUniforms& uniforms) {
+                                                       bool interactive, const GpuModel* model,
+                                                       gpu::FrameUniforms& uniforms) {
   const float aspect = float(t.extent.width) / float(t.extent.height);
   const glm::vec2 jitter = cameraJitterPx(k);
-  uniforms = makeFrameUniforms(params, aspect, jitter * 2.0f / glm::vec2(t.extent.width, t.extent.height));
+  // A larger model widens the shadow frusta to its bounding sphere (the head's stay as they were).
+  const float casterRadius =
+      model ? std::max(kShadowCasterRadius, model->radius * float(params.scene.modelScale)) : kShadowCasterRadius;
+  uniforms = makeFrameUniforms(params, aspect, jitter * 2.0f / glm::vec2(t.extent.width, t.extent.height), casterRadius);
   uniforms.sampleJitter = glm::vec4(shadowJitterTexels(k), 0.0f, 0.0f);
   uniforms.maps.z = specularMapScale;
   std::memcpy(t.frameUniforms.mapped, &uniforms, sizeof(uniforms));
@@ -422,7 +473,7 @@ Renderer::Impl::SampleKeys Renderer::Impl::beginSample(RenderTarget::Impl& t, co
 
   // Invalid until this sample has completed: a failed frame leaves nothing to reuse.
   SampleKeys keys;
-  keys.scene = sceneKeyOf(params);
+  keys.scene = withModel(sceneKeyOf(params), model);
   // An interactive frame's G-buffer is of the cheaper tier: never reused for a still.
   keys.sceneSample = interactive ? kInteractiveSample : k;
   keys.sceneReused = t.sceneKey && *t.sceneKey == keys.scene && t.sceneSample == k;
@@ -432,12 +483,28 @@ Renderer::Impl::SampleKeys Renderer::Impl::beginSample(RenderTarget::Impl& t, co
 
 Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, RenderTarget::Impl& t,
                                                        const RenderParams& params, const gpu::FrameUniforms& uniforms,
-                                                       SampleKeys& keys, bool interactive, const ShadowMaps* shared,
-                                                       vkx::Image* diffuseB) {
+                                                       SampleKeys& keys, bool interactive, const GpuModel* model,
+                                                       const ShadowMaps* shared, vkx::Image* diffuseB) {
   std::vector<GBufferPass::Draw> draws;
   std::vector<ShadowPass::Caster> casters;
-  draws.push_back({&head, {headModel, glm::vec4(1.0f), glm::vec4(1.0f, 1.0f, 0.0f, 0.0f)}, &albedo, &normalMap});
-  casters.push_back({&head, headModel});
+  if (model) {
+    const glm::mat4 m = model->modelMatrix(params.scene.modelScale);
+    for (const GpuModel::Primitive& prim : model->primitives) {
+      const ModelMaterial& mat = model->materials[prim.material];
+      const bool skin = isSkinMaterial(mat, params.scene.skinMaterials);
+      const vkx::Image* base = mat.baseColorTexture ? &*model->colourImages[mat.baseColorTexture->image] : &white;
+      const vkx::Image* normal = mat.normalTexture ? &*model->dataImages[mat.normalTexture->image] : &flatNormal;
+      const gpu::ObjectConstants constants = materialConstants(mat, skin, m);
+      draws.push_back({&prim.mesh, constants, base, normal});
+      const bool masked = constants.surface.z > 0.0f;
+      casters.push_back({&prim.mesh, m, masked ? base : nullptr, constants.surface.z, mat.baseColorFactor.a});
+    }
+  } else {
+    // The built-in head: skin, its specular map in the normal map's alpha.
+    draws.push_back({&head, {headModel, glm::vec4(1.0f), glm::vec4(1.0f), glm::vec4(1.0f, -1.0f, 0.0f, 0.0f)},
+                     &albedo, &normalMap});
+    casters.push_back({&head, headModel});
+  }
   if (params.scene.sphere) {
     draws.push_back({&sphere, {sphereModelMatrix(), glm::vec4(kSphereColor, 1.0f), glm::vec4(0.0f)}, &white,
                      &flatNormal});
@@ -455,7 +522,8 @@ Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, Rende
   for (size_t i = 0; i < lights.size(); ++i) {
     if (!lights[i].shadow) continue;
     RenderTarget::Impl::ShadowKey key{uniforms.lights[i].shadowViewProj, params.scene.sphere, params.scene.teapot,
-                                      uint32_t(params.shadows.mapSize)};
+                                      uint32_t(params.shadows.mapSize), model ? model->serial : 0,
+                                      model ? params.scene.modelScale : 1.0};
     used.keys[i] = key;
     if (shared && shared->keys[i] == key) {
       used.maps[i] = shared->maps[i];
@@ -466,14 +534,15 @@ Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, Rende
     keys.shadows[i] = key;
     if (t.shadowKeys[i] == key) continue;
     t.shadowKeys[i].reset();
-    shadows.record(rec, *used.maps[i], key.viewProj, casters, "shadow_" + std::to_string(i));
+    shadows.record(rec, *used.maps[i], key.viewProj, casters, "shadow_" + std::to_string(i), *textureSampler);
     ++keys.shadowMapsRendered;
   }
   gbuffer.record(rec, t, samplers(), draws, kBackgroundColor, used.maps, interactive, diffuseB);
   return used;
 }
 
-void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k) {
+void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k,
+                               const GpuModel* model) {
   if (!params.sss.enabled || params.sss.width <= 0.0) return;
   const float aspect = float(t.extent.width) / float(t.extent.height);
   const Samplers s = samplers();
@@ -482,10 +551,31 @@ void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const 
   // Reference quality replaces the mode's kernel (sss.mode and sss.samples are ignored).
   const bool reference = params.sss.quality == SssQuality::Reference;
   const bool separable = !reference && params.sss.mode == SssMode::Separable;
-  PixelRect rect = sssPixelRect(params, t.extent.width, t.extent.height, headPositions, headTriangles,
-                                reference   ? SssReferencePass::passReachMm()
-                                : separable ? t.kernelReachMm
-                                            : SssSixGaussianPass::passReachMm());
+  const float reachMm = reference   ? SssReferencePass::passReachMm()
+                        : separable ? t.kernelReachMm
+                                    : SssSixGaussianPass::passReachMm();
+  PixelRect rect;
+  if (model) {
+    // An upload's skin: the boxes of its skin primitives (a superset of their triangles, and
+    // 12 triangles each however fine the mesh).
+    std::vector<glm::vec3> corners;
+    std::vector<uint32_t> triangles;
+    const glm::mat4 m = model->modelMatrix(params.scene.modelScale);
+    static constexpr uint32_t kBoxTriangles[36] = {0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1,
+                                                   2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3};
+    for (const GpuModel::Primitive& prim : model->primitives) {
+      if (!isSkinMaterial(model->materials[prim.material], params.scene.skinMaterials)) continue;
+      const uint32_t base = uint32_t(corners.size());
+      for (int c = 0; c < 8; ++c)
+        corners.push_back(glm::vec3(m * glm::vec4((c & 1) ? prim.boundsMax.x : prim.boundsMin.x,
+                                                  (c & 2) ? prim.boundsMax.y : prim.boundsMin.y,
+                                                  (c & 4) ? prim.boundsMax.z : prim.boundsMin.z, 1.0f)));
+      for (uint32_t i : kBoxTriangles) triangles.push_back(base + i);
+    }
+    rect = sssPixelRect(params, t.extent.width, t.extent.height, corners, triangles, reachMm);
+  } else {
+    rect = sssPixelRect(params, t.extent.width, t.extent.height, headPositions, headTriangles, reachMm);
+  }
   if (rect.empty()) return;
   if (reference) {
     t.sixGaussianScratch(ctx);
@@ -516,6 +606,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
     // Stills accumulate every sample (the first included), so that refinement can continue
     // from them; interactive frames are transient and accumulate nothing.
     const bool accumulate = !options.interactive;
+    const GpuModel* model = r.gpuModel(options.model);
 
     // A comparison renders side B (A with compare.b applied) into t.compareB for the same
     // camera and samples, and merges it into the right of the split before readback.
@@ -535,8 +626,8 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
       uint32_t first = 0; // the samples its target already holds of this state
       Impl::SampleKeys keys;
     };
-    std::vector<Side> sides{{&t, &params, "", accumulationKeyOf(params)}};
-    if (compare) sides.push_back({t.compareB.get(), &paramsB, "b_", accumulationKeyOf(paramsB)});
+    std::vector<Side> sides{{&t, &params, "", withModel(accumulationKeyOf(params), model)}};
+    if (compare) sides.push_back({t.compareB.get(), &paramsB, "b_", withModel(accumulationKeyOf(paramsB), model)});
     for (Side& side : sides) {
       const RenderTarget::Impl& st = *side.t;
       if (accumulate && samples > 1 && st.accumKey && *st.accumKey == side.key && st.accumSamples <= samples)
@@ -612,7 +703,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
       if (renders) {
         std::array<gpu::FrameUniforms, 2> uniforms{};
         for (size_t i = 0; i < sides.size(); ++i)
-          sides[i].keys = r.beginSample(*sides[i].t, *sides[i].params, k, options.interactive, uniforms[i]);
+          sides[i].keys = r.beginSample(*sides[i].t, *sides[i].params, k, options.interactive, model, uniforms[i]);
         // Side B takes A's G-buffer when its own would be the same image (the same objects,
         // lights, shadows and skin, equal G-buffer uniforms: camera, jitter, transmittance),
         // or one that differs only in transmittance: then A's G-buffer pass also writes B's
@@ -636,13 +727,13 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
           if (accumulate && k == 1 && st.firstSampleInLdr) r.accumulation.accumulate(rec, st, r.samplers(), 1);
           if (!side.keys.sceneReused) {
             if (i == 0)
-              mapsA = r.recordScene(rec, st, *side.params, uniforms[i], side.keys, options.interactive, nullptr,
+              mapsA = r.recordScene(rec, st, *side.params, uniforms[i], side.keys, options.interactive, model, nullptr,
                                     writeDiffuseB ? &t.compareB->diffuse : nullptr);
             else if (!shareGBuffer)
-              r.recordScene(rec, st, *side.params, uniforms[i], side.keys, options.interactive, &mapsA);
+              r.recordScene(rec, st, *side.params, uniforms[i], side.keys, options.interactive, model, &mapsA);
             // (before A's SSS blurs its diffuse in place)
             if (i == 0 && shareGBuffer) recordSceneCopy(rec, t, *t.compareB, !writeDiffuseB);
-            r.recordSss(rec, st, *side.params, k);
+            r.recordSss(rec, st, *side.params, k, model);
           }
           r.recordPost(rec, st, *side.params);
           if (accumulate && !deferFirst) r.accumulation.accumulate(rec, st, r.samplers(), k + 1);
@@ -657,7 +748,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
           const RenderParams& sp = *side.params;
           if (samples > 1) r.accumulation.resolve(rec, *side.t, r.samplers());
           else if (sp.post.aa == AntiAliasing::Fxaa && sp.debug.view == DebugView::Final)
-            r.fxaa.record(rec, *side.t, r.samplers(), r.antiAliasingRect(sp, *side.t));
+            r.fxaa.record(rec, *side.t, r.samplers(), r.antiAliasingRect(sp, *side.t, model));
         }
         rec.setPassPrefix("");
         if (compare) recordMerge(rec, t, *t.compareB, splitColumn(params.compare.split, t.extent.width));
@@ -695,5 +786,11 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
 std::string Renderer::deviceName() const { return impl_->ctx.properties().deviceName.data(); }
 std::string Renderer::deviceType() const { return vkx::Context::typeName(impl_->ctx.properties().deviceType); }
 uint64_t Renderer::validationMessageCount() const { return impl_->ctx.validationMessageCount(); }
+size_t Renderer::gpuModelCount() const { return impl_->models.size(); }
+uint64_t Renderer::gpuModelBytes() const {
+  uint64_t bytes = 0;
+  for (const auto& [key, entry] : impl_->models) bytes += entry.gpu.deviceBytes;
+  return bytes;
+}
 
 }  // namespace sss

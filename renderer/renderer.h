@@ -21,6 +21,8 @@
 namespace sss {
 
 // Device or driver failure (no suitable device, missing feature, out of memory, device lost).
+struct ModelData;  // scene/model.h
+
 class RendererError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -62,6 +64,12 @@ struct FrameOptions {
   // Interactive tier: transient frames (a drag). Cheaper where it does not show, and they
   // accumulate nothing (the next still starts afresh).
   bool interactive = false;
+  // The model drawn instead of the built-in head (an upload of the library; docs/models.md),
+  // with its materials (skin per material by params.scene.skin_materials) and
+  // params.scene.model_scale; null: the built-in head, whatever params.scene.model says. Its
+  // GPU copy is made on first use and kept while any owner of `model` is alive: the caller's
+  // cache decides how long (the server's ModelCache).
+  std::shared_ptr<const ModelData> model;
 };
 
 // One rendered frame. `rgba` (null without FrameOptions::readback) points into one of the
@@ -137,6 +145,10 @@ class Renderer {
   std::string deviceType() const;  // "discrete", "integrated", "virtual", "cpu", "other"
   // Validation messages seen since creation (warnings and errors); 0 when validation is off.
   uint64_t validationMessageCount() const;
+  // Uploaded models with a GPU copy, and the device bytes those copies hold (their owners
+  // alive as of the last render).
+  size_t gpuModelCount() const;
+  uint64_t gpuModelBytes() const;
 
   struct Impl;
 

@@ -52,11 +52,11 @@ glm::vec3 fitzpatrickTint(int type) {
   return srgbToLinear(kSkin[i]) / srgbToLinear(kSkin[1]);
 }
 
-ShadowProjection shadowProjection(glm::vec3 lightPos) {
-  float distance = std::max(glm::length(lightPos), kShadowCasterRadius * 1.05f);
-  float halfAngle = std::asin(std::min(kShadowCasterRadius / distance, 0.99f));
-  float nearPlane = std::max(distance - kShadowCasterRadius, 0.01f);
-  float farPlane = distance + kShadowCasterRadius;
+ShadowProjection shadowProjection(glm::vec3 lightPos, float casterRadius) {
+  float distance = std::max(glm::length(lightPos), casterRadius * 1.05f);
+  float halfAngle = std::asin(std::min(casterRadius / distance, 0.99f));
+  float nearPlane = std::max(distance - casterRadius, 0.01f);
+  float farPlane = distance + casterRadius;
   glm::vec3 up = std::abs(lightPos.y) > 0.95f * distance ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
   glm::mat4 view = glm::lookAt(lightPos, glm::vec3(0.0f), up);
   // Vulkan's clip depth is 0..1 (ZO): glm's default (OpenGL's -1..1) put the half of the range
@@ -87,7 +87,7 @@ float followSurfaceRejectPerMetre(const SssParams& sss) {
   return float(1.0 / (4.0 * reach));
 }
 
-gpu::FrameUniforms makeFrameUniforms(const RenderParams& p, float aspect, glm::vec2 jitterNdc) {
+gpu::FrameUniforms makeFrameUniforms(const RenderParams& p, float aspect, glm::vec2 jitterNdc, float casterRadius) {
   gpu::FrameUniforms u{};
   glm::vec3 eye = cameraPosition(p.camera);
   u.view = glm::lookAt(eye, toVec3(p.camera.target), glm::vec3(0, 1, 0));
@@ -100,7 +100,7 @@ gpu::FrameUniforms makeFrameUniforms(const RenderParams& p, float aspect, glm::v
   auto lights = rigLights(p);
   for (size_t i = 0; i < lights.size(); ++i) {
     glm::vec3 pos = toVec3(lights[i].position);
-    ShadowProjection shadow = shadowProjection(pos);
+    ShadowProjection shadow = shadowProjection(pos, casterRadius);
     u.lights[i].position = glm::vec4(pos, 1.0f);
     u.lights[i].color = glm::vec4(colorTemperatureToLinearRgb(lights[i].temperature) * float(lights[i].intensity),
                                   lights[i].shadow ? 1.0f : 0.0f);

@@ -40,13 +40,14 @@ glm::vec3 lightPosition(const LightParams& light, double time);
 glm::vec3 fitzpatrickTint(int type);
 
 // A light's shadow-map projection: perspective from the light towards the origin, just wide and
-// deep enough for the shadow casters' bounding sphere.
+// deep enough for the shadow casters' bounding sphere (`casterRadius` metres about the origin:
+// kShadowCasterRadius for the head, more for a larger uploaded model).
 struct ShadowProjection {
   glm::mat4 viewProj;
   float nearPlane;
   float farPlane;
 };
-ShadowProjection shadowProjection(glm::vec3 lightPosition);
+ShadowProjection shadowProjection(glm::vec3 lightPosition, float casterRadius = kShadowCasterRadius);
 
 // The lights of the rig in order (key, then `lights`), with their world positions at `time`.
 std::vector<PointLight> rigLights(const RenderParams& params);
@@ -54,7 +55,8 @@ std::vector<PointLight> rigLights(const RenderParams& params);
 // Everything but the asset-dependent specular-map scale (maps.z), which the renderer sets.
 // `jitterNdc` shifts the image by that much in normalised device coordinates (a sub-pixel
 // offset for the samples of a refined still).
-gpu::FrameUniforms makeFrameUniforms(const RenderParams& params, float aspect, glm::vec2 jitterNdc = glm::vec2(0.0f));
+gpu::FrameUniforms makeFrameUniforms(const RenderParams& params, float aspect, glm::vec2 jitterNdc = glm::vec2(0.0f),
+                                     float casterRadius = kShadowCasterRadius);
 
 // Profile millimetres per metre of thickness for transmittance (docs/pipeline.md, transmittance).
 float transmittanceMmPerMetre(const SssParams& sss);

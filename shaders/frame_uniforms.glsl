@@ -28,7 +28,12 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
 layout(push_constant, std140) uniform ObjectConstants {
   mat4 model;
   vec4 color;     // rgb albedo multiplier
-  vec4 material;  // x matte (1 = skin), y = 1 for the head (tint, maps, transmittance)
+  // x matte (1 = skin: SSS), y skin shading (tint, transmittance), z specular map in the normal
+  // map's alpha (the built-in head), w normal map
+  vec4 material;
+  // x normal-map scale, y roughness (< 0: the session's skin parameters; >= 0: a non-skin glTF
+  // material, GGX), z alpha cutoff (0: opaque), w metallic
+  vec4 surface;
 } object;
 
 #endif

@@ -4,7 +4,9 @@
 // point lights with PCF shadow maps plus a small ambient term. Diffuse and specular are kept
 // apart so that only diffuse light is scattered under the skin. On the head: tangent-space
 // normal map, specular map, and light transmitted through thin parts (Jimenez et al. 2010),
-// added to diffuse so that the SSS pass blurs it too.
+// added to diffuse so that the SSS pass blurs it too. On uploaded glTF models (docs/models.md):
+// base colour x factor, normal map x scale, alpha mask; skin materials as the head, others GGX
+// with their roughness and metallic.
 #include "frame_uniforms.glsl"
 #include "brdf.glsl"
 
@@ -135,7 +137,7 @@ mat3 cotangentFrame(vec3 N, vec3 p, vec2 uv) {
 
 // `diffuseB`: side B's diffuse (SIDE_B_DIFFUSE), summed in the same order as `diffuse` so that
 // it is bit for bit what B's own G-buffer would hold.
-void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool head, vec3 N, vec3 geomN,
+void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool skin, vec3 N, vec3 geomN,
                 float normalScale, vec3 V, vec3 albedo, inout vec3 diffuse, inout vec3 diffuseB, inout vec3 specular) {
   if (frame.lights[i].position.w < 0.5) return;
   vec3 L = normalize(frame.lights[i].position.xyz - inWorld);
@@ -150,40 +152,54 @@ void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool head
 #else
   bool anyTransmit = frame.transmit.x > 0.5;
 #endif
-  if (head && shadowed && anyTransmit) {
+  if (skin && shadowed && anyTransmit) {
     vec2 path = transmissionPath(i, depthMap, normalScale, geomN, L);
     if (frame.transmit.x > 0.5) diffuse += albedo * light * transmitted(path, frame.transmit.y);
 #ifdef SIDE_B_DIFFUSE
     if (frame.transmit.z > 0.5) diffuseB += albedo * light * transmitted(path, frame.transmit.w);
 #endif
   }
-  float roughness = frame.skin.x, f0 = frame.skin.z;
-  float spec = frame.skin.y > 1.5   ? specularKelemen(N, V, L, roughness, f0)
-               : frame.skin.y > 0.5 ? specularGgx(N, V, L, roughness, f0)
-                                    : specularBlinnPhong(N, V, L, roughness, f0);
+  // A non-skin glTF material (surface.y >= 0): GGX with its own roughness, f0 0.04 for a
+  // dielectric rising to 1 for a metal (its colour is applied to the sum in main).
+  float spec;
+  if (object.surface.y >= 0.0) {
+    spec = specularGgx(N, V, L, object.surface.y, mix(0.04, 1.0, object.surface.w));
+  } else {
+    float roughness = frame.skin.x, f0 = frame.skin.z;
+    spec = frame.skin.y > 1.5   ? specularKelemen(N, V, L, roughness, f0)
+           : frame.skin.y > 0.5 ? specularGgx(N, V, L, roughness, f0)
+                                : specularBlinnPhong(N, V, L, roughness, f0);
+  }
   specular += light * (spec * visibility);
 }
 
 void main() {
   float normalScale = (gl_FrontFacing ? 1.0 : -1.0) * inversesqrt(dot(inNormal, inNormal));
   vec3 geomN = inNormal * normalScale;  // flipped on back faces: the head scan is open at the neck
-  bool head = object.material.y > 0.5;
+  bool skin = object.material.y > 0.5;
+  bool normalMap = object.material.w > 0.5 && frame.maps.x > 0.0;
+  bool specularMap = object.material.z > 0.5 && frame.maps.y > 0.5;
   vec3 N = geomN;
   // Normal (rgb) and specular (a) maps in one fetch; uniform control flow (per draw / frame).
-  vec4 maps = head && (frame.maps.x > 0.0 || frame.maps.y > 0.5) ? texture(normalTex, inUv) : vec4(0.5, 0.5, 1.0, 1.0);
-  if (head && frame.maps.x > 0.0) {
+  vec4 maps = normalMap || specularMap ? texture(normalTex, inUv) : vec4(0.5, 0.5, 1.0, 1.0);
+  if (normalMap) {
     mat3 tbn = cotangentFrame(geomN, inWorld, inUv);
     vec3 n = maps.xyz * 2.0 - 1.0;
-    n.xy *= frame.maps.x;
+    n.xy *= frame.maps.x * object.surface.x;  // the session's strength times the material's scale
     N = normalize(tbn * vec3(n.xy, max(n.z, 1e-3)));
   }
   vec3 V = normalize(frame.cameraPos.xyz - inWorld);
 
-  vec3 tint = head ? frame.skinTint.rgb : vec3(1.0);
-  vec3 albedo = texture(albedoTex, inUv).rgb * object.color.rgb * tint;
-  float specularScale = frame.skin.w;
+  vec3 tint = skin ? frame.skinTint.rgb : vec3(1.0);
+  vec4 base = texture(albedoTex, inUv) * object.color;
+  float metallic = object.surface.w;
+  vec3 albedo = base.rgb * tint * (1.0 - metallic);
+  // Non-skin glTF materials: specular at full intensity, coloured by the base colour as metal.
+  bool ownSpecular = object.surface.y >= 0.0;
+  float specularScale = ownSpecular ? 1.0 : frame.skin.w;
+  vec3 specularTint = ownSpecular ? mix(vec3(1.0), base.rgb, metallic) : vec3(1.0);
   float ambientOcclusion = 1.0;
-  if (head && frame.maps.y > 0.5) {
+  if (specularMap) {
     // One grey channel: normalised to mean 1 it redistributes specular over the face; where it
     // is dark (creases, eyelids) it also occludes some of the ambient light.
     float s = maps.a * frame.maps.z;
@@ -194,14 +210,17 @@ void main() {
   vec3 diffuse = albedo * frame.ambient.rgb * ambientOcclusion;
   vec3 specular = vec3(0.0);
   vec3 diffuseB = diffuse;
-  shadeLight(0, shadowCompare0, shadowDepth0, head, N, geomN, normalScale, V, albedo, diffuse, diffuseB, specular);
-  shadeLight(1, shadowCompare1, shadowDepth1, head, N, geomN, normalScale, V, albedo, diffuse, diffuseB, specular);
-  shadeLight(2, shadowCompare2, shadowDepth2, head, N, geomN, normalScale, V, albedo, diffuse, diffuseB, specular);
+  shadeLight(0, shadowCompare0, shadowDepth0, skin, N, geomN, normalScale, V, albedo, diffuse, diffuseB, specular);
+  shadeLight(1, shadowCompare1, shadowDepth1, skin, N, geomN, normalScale, V, albedo, diffuse, diffuseB, specular);
+  shadeLight(2, shadowCompare2, shadowDepth2, skin, N, geomN, normalScale, V, albedo, diffuse, diffuseB, specular);
 
+  // alphaMode MASK (and BLEND, drawn as MASK): the depth pre-pass cut the same texels out
+  // (gbuffer_mask.frag), so what lies behind is the front-most surface here.
+  if (object.surface.z > 0.0 && base.a < object.surface.z) discard;
   float signedDepth = object.material.x > 0.5 ? inViewDepth : -inViewDepth;
   outDiffuse = vec4(diffuse, signedDepth);
 #ifdef SIDE_B_DIFFUSE
   outDiffuseB = vec4(diffuseB, signedDepth);
 #endif
-  outSpecular = vec4(specular * specularScale, 1.0);
+  outSpecular = vec4(specular * specularScale * specularTint, 1.0);
 }

@@ -47,7 +47,7 @@ file(GLOB SSS_RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/
 if(SSS_RENDER_TESTS)
   add_executable(render_tests ${SSS_RENDER_TESTS})
   # sss_converge_metrics: anti_aliasing_test measures the outline as sss-converge does.
-  target_link_libraries(render_tests PRIVATE sss_renderer sss_converge_metrics GTest::gtest_main PkgConfig::STB)
+  target_link_libraries(render_tests PRIVATE sss_renderer sss_converge_metrics sss_test_glb GTest::gtest_main PkgConfig::STB)
   target_compile_definitions(render_tests PRIVATE SSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   sss_add_gtests(render_tests render 600)
 endif()

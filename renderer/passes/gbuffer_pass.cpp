@@ -1,6 +1,7 @@
 // G-buffer pass (see gbuffer_pass.h).
 #include "passes/gbuffer_pass.h"
 
+#include <algorithm>
 #include <array>
 
 #include "scene/mesh.h"
@@ -35,6 +36,18 @@ vk::raii::Pipeline makeDepthPipeline(const vk::raii::Device& device, const vk::r
   vkx::SpecConstants spec;
   spec.add(int32_t(1));
   return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", "")).vertexSpec(spec).depthFormat(fmt::kDepth).build(layout);
+}
+
+// Depth for alpha-masked materials: the full vertex stage (the fragment stage needs the uv) and
+// gbuffer_mask.frag, which cuts out the texels under the material's cutoff. Made on first use:
+// the built-in head has no masked material.
+vk::raii::Pipeline makeMaskDepthPipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout) {
+  vkx::SpecConstants spec;
+  spec.add(int32_t(0));
+  return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", "gbuffer_mask.frag"))
+      .vertexSpec(spec)
+      .depthFormat(fmt::kDepth)
+      .build(layout);
 }
 
 // `interactive`: the quality tier of frames shown while the view moves (gbuffer.frag's
@@ -96,7 +109,20 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
     vk::WriteDescriptorSet writes[] = {vkx::uniformBufferWrite(0, ubo)};
     cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
   }
-  for (const auto& draw : draws) drawMesh(draw);
+  auto masked = [](const Draw& draw) { return draw.constants.surface.z > 0.0f; };
+  for (const auto& draw : draws)
+    if (!masked(draw)) drawMesh(draw);
+  if (std::any_of(draws.begin(), draws.end(), masked)) {
+    if (!*maskDepthPipeline_) maskDepthPipeline_ = makeMaskDepthPipeline(device_, layout_);
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *maskDepthPipeline_);
+    for (const auto& draw : draws) {
+      if (!masked(draw)) continue;
+      vk::DescriptorImageInfo albedo = sampled(samplers.texture, *draw.albedo);
+      vk::WriteDescriptorSet writes[] = {vkx::uniformBufferWrite(0, ubo), vkx::sampledImageWrite(1, albedo)};
+      cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
+      drawMesh(draw);
+    }
+  }
   cmd.endRendering();
   rec.endPass("depth_prepass");
 

@@ -21,7 +21,7 @@ class GBufferPass {
   struct Draw {
     const GpuMesh* mesh;
     gpu::ObjectConstants constants;
-    const vkx::Image* albedo;
+    const vkx::Image* albedo;     // rgb base colour (sRGB), a coverage (constants.surface.z: cutoff)
     const vkx::Image* normalMap;  // rgb tangent-space normal, a specular intensity
   };
   // `shadowMaps` holds one image per light slot, in SHADER_READ_ONLY layout (a 1x1 stand-in
@@ -41,6 +41,7 @@ class GBufferPass {
   vk::raii::Pipeline depthPipeline_;
   vk::raii::Pipeline pipeline_;
   vk::raii::Pipeline interactivePipeline_;
+  vk::raii::Pipeline maskDepthPipeline_{nullptr};
   vk::raii::Pipeline sideBPipeline_{nullptr};
   vk::raii::Pipeline interactiveSideBPipeline_{nullptr};
 };

@@ -18,13 +18,24 @@ class ShadowPass {
   struct Caster {
     const GpuMesh* mesh;
     glm::mat4 model;
+    // Alpha-masked materials: texels of `coverage` (base colour, SHADER_READ_ONLY) whose alpha
+    // times `alphaFactor` is under `cutoff` cast no shadow. Null: opaque.
+    const vkx::Image* coverage = nullptr;
+    float cutoff = 0.0f;
+    float alphaFactor = 1.0f;
   };
+  // `textureSampler` samples the masked casters' coverage.
   void record(FrameRecorder& rec, vkx::Image& map, const glm::mat4& viewProj, std::span<const Caster> casters,
-              std::string name) const;
+              std::string name, vk::Sampler textureSampler = {});
 
  private:
+  const vk::raii::Device& device_;
   vk::raii::PipelineLayout layout_;
   vk::raii::Pipeline pipeline_;
+  // Masked casters (made on first use: the built-in head has none).
+  vk::raii::DescriptorSetLayout maskSetLayout_;
+  vk::raii::PipelineLayout maskLayout_;
+  vk::raii::Pipeline maskPipeline_{nullptr};
 };
 
 }  // namespace sss

@@ -1,7 +1,8 @@
 // sss-render: renders one frame of the head offline (headless Vulkan) to PNG or JPEG.
 //
 //   sss-render [--params FILE|-] [--set KEY=VALUE]... [--width W] [--height H] [--quality Q]
-//              [--samples N] [--device D] [--assets DIR] [--print-params] -o out.png|out.jpg
+//              [--samples N] [--model FILE.glb] [--device D] [--assets DIR] [--print-params]
+//              -o out.png|out.jpg
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -17,17 +18,21 @@
 #include "params.h"
 #include "renderer.h"
 #include "scene/assets.h"
+#include "scene/model.h"
+#include "scene/model_import.h"
 
 namespace {
 
 constexpr const char* kUsage =
     "usage: sss-render [--params FILE|-] [--set KEY=VALUE]... [--width W] [--height H]\n"
-    "                  [--quality Q] [--samples N] [--device INDEX|NAME] [--assets DIR]\n"
-    "                  [--print-params] -o OUT.png|OUT.jpg\n"
+    "                  [--quality Q] [--samples N] [--model FILE] [--device INDEX|NAME]\n"
+    "                  [--assets DIR] [--print-params] -o OUT.png|OUT.jpg\n"
     "  --params FILE  JSON parameter patch (- reads standard input)\n"
     "  --set K=V      dotted parameter path, e.g. --set sss.mode=six_gaussian --set light.position=[0,1,2]\n"
     "  --width/--height  16..4096 (default 1280x720); --quality  JPEG quality 1..100 (default 90)\n"
     "  --samples N    accumulate N jittered samples, 1..64 (default 1: one anti-aliased frame)\n"
+    "  --model FILE   draw this .glb (or self-contained .gltf) instead of the built-in head, checked\n"
+    "                 and limited as sssd checks an upload (docs/models.md); scene.* applies to it\n"
     "  --print-params print the effective parameters as JSON and exit\n";
 
 int fail(const std::string& message) {
@@ -59,7 +64,7 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
-  std::string paramsFile, output, device, assets;
+  std::string paramsFile, output, device, assets, modelFile;
   std::vector<std::string> sets;
   int width = 1280, height = 720, quality = 90;
   uint32_t samples = 1;
@@ -78,7 +83,8 @@ int main(int argc, char** argv) {
     } else if (a == "--print-params") {
       printParams = true;
     } else if (a == "--params" || a == "--set" || a == "--width" || a == "--height" || a == "--quality" ||
-               a == "--samples" || a == "--device" || a == "--assets" || a == "-o" || a == "--output") {
+               a == "--samples" || a == "--device" || a == "--assets" || a == "--model" || a == "-o" ||
+               a == "--output") {
       const std::string* v = value(a.c_str());
       if (!v) return fail(a + " needs a value\n" + kUsage);
       if (a == "--params") paramsFile = *v;
@@ -87,6 +93,7 @@ int main(int argc, char** argv) {
       else if (a == "--height" && !parseSize(*v, "--height", height, error)) return fail(error);
       else if (a == "--device") device = *v;
       else if (a == "--assets") assets = *v;
+      else if (a == "--model") modelFile = *v;
       else if (a == "-o" || a == "--output") output = *v;
       else if (a == "--quality") {
         char* end = nullptr;
@@ -134,6 +141,18 @@ int main(int argc, char** argv) {
   if (!png && !endsWith(output, ".jpg") && !endsWith(output, ".jpeg"))
     return fail("-o " + output + ": the file name must end in .png, .jpg or .jpeg");
 
+  std::shared_ptr<const sss::ModelData> model;
+  if (!modelFile.empty()) {
+    std::ifstream in(modelFile, std::ios::binary);
+    if (!in) return fail("--model: cannot read " + modelFile);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    try {
+      model = std::make_shared<const sss::ModelData>(sss::importModel(bytes, modelFile, sss::ImportLimits{}));
+    } catch (const std::exception& e) {
+      return fail("--model " + modelFile + ": " + e.what());
+    }
+    for (const auto& warning : model->warnings) std::cerr << "sss-render: --model " << modelFile << ": " << warning << "\n";
+  }
   try {
     sss::RendererConfig config;
     if (!assets.empty()) config.assetDir = assets;
@@ -142,6 +161,7 @@ int main(int argc, char** argv) {
     auto target = renderer->createTarget(width, height);
     sss::FrameOptions options;
     options.samples = samples;
+    options.model = model;
     sss::Frame frame = renderer->render(*target, params, options);
     auto bytes = png ? sss::encodePng(frame.rgba, frame.width, frame.height)
                      : sss::encodeJpeg(frame.rgba, frame.width, frame.height, quality);
