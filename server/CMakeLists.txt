@@ -22,6 +22,7 @@ add_library(sss_server_core STATIC
   listener.cpp
   log.cpp
   metrics.cpp
+  model_cache.cpp
   model_import_service.cpp
   model_library.cpp
   model_routes.cpp

@@ -22,6 +22,7 @@
 #include "fault_injection.h"
 #include "listener.h"
 #include "log.h"
+#include "model_cache.h"
 #include "scene/assets.h"
 #include "server_context.h"
 #include "tls_context.h"
@@ -111,6 +112,9 @@ int main(int argc, char** argv) {
   std::string deviceLostWhat;
   std::atomic<bool> deviceWasLost{false};
 
+  // Imported models for the renderer (model_cache.h); made once the library is open, and
+  // outliving the render service, whose thread calls it.
+  std::unique_ptr<ModelCache> modelCache;
   std::unique_ptr<RenderService> render;
   try {
     RenderService::Config rc;
@@ -118,6 +122,10 @@ int main(int argc, char** argv) {
     rc.renderer.device = opts.device;
     rc.encodeThreads = opts.encodeThreads;
     rc.maxQueuedOneShot = opts.httpQueue;
+    rc.resolveModel = [&modelCache](const std::string& idOrName) -> std::shared_ptr<const ModelData> {
+      if (!modelCache || idOrName == kDefaultModel) return nullptr;
+      return modelCache->get(idOrName);
+    };
     rc.onDeviceLost = [&](std::string what) {
       {
         std::lock_guard lock(deviceLostMutex);
@@ -149,7 +157,10 @@ int main(int argc, char** argv) {
     std::cerr << "sssd: cannot open the model library: " << e.what() << "\n";
     return 1;
   }
-  ModelImportService imports(*models);
+  modelCache = std::make_unique<ModelCache>(*models, opts.modelCacheBytes);
+  ModelImportService imports(*models, [&modelCache](const std::string& id, std::shared_ptr<const ModelData> model) {
+    modelCache->put(id, std::move(model));
+  });
 
   ConnectionLimiter connections(opts.maxConnectionsPerIp);
   ServerContext ctx{opts, metrics, registry, *render, {}, {}};
@@ -179,9 +190,17 @@ int main(int argc, char** argv) {
                           render->validationMessages()};
   };
   ctx.http.metricsText = [&] {
-    return metrics.prometheusText(
-        {render->validationMessages(), static_cast<int64_t>(render->queueDepth()),
-         static_cast<int64_t>(connections.total()), render->renderTargetBytes()});
+    MetricsExtras extras{render->validationMessages(), static_cast<int64_t>(render->queueDepth()),
+                         static_cast<int64_t>(connections.total()), render->renderTargetBytes()};
+    const ModelCache::Stats cache = modelCache->stats();
+    extras.modelCacheModels = cache.models;
+    extras.modelCacheBytes = cache.bytes;
+    extras.modelCachePinned = cache.pinned;
+    extras.modelCacheHits = cache.hits;
+    extras.modelCacheMisses = cache.misses;
+    extras.modelCacheEvictions = cache.evictions;
+    extras.modelGpuBytes = render->modelGpuBytes();
+    return metrics.prometheusText(extras);
   };
   ctx.protocol.minSize = Renderer::kMinSize;
   ctx.protocol.maxWidth = opts.maxWidth;

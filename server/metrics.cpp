@@ -147,6 +147,21 @@ std::string Metrics::prometheusText(const MetricsExtras& extras) const {
   writeScalar(out, "sssd_render_target_bytes", "gauge",
               "Device memory held by the render targets of all clients (images and buffers).",
               u(extras.renderTargetBytes));
+  writeScalar(out, "sssd_model_cache_models", "gauge", "Uploaded models imported and held in the model cache.",
+              u(extras.modelCacheModels));
+  writeScalar(out, "sssd_model_cache_bytes", "gauge",
+              "CPU bytes of the cached models (vertices, indices, decoded textures; bound: --model-cache-bytes).",
+              u(extras.modelCacheBytes));
+  writeScalar(out, "sssd_model_cache_pinned", "gauge", "Cached models some session is showing (never evicted).",
+              u(extras.modelCachePinned));
+  writeScalar(out, "sssd_model_cache_hits_total", "counter", "Model lookups the cache answered.",
+              u(extras.modelCacheHits));
+  writeScalar(out, "sssd_model_cache_misses_total", "counter",
+              "Model lookups that imported the model from the models folder.", u(extras.modelCacheMisses));
+  writeScalar(out, "sssd_model_cache_evictions_total", "counter", "Models evicted from the cache (least recently used).",
+              u(extras.modelCacheEvictions));
+  writeScalar(out, "sssd_model_gpu_bytes", "gauge", "Device memory of the uploaded models' GPU copies.",
+              u(extras.modelGpuBytes));
   writeScalar(out, "sssd_render_errors_total", "counter", "Renders that failed.",
               u(renderErrors.value()));
   writeScalar(out, "sssd_protocol_errors_total", "counter",

@@ -56,6 +56,10 @@ struct MetricsExtras {
   int64_t renderQueueDepth = 0;
   int64_t openConnections = 0;
   uint64_t renderTargetBytes = 0;
+  // The model cache (model_cache.h) and the renderer's GPU copies of its models.
+  uint64_t modelCacheModels = 0, modelCacheBytes = 0, modelCachePinned = 0;
+  uint64_t modelCacheHits = 0, modelCacheMisses = 0, modelCacheEvictions = 0;
+  uint64_t modelGpuBytes = 0;
 };
 
 class Metrics {

@@ -2,7 +2,9 @@
 
 namespace sss::server {
 
-ModelImportService::ModelImportService(ModelLibrary& library) : library_(library), thread_([this] { run(); }) {}
+ModelImportService::ModelImportService(ModelLibrary& library,
+                                       std::function<void(const std::string&, std::shared_ptr<const ModelData>)> imported)
+    : library_(library), imported_(std::move(imported)), thread_([this] { run(); }) {}
 
 ModelImportService::~ModelImportService() { stop(); }
 
@@ -44,6 +46,10 @@ void ModelImportService::run() {
     Result result = ModelError{500, "import_failed", "the import failed unexpectedly", ""};
     try {
       result = library_.add(job.bytes, job.name);
+      if (auto* added = std::get_if<ModelLibrary::Added>(&result); added && added->data) {
+        if (imported_) imported_(added->model.id, std::move(added->data));
+        added->data.reset();
+      }
     } catch (const std::exception& e) {
       result = ModelError{500, "import_failed", std::string("the import failed: ") + e.what(), ""};
     }

@@ -22,7 +22,10 @@ class ModelImportService {
   // Called once on the worker thread: post to your own executor.
   using Callback = std::function<void(Result)>;
 
-  explicit ModelImportService(ModelLibrary& library);
+  // `imported` (optional) is given each newly stored model's import, on the worker thread
+  // (the model cache keeps it, so the first frame of an upload imports nothing again).
+  explicit ModelImportService(ModelLibrary& library,
+                              std::function<void(const std::string& id, std::shared_ptr<const ModelData>)> imported = {});
   ~ModelImportService();  // finishes the running import, then joins
   ModelImportService(const ModelImportService&) = delete;
   ModelImportService& operator=(const ModelImportService&) = delete;
@@ -41,6 +44,7 @@ class ModelImportService {
   void run();
 
   ModelLibrary& library_;
+  std::function<void(const std::string&, std::shared_ptr<const ModelData>)> imported_;
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::optional<Job> job_;

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <ctime>
 #include <fstream>
@@ -339,7 +340,7 @@ std::variant<ModelLibrary::Added, ModelError> ModelLibrary::add(std::string_view
     return ModelError{507, "storage_failed", "the model could not be stored: " + err, ""};
   }
   uploads_[id] = summary;
-  return Added{summary, true};
+  return Added{summary, true, std::make_shared<const ModelData>(std::move(model))};
 }
 
 std::optional<ModelError> ModelLibrary::remove(std::string_view id) {
@@ -382,6 +383,31 @@ std::optional<ParamError> checkSceneModel(ModelLibrary* library, const json& pat
   return ParamError{"unknown_model", "scene.model",
                     "scene.model: no model '" + toValidUtf8(merged.scene.model) +
                         "' in the library (GET /api/models lists the ids and names)"};
+}
+
+double framingDistance(double radius, double headRadius, double fovyDegrees) {
+  const CameraParams defaults;
+  const double fovRatio = std::tan(defaults.fovy * M_PI / 360.0) / std::tan(fovyDegrees * M_PI / 360.0);
+  const double d = defaults.distance * (radius / std::max(headRadius, 1e-6)) * fovRatio;
+  return std::clamp(d, 0.05, 5.0);  // the schema's camera.distance range
+}
+
+void frameSceneModel(ModelLibrary* library, const json& patch, const RenderParams& before, RenderParams& merged) {
+  if (library == nullptr || !patch.is_object() || merged.scene.model == before.scene.model) return;
+  const auto scene = patch.find("scene");
+  if (scene == patch.end() || !scene->is_object() || !scene->contains("model")) return;
+  const auto model = library->find(merged.scene.model);
+  const auto head = library->find(kBuiltinModelId);
+  if (!model || !head) return;
+  if (!scene->contains("model_scale")) merged.scene.modelScale = std::clamp(model->suggestedScale, 0.0001, 10000.0);
+  if (patch.contains("camera")) return;
+  auto radius = [](const ModelSummary& s) {
+    double sum = 0.0;
+    for (int i = 0; i < 3; ++i) sum += (s.boundsMax[i] - s.boundsMin[i]) * (s.boundsMax[i] - s.boundsMin[i]);
+    return 0.5 * std::sqrt(sum);
+  };
+  merged.camera.target = {0.0, 0.0, 0.0};
+  merged.camera.distance = framingDistance(radius(*model) * merged.scene.modelScale, radius(*head), merged.camera.fovy);
 }
 
 }  // namespace sss::server

@@ -94,6 +94,7 @@ class ModelLibrary {
   struct Added {
     ModelSummary model;
     bool created = false;  // false: these bytes were already stored
+    std::shared_ptr<const ModelData> data;  // the import (created only), for the model cache
   };
   // Validates in full, then stores. Runs the whole import: call it off the I/O threads.
   std::variant<Added, ModelError> add(std::string_view bytes, const std::string& name);
@@ -128,5 +129,16 @@ class ModelLibrary {
 // scene.model, it must name a model of the library; the error names params.scene.model.
 std::optional<ParamError> checkSceneModel(ModelLibrary* library, const nlohmann::json& patch,
                                           const RenderParams& merged);
+
+// Framing on a model change (docs/models.md "Scale and framing"): when `patch` changes
+// scene.model from `before`'s, scene.model_scale becomes the model's suggested scale unless the
+// patch sets it, and the camera looks at the origin (where the renderer centres every model)
+// from the distance at which the default camera frames the built-in head, scaled by the
+// model's bounding radius (and the field of view), unless the patch sets the camera.
+void frameSceneModel(ModelLibrary* library, const nlohmann::json& patch, const RenderParams& before,
+                     RenderParams& merged);
+// The camera distance that frames a model of this bounding radius (metres, scale applied) as
+// the default camera frames the built-in head (`headRadius`), at a vertical fov in degrees.
+double framingDistance(double radius, double headRadius, double fovyDegrees);
 
 }  // namespace sss::server

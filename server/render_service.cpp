@@ -18,6 +18,7 @@ RenderService::RenderService(const Config& config, Metrics& metrics) : metrics_(
   encoder_ = std::make_unique<FrameEncoder>(config.encodeThreads);
   maxQueuedOneShot_ = config.maxQueuedOneShot;
   onDeviceLost_ = config.onDeviceLost;
+  resolveModel_ = config.resolveModel;
   // Shared: the render thread may still be inside set_value() when get() returns here.
   auto ready = std::make_shared<std::promise<void>>();
   auto readyFuture = ready->get_future();
@@ -145,7 +146,7 @@ void RenderService::renderLoop(const RendererConfig& config, std::promise<void>&
       if (!job && release.empty() && stopping_ && scheduler_.idle() && encoding_.empty()) break;
     }
     retired.clear();  // here, on the render thread, where targets may be destroyed
-    for (ClientId key : release) targets_.erase(key);
+    for (ClientId key : release) targets_.erase(key), models_.erase(key);
     if (!release.empty()) updateTargetBytes();
     if (job) renderOne(job->first, std::move(job->second));
   }
@@ -158,6 +159,7 @@ void RenderService::renderLoop(const RendererConfig& config, std::promise<void>&
   }
   retired.clear();
   targets_.clear();
+  models_.clear();
   validationMessages_ = renderer_->validationMessageCount();
   renderer_.reset();
 }
@@ -193,12 +195,20 @@ void RenderService::renderOne(ClientId key, Pending job) {
       target = renderer_->createTarget(req.width, req.height);
     }
     const auto start = Clock::now();
+    // The client's model: looked up (and imported, on a cache miss) here on the render thread,
+    // and held until its next frame names another.
+    if (resolveModel_) {
+      auto& held = models_[key];
+      held = resolveModel_(req.params.scene.model);
+      options.model = held;
+    }
     faults::beforeRender();
     frame = renderer_->render(*target, req.params, options);
     job.renderMs += msSince(start);
     result.renderMs = job.renderMs;
   } catch (const std::exception& e) {
     targets_.erase(key);
+    models_.erase(key);
     validationMessages_ = renderer_->validationMessageCount();
     metrics_.renderErrors.inc();
     log(LogLevel::Error, "render failed (", req.width, "x", req.height, "): ", e.what());
@@ -277,6 +287,7 @@ void RenderService::updateTargetBytes() {
   uint64_t bytes = 0;
   for (const auto& [id, t] : targets_) bytes += t ? t->deviceMemoryBytes() : 0;
   targetBytes_ = bytes;
+  modelGpuBytes_ = renderer_->gpuModelBytes();
 }
 
 void RenderService::finished(ClientId key) {

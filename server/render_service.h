@@ -60,6 +60,9 @@ class RenderService {
     // Called once, on the render thread, when the device is lost; every later render fails
     // with device_lost at once (sssd exits: see main.cpp).
     std::function<void(std::string)> onDeviceLost;
+    // The model params.scene.model names (model_cache.h): null for the built-in head; throws
+    // naming the model when there is none. Called on the render thread. Unset: the head always.
+    std::function<std::shared_ptr<const ModelData>(const std::string& idOrName)> resolveModel;
   };
 
   // Starts the render thread and creates the Renderer on it; rethrows its AssetError or
@@ -94,6 +97,8 @@ class RenderService {
   uint64_t validationMessages() const { return validationMessages_.load(); }
   // Device memory of every client's render target (updated by the render thread).
   uint64_t renderTargetBytes() const { return targetBytes_.load(); }
+  // Device memory of the renderer's copies of uploaded models (updated by the render thread).
+  uint64_t modelGpuBytes() const { return modelGpuBytes_.load(); }
 
  private:
   struct Pending {
@@ -130,6 +135,11 @@ class RenderService {
   std::string deviceName_;
   std::atomic<uint64_t> validationMessages_{0};
   std::atomic<uint64_t> targetBytes_{0};
+  std::atomic<uint64_t> modelGpuBytes_{0};
+  std::function<std::shared_ptr<const ModelData>(const std::string&)> resolveModel_;
+  // Render thread: each client's current model, held between its frames so that the cache
+  // never evicts a model someone is looking at (released with the client's target).
+  std::unordered_map<ClientId, std::shared_ptr<const ModelData>> models_;
   std::atomic<uint64_t> nextId_{1};
 
   mutable std::mutex mutex_;

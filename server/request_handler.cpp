@@ -172,6 +172,7 @@ std::variant<RenderRequest, ParamError> parseRenderBody(std::string_view body,
     if (!p->is_object()) return perr("wrong_type", "params", "'params' must be an object");
     if (auto e = applyPatch(r.params, *p)) return prefixField(*e, "params");
     if (auto e = checkSceneModel(env.models, *p, r.params)) return prefixField(*e, "params");
+    frameSceneModel(env.models, *p, RenderParams{}, r.params);
   }
   if (auto e = readSize(j, "width", env.minSize, env.maxWidth, r.width)) return *e;
   if (auto e = readSize(j, "height", env.minSize, env.maxHeight, r.height)) return *e;

@@ -91,7 +91,8 @@ std::string serverUsage() {
          "  --models-quota N       bytes the models folder may hold, else 507 (default 1073741824)\n"
          "  --max-model-triangles N  triangles of one model (default 2000000)\n"
          "  --max-texture-size N   pixels per side of one texture (default 4096)\n"
-         "  --max-texture-bytes N  decoded RGBA8 bytes of one model's textures (default 268435456)\n";
+         "  --max-texture-bytes N  decoded RGBA8 bytes of one model's textures (default 268435456)\n"
+         "  --model-cache-bytes N  memory for imported models not on screen (default 1073741824)\n";
 }
 
 OptionsResult parseServerOptions(const std::vector<std::string>& args) {
@@ -226,6 +227,7 @@ OptionsResult parseServerOptions(const std::vector<std::string>& args) {
       {"--max-model-triangles", sizeOpt(o.maxModelTriangles, 1, 100'000'000)},
       {"--max-texture-size", sizeOpt(o.maxTextureSize, 16, 16384)},
       {"--max-texture-bytes", sizeOpt(o.maxTextureBytes, 1ull << 20, 16ull << 30)},
+      {"--model-cache-bytes", sizeOpt(o.modelCacheBytes, 0, 1ull << 50)},
       {"--http-queue", unsignedOpt(o.httpQueue, 1, 1024)},
       {"--ws-send-buffer", unsignedOpt(o.wsSendBuffer, 0, 64u << 20)},
       {"--io-threads", unsignedOpt(o.ioThreads, 1, 64)},

@@ -73,6 +73,7 @@ struct ServerOptions {
   size_t maxModelBytes = 64u << 20;          // POST /api/models body
   uint64_t modelsQuota = 1ull << 30;         // bytes the models folder may hold
   uint64_t maxModelTriangles = 2'000'000;
+  uint64_t modelCacheBytes = 1ull << 30;  // imported models kept beyond those on screen
   uint32_t maxTextureSize = 4096;            // pixels per side of one texture
   uint64_t maxTextureBytes = 256ull << 20;   // decoded RGBA8 of one model's textures
 };

@@ -111,6 +111,7 @@ void WebSocketSession::handleText(std::string_view text) {
             RenderParams next = params_;
             if (auto e = applyPatch(next, m.patch)) return reject(m.seq, prefixField(*e, "params"));
             if (auto e = checkSceneModel(ctx_.http.models, m.patch, next)) return reject(m.seq, prefixField(*e, "params"));
+            frameSceneModel(ctx_.http.models, m.patch, params_, next);
             params_ = std::move(next);
             lastSeq_ = m.seq;
             noteInteraction();

@@ -156,7 +156,17 @@ test("a list of records (the lights) survives the URL hash and is validated", as
 });
 
 test("model library helpers: upload names, the skin list, the server's error words; scene.model bounds", async () => {
-  const { modelNameOf, parseSkinList, serverError } = await import(join(src, "model_library.js"));
+  const { modelNameOf, parseSkinList, serverError, framingOf } = await import(join(src, "model_library.js"));
+  // Framing (docs/models.md): the head frames as the defaults; a model twice its radius at its
+  // suggested scale sits twice as far; a wider fov comes closer; the schema's range holds.
+  const head = { bounds: { min: [-0.1, -0.12, -0.1], max: [0.1, 0.12, 0.1] }, suggested_scale: 1 };
+  assert.deepEqual(framingOf(head, head), { scale: 1, target: [0, 0, 0], distance: 0.55 });
+  const cm = { bounds: { min: [-20, -24, -20], max: [20, 24, 20] }, suggested_scale: 0.01 };
+  const f = framingOf(cm, head);
+  assert.equal(f.scale, 0.01);
+  assert.ok(Math.abs(f.distance - 1.1) < 1e-12, `distance ${f.distance}`);
+  assert.ok(framingOf(head, head, 60).distance < 0.55 * 0.5);
+  assert.equal(framingOf({ bounds: { min: [-50, 0, 0], max: [50, 0, 0] }, suggested_scale: 1 }, head).distance, 5);
   assert.equal(modelNameOf("C:\\scans\\my head.GLB"), "my head");
   assert.equal(modelNameOf("/tmp/face.gltf"), "face");
   assert.equal(modelNameOf(".glb"), "upload");

@@ -7,7 +7,7 @@ import { mkdtempSync, readdirSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 import { after, before, describe } from "node:test";
-import { Sssd, browserTest, launchBrowser, openPage, settled } from "./harness.mjs";
+import { Sssd, browserTest, diff, grab, launchBrowser, openPage, settled } from "./harness.mjs";
 
 let server;
 let browser;
@@ -106,6 +106,7 @@ describe("model library in Chromium", { concurrency: false }, () => {
     assert.match(await page.textContent(".model-info"), /17,684 triangles/);
     assert.ok(await page.locator('[data-param="scene.skin_materials"] input').count(), "no skin-materials field");
 
+    const headPicture = await grab(page);
     // Drop a model: the progress bar shows, the upload lands, the view switches to it.
     const glb = cardGlb();
     await dropFile(page, "my card.glb", glb);
@@ -128,6 +129,17 @@ describe("model library in Chromium", { concurrency: false }, () => {
     const sent = await page.evaluate(() => window.__sent.map((s) => s.msg).filter((m) => m.type === "params"));
     assert.ok(sent.some((m) => m.params?.scene?.model === id), "scene.model was not sent");
     assert.match(await page.textContent(".model-info"), /2 triangles · 1 material\(s\) · skin by default: Face/);
+    // Framed as sssd frames a model change (docs/models.md): the camera at the origin, the
+    // distance scaled by the bounding radii, sent whole with the model; the picture is the card.
+    const head = listing.models.find((m) => m.source === "builtin");
+    const radius = (m) => 0.5 * Math.sqrt([0, 1, 2].reduce((n, i) => n + (m.bounds.max[i] - m.bounds.min[i]) ** 2, 0));
+    const camera = await page.evaluate(() => window.sss.state.camera);
+    assert.deepEqual(camera.target, [0, 0, 0]);
+    // (the store keeps the schema's precision: 5 decimals)
+    assert.ok(Math.abs(camera.distance - (0.55 * radius(stored)) / radius(head)) < 1e-5, `distance ${camera.distance}`);
+    assert.ok(sent.some((m) => m.params?.scene?.model === id && m.params?.camera?.distance === camera.distance));
+    const cardPicture = await grab(page);
+    assert.ok(diff(headPicture, cardPicture).mean > 5, "the view still shows the head");
 
     // Skin materials from the panel go into the state.
     await page.fill('[data-param="scene.skin_materials"] input', "Face, Ears");

@@ -10,6 +10,22 @@ import { authHeaders } from "./auth.js";
 const SKIN_ALL = "*";
 
 /** The name sent as ?name=: the file's name without its extension. */
+/** The scale and camera that frame `model` (a GET api/models entry) as the default camera
+ *  frames the built-in head `head`: its suggested scale, the origin (the renderer centres every
+ *  model there), and the default distance times the ratio of the bounding radii, corrected for
+ *  the field of view. The same rule as sssd's for a patch without them (docs/models.md). */
+export function framingOf(model, head, fovyDegrees = 30, defaultDistance = 0.55) {
+  const radius = (m) => {
+    let sum = 0;
+    for (let i = 0; i < 3; i++) sum += (m.bounds.max[i] - m.bounds.min[i]) * (m.bounds.max[i] - m.bounds.min[i]);
+    return 0.5 * Math.sqrt(sum);
+  };
+  const scale = model.suggested_scale ?? 1;
+  const fovRatio = Math.tan((30 * Math.PI) / 360) / Math.tan((fovyDegrees * Math.PI) / 360);
+  const d = defaultDistance * ((radius(model) * scale) / Math.max(radius(head), 1e-6)) * fovRatio;
+  return { scale, target: [0, 0, 0], distance: Math.min(5, Math.max(0.05, d)) };
+}
+
 export function modelNameOf(fileName) {
   const base = String(fileName).replace(/^.*[\\/]/, "").replace(/\.(glb|gltf)$/i, "");
   return base.trim() || "upload";
@@ -160,7 +176,7 @@ export class ModelLibrary {
       this.progress.dataset.state = "done";
       this.progress.hidden = true;
       await this.refresh();
-      this.store.set(["scene", "model"], model.id, { source: "models" });
+      this.#select(model.id, "models");
       const scale = model.suggested_scale !== 1 ? `; suggested scale ${model.suggested_scale}` : "";
       this.toast.show(`${status === 201 ? "Uploaded" : "Already in the library:"} ${model.name} (${model.triangles} triangles${scale})`);
       return model;
@@ -172,6 +188,19 @@ export class ModelLibrary {
     } finally {
       this.uploading = false;
     }
+  }
+
+  /** Shows model `id` framed as sssd frames a model change (framingOf), in one update: the
+   *  camera goes to the server whole, so the panel and the server agree on it. */
+  #select(id, source) {
+    const m = this.models.find((x) => x.id === id || x.name === id);
+    const head = this.models.find((x) => x.source === "builtin");
+    if (!m?.bounds || !head?.bounds) return this.store.set(["scene", "model"], id, { source });
+    const f = framingOf(m, head, this.store.get(["camera", "fovy"]), this.store.defaults.camera.distance);
+    this.store.update(
+      { scene: { model: m.id, model_scale: f.scale }, camera: { target: f.target, distance: f.distance } },
+      { source },
+    );
   }
 
   #hideProgressIf(state) {
@@ -187,7 +216,7 @@ export class ModelLibrary {
     this.menu?.destroy();
     const c = this.folder.add(this.menuModel, "model", options).name("Model");
     c.domElement.dataset.param = "scene.model";
-    c.onChange((id) => this.store.set(["scene", "model"], id, { source: "panel" }));
+    c.onChange((id) => this.#select(id, "panel"));
     // First in the folder.
     this.folder.$children.prepend(c.domElement);
     return c;
