@@ -41,6 +41,13 @@ struct GpuModel {
 
   // Model space to world space at scene.model_scale `scale`.
   glm::mat4 modelMatrix(double scale) const;
+  // The upload of a material's texture slot in the encoding asked for; null when the slot is
+  // empty (or, which the import rules out, names an image uploaded only the other way).
+  const vkx::Image* image(const std::optional<TextureRef>& slot, bool srgb) const {
+    if (!slot) return nullptr;
+    const auto& images = srgb ? colourImages : dataImages;
+    return slot->image < images.size() && images[slot->image] ? &*images[slot->image] : nullptr;
+  }
 };
 
 GpuModel uploadModel(const vkx::Context& ctx, const vk::raii::CommandPool& pool, const ModelData& model,

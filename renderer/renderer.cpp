@@ -254,6 +254,29 @@ gpu::ObjectConstants materialConstants(const ModelMaterial& m, bool skin, const 
   return c;
 }
 
+// A model's primitives (its skin ones only, with `skinOnly`) as world-space boxes, 12 triangles
+// each however fine the mesh: a superset of their pixels for sssPixelRect.
+struct ModelBoxes {
+  std::vector<glm::vec3> corners;
+  std::vector<uint32_t> triangles;
+};
+ModelBoxes modelBoxes(const GpuModel& model, const RenderParams& params, bool skinOnly) {
+  static constexpr uint32_t kBoxTriangles[36] = {0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1,
+                                                 2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3};
+  ModelBoxes boxes;
+  const glm::mat4 m = model.modelMatrix(params.scene.modelScale);
+  for (const GpuModel::Primitive& prim : model.primitives) {
+    if (skinOnly && !isSkinMaterial(model.materials[prim.material], params.scene.skinMaterials)) continue;
+    const uint32_t base = uint32_t(boxes.corners.size());
+    for (int c = 0; c < 8; ++c)
+      boxes.corners.push_back(glm::vec3(m * glm::vec4((c & 1) ? prim.boundsMax.x : prim.boundsMin.x,
+                                                      (c & 2) ? prim.boundsMax.y : prim.boundsMin.y,
+                                                      (c & 4) ? prim.boundsMax.z : prim.boundsMin.z, 1.0f)));
+    for (uint32_t i : kBoxTriangles) boxes.triangles.push_back(base + i);
+  }
+  return boxes;
+}
+
 // Two sides' G-buffer uniforms are equal but for their transmittance (transmit).
 bool sameButTransmittance(gpu::FrameUniforms a, gpu::FrameUniforms b) {
   a.transmit = b.transmit = glm::vec4(0.0f);
@@ -336,7 +359,11 @@ struct Renderer::Impl {
   // whole frame when the sphere, the teapot or an uploaded model (no CPU copy of their meshes)
   // is in the scene.
   PixelRect antiAliasingRect(const RenderParams& params, const RenderTarget::Impl& t, const GpuModel* model) const {
-    if (params.scene.sphere || params.scene.teapot || model) return {0, 0, t.extent.width, t.extent.height};
+    if (params.scene.sphere || params.scene.teapot) return {0, 0, t.extent.width, t.extent.height};
+    if (model) {
+      const ModelBoxes all = modelBoxes(*model, params, false);
+      return sssPixelRect(params, t.extent.width, t.extent.height, all.corners, all.triangles, 0.0f);
+    }
     return sssPixelRect(params, t.extent.width, t.extent.height, headPositions, headTriangles, 0.0f);
   }
 
@@ -492,8 +519,10 @@ Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, Rende
     for (const GpuModel::Primitive& prim : model->primitives) {
       const ModelMaterial& mat = model->materials[prim.material];
       const bool skin = isSkinMaterial(mat, params.scene.skinMaterials);
-      const vkx::Image* base = mat.baseColorTexture ? &*model->colourImages[mat.baseColorTexture->image] : &white;
-      const vkx::Image* normal = mat.normalTexture ? &*model->dataImages[mat.normalTexture->image] : &flatNormal;
+      const vkx::Image* base = model->image(mat.baseColorTexture, true);
+      const vkx::Image* normal = model->image(mat.normalTexture, false);
+      if (!base) base = &white;
+      if (!normal) normal = &flatNormal;
       const gpu::ObjectConstants constants = materialConstants(mat, skin, m);
       draws.push_back({&prim.mesh, constants, base, normal});
       const bool masked = constants.surface.z > 0.0f;
@@ -556,23 +585,8 @@ void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const 
                                     : SssSixGaussianPass::passReachMm();
   PixelRect rect;
   if (model) {
-    // An upload's skin: the boxes of its skin primitives (a superset of their triangles, and
-    // 12 triangles each however fine the mesh).
-    std::vector<glm::vec3> corners;
-    std::vector<uint32_t> triangles;
-    const glm::mat4 m = model->modelMatrix(params.scene.modelScale);
-    static constexpr uint32_t kBoxTriangles[36] = {0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1,
-                                                   2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3};
-    for (const GpuModel::Primitive& prim : model->primitives) {
-      if (!isSkinMaterial(model->materials[prim.material], params.scene.skinMaterials)) continue;
-      const uint32_t base = uint32_t(corners.size());
-      for (int c = 0; c < 8; ++c)
-        corners.push_back(glm::vec3(m * glm::vec4((c & 1) ? prim.boundsMax.x : prim.boundsMin.x,
-                                                  (c & 2) ? prim.boundsMax.y : prim.boundsMin.y,
-                                                  (c & 4) ? prim.boundsMax.z : prim.boundsMin.z, 1.0f)));
-      for (uint32_t i : kBoxTriangles) triangles.push_back(base + i);
-    }
-    rect = sssPixelRect(params, t.extent.width, t.extent.height, corners, triangles, reachMm);
+    const ModelBoxes skin = modelBoxes(*model, params, true);
+    rect = sssPixelRect(params, t.extent.width, t.extent.height, skin.corners, skin.triangles, reachMm);
   } else {
     rect = sssPixelRect(params, t.extent.width, t.extent.height, headPositions, headTriangles, reachMm);
   }

@@ -69,7 +69,7 @@ endif()
 
 # cli/: the command-line tools as a user runs them.
 add_executable(cli_tests cli/sss_render_cli_test.cpp)
-target_link_libraries(cli_tests PRIVATE sss_proto GTest::gtest_main nlohmann_json::nlohmann_json
+target_link_libraries(cli_tests PRIVATE sss_proto sss_test_glb GTest::gtest_main nlohmann_json::nlohmann_json
                       PkgConfig::TURBOJPEG)
 target_compile_definitions(cli_tests PRIVATE SSS_RENDER_BIN="$<TARGET_FILE:sss-render>")
 add_dependencies(cli_tests sss-render)

@@ -3,7 +3,11 @@
 //
 //   sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]
 //             [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features]
-//             [--cold] [--cpu-passes]
+//             [--cold] [--cpu-passes] [--model FILE.glb]
+//
+// --model draws an uploaded-style glTF model instead of the built-in head (scene.* applies);
+// every run reports `coverage`, the fraction of the frame's pixels that show geometry, so two
+// scenes can be compared at equal coverage.
 //
 // --set changes the base parameters of every mode (e.g. --set camera.distance=1.2), so one
 // command measures a variant side by side with nothing else changed.
@@ -26,6 +30,9 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <fstream>
+#include <iterator>
+#include <memory>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -33,6 +40,8 @@
 #include "image_codec.h"
 #include "params.h"
 #include "renderer.h"
+#include "scene/model.h"
+#include "scene/model_import.h"
 
 namespace {
 
@@ -73,7 +82,7 @@ bool parseInt(const std::string& text, long lo, long hi, long& out) {
 int main(int argc, char** argv) {
   long width = 1280, height = 720, frames = 20, quality = 80;
   bool json = false, withFeatures = true, cold = false, cpuPasses = false;
-  std::string device;
+  std::string device, modelFile;
   std::vector<std::string> sets;
   std::string modeList = "off,separable,six_gaussian";
   for (int i = 1; i < argc; ++i) {
@@ -90,10 +99,11 @@ int main(int argc, char** argv) {
     else if (a == "--no-features") withFeatures = false;
     else if (a == "--cold") cold = true;
     else if (a == "--cpu-passes") cpuPasses = true;
+    else if (a == "--model") modelFile = next();
     else if (a == "-h" || a == "--help") {
       std::cout << "usage: sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]\n"
                    "                 [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features] [--cold]\n"
-                   "                 [--cpu-passes]\n";
+                   "                 [--cpu-passes] [--model FILE.glb]\n";
       return 0;
     } else return fail("unknown argument \"" + a + "\"");
   }
@@ -109,6 +119,18 @@ int main(int argc, char** argv) {
     if (auto err = sss::applyPatch(params, p)) return err->message;
     return std::nullopt;
   };
+
+  sss::FrameOptions options;
+  if (!modelFile.empty()) {
+    std::ifstream in(modelFile, std::ios::binary);
+    if (!in) return fail("--model: cannot read " + modelFile);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    try {
+      options.model = std::make_shared<const sss::ModelData>(sss::importModel(bytes, modelFile, sss::ImportLimits{}));
+    } catch (const std::exception& e) {
+      return fail("--model " + modelFile + ": " + e.what());
+    }
+  }
 
   try {
     sss::RendererConfig config;
@@ -135,7 +157,7 @@ int main(int argc, char** argv) {
         if (cold) params.light.position[0] = light0 + 1e-4 * double(f + 3);
         auto t0 = std::chrono::steady_clock::now();
         double c0 = processCpuMs();
-        sss::Frame frame = renderer->render(*target, params);
+        sss::Frame frame = renderer->render(*target, params, options);
         double c1 = processCpuMs();
         auto t1 = std::chrono::steady_clock::now();
         auto jpeg = sss::encodeJpeg(frame.rgba, frame.width, frame.height, int(quality));
@@ -201,7 +223,7 @@ int main(int argc, char** argv) {
       const double yaw0 = params.camera.yaw;
       for (long f = -1; f < featureFrames; ++f) {
         params.camera.yaw = yaw0 + 1e-3 * double(f + 2);
-        sss::Frame frame = renderer->render(*target, params);
+        sss::Frame frame = renderer->render(*target, params, options);
         if (f >= 0) render.push_back(frame.gpuMs);
       }
       Stats r = stats(render);
@@ -209,6 +231,22 @@ int main(int argc, char** argv) {
       if (!json) std::printf("feature %-20s render %7.1f ms (p95 %7.1f)\n", name, r.median, r.p95);
     }
     if (withFeatures) out["features"] = featureJson;
+    {
+      // Coverage: the depth view is 0 exactly on the background.
+      sss::RenderParams params;
+      if (auto err = paramsFor(R"({"debug":{"view":"depth"}})", params)) return fail(*err);
+      sss::Frame depth = renderer->render(*target, params, options);
+      size_t covered = 0;
+      for (size_t i = 0; i < depth.sizeBytes(); i += 4) covered += depth.rgba[i] > 0;
+      out["coverage"] = double(covered) / double(size_t(width) * size_t(height));
+      if (!json) std::printf("coverage %.3f of the frame\n", out["coverage"].get<double>());
+    }
+    if (!modelFile.empty()) {
+      out["model"] = modelFile;
+      out["model_gpu_bytes"] = renderer->gpuModelBytes();
+      out["model_cpu_bytes"] = options.model->cpuBytes();
+      out["model_triangles"] = options.model->triangleCount;
+    }
     out["device"] = renderer->deviceName();
     // Every mode has run on this target: its images for all of them, plus the shadow maps.
     out["target_memory_bytes"] = target->deviceMemoryBytes();

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <turbojpeg.h>
 
+#include "glb_writer.h"
 #include "params.h"
 
 namespace {
@@ -156,6 +157,33 @@ TEST(SssRenderCli, CompareRendersBothSidesInOneImage) {
   EXPECT_NE(readFile(half), readFile(a));
   EXPECT_NE(readFile(half), readFile(b));
   for (const auto& p : {atOne, atZero, half, a, b}) std::filesystem::remove(p);
+}
+
+}  // namespace
+
+namespace {
+
+// --model: a generated .glb is drawn instead of the head; a broken one is refused naming why.
+TEST(SssRenderCli, ModelFileIsDrawnInsteadOfTheHead) {
+  const auto glb = tempFile("scene.glb"), bad = tempFile("bad.glb");
+  const auto headPng = tempFile("head.png"), modelPng = tempFile("model.png"), out = tempFile("never.png");
+  {
+    std::ofstream(glb, std::ios::binary) << sss::test::testSceneGlb();
+    std::ofstream(bad, std::ios::binary) << "glTF but not really";
+  }
+  CommandResult head = run("--width 64 --height 48 -o " + headPng.string());
+  CommandResult model = run("--width 64 --height 48 --model " + glb.string() + " -o " + modelPng.string());
+  ASSERT_EQ(head.exitCode, 0) << head.output;
+  ASSERT_EQ(model.exitCode, 0) << model.output;
+  EXPECT_NE(readFile(headPng), readFile(modelPng));
+  CommandResult refused = run("--width 64 --height 48 --model " + bad.string() + " -o " + out.string());
+  EXPECT_EQ(refused.exitCode, 2);
+  EXPECT_NE(refused.output.find("--model " + bad.string() + ": "), std::string::npos) << refused.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  CommandResult missing = run("--model /nonexistent/x.glb -o " + out.string());
+  EXPECT_EQ(missing.exitCode, 2);
+  EXPECT_NE(missing.output.find("--model: cannot read /nonexistent/x.glb"), std::string::npos) << missing.output;
+  for (const auto& p : {glb, bad, headPng, modelPng}) std::filesystem::remove(p);
 }
 
 }  // namespace
