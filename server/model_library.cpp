@@ -385,13 +385,6 @@ std::optional<ParamError> checkSceneModel(ModelLibrary* library, const json& pat
                         "' in the library (GET /api/models lists the ids and names)"};
 }
 
-double framingDistance(double radius, double headRadius, double fovyDegrees) {
-  const CameraParams defaults;
-  const double fovRatio = std::tan(defaults.fovy * M_PI / 360.0) / std::tan(fovyDegrees * M_PI / 360.0);
-  const double d = defaults.distance * (radius / std::max(headRadius, 1e-6)) * fovRatio;
-  return std::clamp(d, 0.05, 5.0);  // the schema's camera.distance range
-}
-
 void frameSceneModel(ModelLibrary* library, const json& patch, const RenderParams& before, RenderParams& merged) {
   if (library == nullptr || !patch.is_object() || merged.scene.model == before.scene.model) return;
   const auto scene = patch.find("scene");

@@ -137,8 +137,6 @@ std::optional<ParamError> checkSceneModel(ModelLibrary* library, const nlohmann:
 // model's bounding radius (and the field of view), unless the patch sets the camera.
 void frameSceneModel(ModelLibrary* library, const nlohmann::json& patch, const RenderParams& before,
                      RenderParams& merged);
-// The camera distance that frames a model of this bounding radius (metres, scale applied) as
-// the default camera frames the built-in head (`headRadius`), at a vertical fov in degrees.
-double framingDistance(double radius, double headRadius, double fovyDegrees);
+// (framingDistance, the distance rule itself, is in renderer/scene/model.h: sss-render uses it.)
 
 }  // namespace sss::server

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "params.h"
+
 namespace sss {
 namespace {
 
@@ -42,6 +44,20 @@ uint64_t ModelData::cpuBytes() const {
     bytes += p.mesh.vertices.size() * sizeof(Vertex) + p.mesh.indices.size() * sizeof(uint32_t);
   for (const ModelImage& i : images) bytes += i.pixels.rgba.size();
   return bytes;
+}
+
+double framingDistance(double radius, double headRadius, double fovyDegrees) {
+  const CameraParams defaults;
+  const double fovRatio = std::tan(defaults.fovy * M_PI / 360.0) / std::tan(fovyDegrees * M_PI / 360.0);
+  const double d = defaults.distance * (radius / std::max(headRadius, 1e-6)) * fovRatio;
+  return std::clamp(d, 0.05, 5.0);  // the schema's camera.distance range
+}
+
+double boundingRadius(const ModelData& model) {
+  const glm::vec3 lo = model.worldBoundsMin(), hi = model.worldBoundsMax();
+  double sum = 0.0;
+  for (int i = 0; i < 3; ++i) sum += (double(hi[i]) - double(lo[i])) * (double(hi[i]) - double(lo[i]));
+  return 0.5 * std::sqrt(sum);
 }
 
 bool isSkinMaterial(const ModelMaterial& material, const std::vector<std::string>& skinMaterials) {

@@ -103,6 +103,13 @@ struct ModelData {
   uint64_t cpuBytes() const;
 };
 
+// The camera distance that frames a model of this bounding radius (metres, scale applied) as
+// the default camera frames the built-in head (`headRadius`), at a vertical fov in degrees,
+// clamped to the schema's camera.distance range (docs/models.md, Scale and framing).
+double framingDistance(double radius, double headRadius, double fovyDegrees);
+// Half the diagonal of the world bounds (placement applied, scale 1): the radius above.
+double boundingRadius(const ModelData& model);
+
 // The skin rule (docs/models.md): a material is skin when its extras.skin is true; when the file
 // says false it is not; otherwise when scene.skin_materials names it or is ["*"].
 bool isSkinMaterial(const ModelMaterial& material, const std::vector<std::string>& skinMaterials);

@@ -18,6 +18,7 @@
 #include "params.h"
 #include "renderer.h"
 #include "scene/assets.h"
+#include "scene/builtin_head.h"
 #include "scene/model.h"
 #include "scene/model_import.h"
 
@@ -114,6 +115,7 @@ int main(int argc, char** argv) {
   }
 
   sss::RenderParams params;
+  nlohmann::json given = nlohmann::json::object();  // every patch applied, merged (for framing)
   if (!paramsFile.empty()) {
     std::string text;
     if (paramsFile == "-") {
@@ -126,11 +128,13 @@ int main(int argc, char** argv) {
     nlohmann::json patch;
     if (auto err = sss::parseJson(text, patch)) return fail("--params " + paramsFile + ": " + err->message);
     if (auto err = sss::applyPatch(params, patch)) return fail("--params " + paramsFile + ": " + err->message);
+    given.merge_patch(patch);
   }
   for (const auto& s : sets) {
     nlohmann::json patch = nlohmann::json::object();
     if (auto err = sss::addDottedAssignment(patch, s)) return fail("--set " + s + ": " + err->message);
     if (auto err = sss::applyPatch(params, patch)) return fail("--set " + s + ": " + err->message);
+    given.merge_patch(patch);
   }
   if (printParams) {
     std::cout << sss::toJson(params).dump(2) << "\n";
@@ -152,6 +156,24 @@ int main(int argc, char** argv) {
       return fail("--model " + modelFile + ": " + e.what());
     }
     for (const auto& warning : model->warnings) std::cerr << "sss-render: --model " << modelFile << ": " << warning << "\n";
+  }
+  // Framed as sssd frames a model change (docs/models.md), unless the patches set the camera
+  // or the scale.
+  if (model) {
+    const bool setsScale = given.contains("scene") && given["scene"].is_object() && given["scene"].contains("model_scale");
+    if (!setsScale) params.scene.modelScale = std::clamp(model->suggestedScale(), 0.0001, 10000.0);
+    if (!given.contains("camera")) {
+      try {
+        const auto head = sss::loadBuiltinHead(sss::resolveAssetDir(assets.empty() ? std::nullopt
+                                                                                   : std::optional<std::filesystem::path>(assets)),
+                                               false);
+        params.camera.target = {0.0, 0.0, 0.0};
+        params.camera.distance = sss::framingDistance(sss::boundingRadius(*model) * params.scene.modelScale,
+                                                      sss::boundingRadius(head), params.camera.fovy);
+      } catch (const std::exception& e) {
+        return fail(e.what());
+      }
+    }
   }
   try {
     sss::RendererConfig config;

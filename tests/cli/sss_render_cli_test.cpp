@@ -1,6 +1,8 @@
 // The sss-render command as a user runs it: exit codes, the messages for bad input, and the
 // files it writes (decoded back and measured).
 #include <array>
+#include <cmath>
+#include <vector>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -186,4 +188,43 @@ TEST(SssRenderCli, ModelFileIsDrawnInsteadOfTheHead) {
   for (const auto& p : {glb, bad, headPng, modelPng}) std::filesystem::remove(p);
 }
 
+// Framing: the test scene authored in centimetres (a root node scaling it by 100) is drawn at
+// its suggested scale 0.01 and framed by its radius: the same picture as the scene in metres;
+// with the scale given (1) it is not rescaled and fills the view with something else.
+std::vector<unsigned char> decodeJpeg(const std::string& bytes) {
+  tjhandle tj = tjInitDecompress();
+  int w = 0, h = 0, sub = 0, cs = 0;
+  tjDecompressHeader3(tj, reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), &w, &h, &sub, &cs);
+  std::vector<unsigned char> rgb(size_t(w) * h * 3);
+  tjDecompress2(tj, reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), rgb.data(), w, 0, h, TJPF_RGB, 0);
+  tjDestroy(tj);
+  return rgb;
+}
+double meanDiff(const std::vector<unsigned char>& a, const std::vector<unsigned char>& b) {
+  if (a.size() != b.size() || a.empty()) return 1e9;
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) sum += std::abs(int(a[i]) - int(b[i]));
+  return sum / double(a.size());
+}
+
+TEST(SssRenderCli, ModelIsFramedUnlessScaleOrCameraAreGiven) {
+  sss::test::GltfBuilder cm = sss::test::testScene();
+  nlohmann::json& scene = cm.doc()["scenes"][0];
+  cm.doc()["nodes"].push_back({{"name", "centimetres"}, {"scale", {100.0, 100.0, 100.0}}, {"children", scene["nodes"]}});
+  scene["nodes"] = nlohmann::json::array({cm.doc()["nodes"].size() - 1});
+  const auto metres = tempFile("metres.glb"), centimetres = tempFile("cm.glb");
+  std::ofstream(metres, std::ios::binary) << sss::test::testSceneGlb();
+  std::ofstream(centimetres, std::ios::binary) << cm.glb();
+  const auto a = tempFile("a.jpg"), b = tempFile("b.jpg"), c = tempFile("c.jpg");
+  const std::string size = "--width 96 --height 64 --set post.aa=none ";
+  ASSERT_EQ(run(size + "--model " + metres.string() + " -o " + a.string()).exitCode, 0);
+  ASSERT_EQ(run(size + "--model " + centimetres.string() + " -o " + b.string()).exitCode, 0);
+  ASSERT_EQ(run(size + "--model " + centimetres.string() + " --set scene.model_scale=1 -o " + c.string()).exitCode, 0);
+  const auto ia = decodeJpeg(readFile(a)), ib = decodeJpeg(readFile(b)), ic = decodeJpeg(readFile(c));
+  EXPECT_LT(meanDiff(ia, ib), 1.0);
+  EXPECT_GT(meanDiff(ia, ic), 10.0);
+  for (const auto& p : {metres, centimetres, a, b, c}) std::filesystem::remove(p);
+}
+
 }  // namespace
+

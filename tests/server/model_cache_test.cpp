@@ -155,7 +155,7 @@ TEST_F(ModelCacheTest, FramesAModelChange) {
   frameSceneModel(library_.get(), {{"scene", {{"model", "lee-perry-smith"}}}}, next, back);
   EXPECT_EQ(back.scene.modelScale, 1.0);
   EXPECT_DOUBLE_EQ(back.camera.distance, 0.55);
-  EXPECT_DOUBLE_EQ(framingDistance(0.2, 0.1, 60.0), 0.55 * 2.0 * std::tan(M_PI / 12) / std::tan(M_PI / 6));
+  EXPECT_DOUBLE_EQ(sss::framingDistance(0.2, 0.1, 60.0), 0.55 * 2.0 * std::tan(M_PI / 12) / std::tan(M_PI / 6));
 }
 
 }  // namespace
