@@ -248,6 +248,9 @@ gpu::ObjectConstants materialConstants(const ModelMaterial& m, bool skin, const 
   c.color = m.baseColorFactor;
   c.material = glm::vec4(skin ? 1.0f : 0.0f, skin ? 1.0f : 0.0f, 0.0f, m.normalTexture ? 1.0f : 0.0f);
   const bool masked = m.alphaMode != AlphaMode::Opaque;
+  // The maps' presence (GpuModel::image may still find no upload: then they stay off).
+  c.textures = glm::vec4(m.occlusionTexture ? std::clamp(m.occlusionStrength, 0.0f, 1.0f) : 0.0f,
+                         m.metallicRoughnessTexture && !skin ? 1.0f : 0.0f, 0.0f, 0.0f);
   c.surface = glm::vec4(m.normalScale, skin ? -1.0f : std::clamp(m.roughnessFactor, 0.02f, 1.0f),
                         masked ? std::max(m.alphaCutoff, 0.0f) : 0.0f,
                         skin ? 0.0f : std::clamp(m.metallicFactor, 0.0f, 1.0f));
@@ -523,8 +526,12 @@ Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, Rende
       const vkx::Image* normal = model->image(mat.normalTexture, false);
       if (!base) base = &white;
       if (!normal) normal = &flatNormal;
-      const gpu::ObjectConstants constants = materialConstants(mat, skin, m);
-      draws.push_back({&prim.mesh, constants, base, normal});
+      gpu::ObjectConstants constants = materialConstants(mat, skin, m);
+      const vkx::Image* metalRough = model->image(mat.metallicRoughnessTexture, false);
+      const vkx::Image* occlusion = model->image(mat.occlusionTexture, false);
+      if (!metalRough) constants.textures.y = 0.0f;
+      if (!occlusion) constants.textures.x = 0.0f;
+      draws.push_back({&prim.mesh, constants, base, normal, metalRough, occlusion});
       const bool masked = constants.surface.z > 0.0f;
       casters.push_back({&prim.mesh, m, masked ? base : nullptr, constants.surface.z, mat.baseColorFactor.a});
     }

@@ -21,6 +21,9 @@ layout(set = 0, binding = 6) uniform sampler2DShadow shadowCompare2;
 layout(set = 0, binding = 7) uniform sampler2D shadowDepth0;  // raw depth, for thickness
 layout(set = 0, binding = 8) uniform sampler2D shadowDepth1;
 layout(set = 0, binding = 9) uniform sampler2D shadowDepth2;
+// glTF materials: metallic-roughness (G roughness, B metallic) and occlusion (R), linear.
+layout(set = 0, binding = 10) uniform sampler2D metalRoughTex;
+layout(set = 0, binding = 11) uniform sampler2D occlusionTex;
 
 // 1: the interactive quality tier (frames shown while the view moves; the still that follows
 // has the full quality): one bilinear shadow comparison (2x2 texels) instead of four.
@@ -137,8 +140,10 @@ mat3 cotangentFrame(vec3 N, vec3 p, vec2 uv) {
 
 // `diffuseB`: side B's diffuse (SIDE_B_DIFFUSE), summed in the same order as `diffuse` so that
 // it is bit for bit what B's own G-buffer would hold.
+// `ownRoughness`, `metallic`: a non-skin glTF material's (ownRoughness < 0: the skin's).
 void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool skin, vec3 N, vec3 geomN,
-                float normalScale, vec3 V, vec3 albedo, inout vec3 diffuse, inout vec3 diffuseB, inout vec3 specular) {
+                float normalScale, vec3 V, vec3 albedo, float ownRoughness, float metallic, inout vec3 diffuse,
+                inout vec3 diffuseB, inout vec3 specular) {
   if (frame.lights[i].position.w < 0.5) return;
   vec3 L = normalize(frame.lights[i].position.xyz - inWorld);
   vec3 light = frame.lights[i].color.rgb;
@@ -162,8 +167,8 @@ void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool skin
   // A non-skin glTF material (surface.y >= 0): GGX with its own roughness, f0 0.04 for a
   // dielectric rising to 1 for a metal (its colour is applied to the sum in main).
   float spec;
-  if (object.surface.y >= 0.0) {
-    spec = specularGgx(N, V, L, object.surface.y, mix(0.04, 1.0, object.surface.w));
+  if (ownRoughness >= 0.0) {
+    spec = specularGgx(N, V, L, ownRoughness, mix(0.04, 1.0, metallic));
   } else {
     float roughness = frame.skin.x, f0 = frame.skin.z;
     spec = frame.skin.y > 1.5   ? specularKelemen(N, V, L, roughness, f0)
@@ -193,12 +198,20 @@ void main() {
   vec3 tint = skin ? frame.skinTint.rgb : vec3(1.0);
   vec4 base = texture(albedoTex, inUv) * object.color;
   float metallic = object.surface.w;
+  float ownRoughness = object.surface.y;
+  if (object.textures.y > 0.5 && ownRoughness >= 0.0) {
+    vec4 mr = texture(metalRoughTex, inUv);
+    ownRoughness = max(ownRoughness * mr.g, 0.02);
+    metallic *= mr.b;
+  }
   vec3 albedo = base.rgb * tint * (1.0 - metallic);
   // Non-skin glTF materials: specular at full intensity, coloured by the base colour as metal.
   bool ownSpecular = object.surface.y >= 0.0;
   float specularScale = ownSpecular ? 1.0 : frame.skin.w;
   vec3 specularTint = ownSpecular ? mix(vec3(1.0), base.rgb, metallic) : vec3(1.0);
   float ambientOcclusion = 1.0;
+  // glTF occlusion: ambient light only, as the spec says (1 + strength * (texel - 1)).
+  if (object.textures.x > 0.0) ambientOcclusion = 1.0 + object.textures.x * (texture(occlusionTex, inUv).r - 1.0);
   if (specularMap) {
     // One grey channel: normalised to mean 1 it redistributes specular over the face; where it
     // is dark (creases, eyelids) it also occludes some of the ambient light.
@@ -210,9 +223,9 @@ void main() {
   vec3 diffuse = albedo * frame.ambient.rgb * ambientOcclusion;
   vec3 specular = vec3(0.0);
   vec3 diffuseB = diffuse;
-  shadeLight(0, shadowCompare0, shadowDepth0, skin, N, geomN, normalScale, V, albedo, diffuse, diffuseB, specular);
-  shadeLight(1, shadowCompare1, shadowDepth1, skin, N, geomN, normalScale, V, albedo, diffuse, diffuseB, specular);
-  shadeLight(2, shadowCompare2, shadowDepth2, skin, N, geomN, normalScale, V, albedo, diffuse, diffuseB, specular);
+  shadeLight(0, shadowCompare0, shadowDepth0, skin, N, geomN, normalScale, V, albedo, ownRoughness, metallic, diffuse, diffuseB, specular);
+  shadeLight(1, shadowCompare1, shadowDepth1, skin, N, geomN, normalScale, V, albedo, ownRoughness, metallic, diffuse, diffuseB, specular);
+  shadeLight(2, shadowCompare2, shadowDepth2, skin, N, geomN, normalScale, V, albedo, ownRoughness, metallic, diffuse, diffuseB, specular);
 
   // alphaMode MASK (and BLEND, drawn as MASK): the depth pre-pass cut the same texels out
   // (gbuffer_mask.frag), so what lies behind is the front-most surface here.

@@ -18,7 +18,9 @@ const vkx::Binding kBindings[] = {{0, vk::DescriptorType::eUniformBuffer},
                                   {6, vk::DescriptorType::eCombinedImageSampler},
                                   {7, vk::DescriptorType::eCombinedImageSampler},
                                   {8, vk::DescriptorType::eCombinedImageSampler},
-                                  {9, vk::DescriptorType::eCombinedImageSampler}};
+                                  {9, vk::DescriptorType::eCombinedImageSampler},
+                                  {10, vk::DescriptorType::eCombinedImageSampler},
+                                  {11, vk::DescriptorType::eCombinedImageSampler}};
 
 vkx::PipelineBuilder& meshInput(vkx::PipelineBuilder&& builder) {
   using A = vk::VertexInputAttributeDescription;
@@ -139,14 +141,17 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
   }
   for (const auto& draw : draws) {
     vk::DescriptorImageInfo albedo = sampled(samplers.texture, *draw.albedo),
-                            normal = sampled(samplers.texture, *draw.normalMap);
+                            normal = sampled(samplers.texture, *draw.normalMap),
+                            metalRough = sampled(samplers.texture, draw.metalRough ? *draw.metalRough : *draw.albedo),
+                            occlusion = sampled(samplers.texture, draw.occlusion ? *draw.occlusion : *draw.albedo);
     vk::WriteDescriptorSet writes[] = {vkx::uniformBufferWrite(0, ubo), vkx::sampledImageWrite(1, albedo),
                                        vkx::sampledImageWrite(2, normal),
                                        // Separate bindings, not arrays: lavapipe has no dynamic
                                        // indexing of sampler arrays.
                                        vkx::sampledImageWrite(4, compare[0]), vkx::sampledImageWrite(5, compare[1]),
                                        vkx::sampledImageWrite(6, compare[2]), vkx::sampledImageWrite(7, raw[0]),
-                                       vkx::sampledImageWrite(8, raw[1]), vkx::sampledImageWrite(9, raw[2])};
+                                       vkx::sampledImageWrite(8, raw[1]), vkx::sampledImageWrite(9, raw[2]),
+                                       vkx::sampledImageWrite(10, metalRough), vkx::sampledImageWrite(11, occlusion)};
     cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
     drawMesh(draw);
   }

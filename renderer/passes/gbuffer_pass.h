@@ -23,6 +23,9 @@ class GBufferPass {
     gpu::ObjectConstants constants;
     const vkx::Image* albedo;     // rgb base colour (sRGB), a coverage (constants.surface.z: cutoff)
     const vkx::Image* normalMap;  // rgb tangent-space normal, a specular intensity
+    // glTF maps, read where constants.textures says (null: not sampled, any image bound).
+    const vkx::Image* metalRough = nullptr;
+    const vkx::Image* occlusion = nullptr;
   };
   // `shadowMaps` holds one image per light slot, in SHADER_READ_ONLY layout (a 1x1 stand-in
   // for lights without a shadow). `interactive`: the interactive quality tier (one bilinear

@@ -153,6 +153,30 @@ TEST_F(ModelRenderTest, MaskedTexelsCastNoShadow) {
   EXPECT_GT(masked, size_t(0));
 }
 
+// The non-skin cube's material with glTF maps: a black occlusion map takes its ambient light
+// away (its faces turned from the key light go black), a metallic-roughness map changes its
+// specular; without the maps neither changes.
+TEST_F(ModelRenderTest, OcclusionAndMetallicRoughnessMapsShadeNonSkinMaterials) {
+  GltfBuilder plain = testScene(), mapped = testScene();
+  const int black = mapped.addImage(solidPng(16, 16, 0, 0, 0), "image/png", "black occlusion");
+  mapped.doc()["materials"][1]["occlusionTexture"] = {{"index", mapped.addTexture(black)}, {"strength", 1.0}};
+  mapped.doc()["materials"][1]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 2}};  // G 140, B 0
+  auto a = modelOf(plain), b = modelOf(mapped);
+  // Lit from behind: the faces the camera sees have only the ambient light.
+  const std::string diffuse = R"(,"debug":{"view":"diffuse"},"sss":{"enabled":false},"light":{"position":[0,0.2,-1],"shadow":false})";
+  const std::string specular = R"(,"debug":{"view":"specular"})";
+  Image da = renderModel(a, patch(diffuse)), db = renderModel(b, patch(diffuse));
+  Image sa = renderModel(a, patch(specular)), sb = renderModel(b, patch(specular));
+  size_t darker = 0, brighter = 0;
+  for (size_t i = 0; i < da.rgba.size(); i += 4) {
+    darker += lum(&db.rgba[i]) + 2 < lum(&da.rgba[i]);
+    brighter += lum(&db.rgba[i]) > lum(&da.rgba[i]) + 2;
+  }
+  EXPECT_GT(darker, size_t(100));
+  EXPECT_EQ(brighter, size_t(0));
+  EXPECT_GT(differing(sa, sb), size_t(50));
+}
+
 TEST_F(ModelRenderTest, ReleasesTheGpuCopyWithItsLastOwner) {
   auto model = modelOf(testScene());
   render(patch(), kW, kH);  // drops the copies of earlier tests' models
