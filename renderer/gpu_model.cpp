@@ -30,6 +30,7 @@ GpuModel uploadModel(const vkx::Context& ctx, const vk::raii::CommandPool& pool,
     prim.material = p.material;
     prim.boundsMin = p.mesh.boundsMin;
     prim.boundsMax = p.mesh.boundsMax;
+    prim.fileTangents = p.tangentsFromFile;
     gpu.deviceBytes += p.mesh.vertices.size() * sizeof(Vertex) + p.mesh.indices.size() * sizeof(uint32_t);
     gpu.primitives.push_back(std::move(prim));
   }

@@ -30,6 +30,7 @@ struct GpuModel {
     GpuMesh mesh;
     uint32_t material = 0;
     glm::vec3 boundsMin{0.0f}, boundsMax{0.0f};  // model space
+    bool fileTangents = false;  // the file's TANGENT: the normal map uses them (else per pixel)
   };
   std::vector<Primitive> primitives;
   std::vector<ModelMaterial> materials;

@@ -52,7 +52,7 @@ struct ObjectConstants {
   glm::vec4 color;
   glm::vec4 material;  // x matte, y skin shading, z specular map, w normal map
   glm::vec4 surface{1.0f, -1.0f, 0.0f, 0.0f};  // x normal scale, y roughness, z alpha cutoff, w metallic
-  glm::vec4 textures{0.0f};  // x occlusion strength (0: no map), y metallic-roughness map (1: on)
+  glm::vec4 textures{0.0f};  // x occlusion strength (0: no map), y metallic-roughness map, z file tangents
 };
 // 128 bytes: the push-constant size every Vulkan device offers.
 static_assert(sizeof(ObjectConstants) == 128);

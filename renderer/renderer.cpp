@@ -358,9 +358,9 @@ struct Renderer::Impl {
 
   Samplers samplers() const { return {*linearClamp, *nearestClamp, *textureSampler, *shadowSampler}; }
 
-  // Where single-frame anti-aliasing can change pixels: the head's screen rectangle, or the
-  // whole frame when the sphere, the teapot or an uploaded model (no CPU copy of their meshes)
-  // is in the scene.
+  // Where single-frame anti-aliasing can change pixels: the head's (or an uploaded model's
+  // primitive boxes') screen rectangle, or the whole frame when the sphere or the teapot (no
+  // CPU copy of their meshes) is in the scene.
   PixelRect antiAliasingRect(const RenderParams& params, const RenderTarget::Impl& t, const GpuModel* model) const {
     if (params.scene.sphere || params.scene.teapot) return {0, 0, t.extent.width, t.extent.height};
     if (model) {
@@ -531,6 +531,7 @@ Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, Rende
       const vkx::Image* occlusion = model->image(mat.occlusionTexture, false);
       if (!metalRough) constants.textures.y = 0.0f;
       if (!occlusion) constants.textures.x = 0.0f;
+      constants.textures.z = prim.fileTangents ? 1.0f : 0.0f;
       draws.push_back({&prim.mesh, constants, base, normal, metalRough, occlusion});
       const bool masked = constants.surface.z > 0.0f;
       casters.push_back({&prim.mesh, m, masked ? base : nullptr, constants.surface.z, mat.baseColorFactor.a});

@@ -8,23 +8,28 @@ namespace sss::server {
 ModelCache::ModelCache(ModelLibrary& library, uint64_t capacityBytes) : library_(library), capacity_(capacityBytes) {}
 
 std::shared_ptr<const ModelData> ModelCache::get(std::string_view idOrName) {
+  const auto now = std::chrono::steady_clock::now();
+  std::lock_guard lock(mutex_);
+  auto hit = [&](std::unordered_map<std::string, std::list<Entry>::iterator>::iterator it) {
+    ++hits_;
+    lru_.splice(lru_.begin(), lru_, it->second);
+    return it->second->model;
+  };
+  // A name the library answered within kNameTtl: looking a name up rescans the folder (the
+  // newest upload of that name wins), which a session's every frame should not do.
+  if (auto n = lastIdOfName_.find(std::string(idOrName)); n != lastIdOfName_.end() && now - n->second.at < kNameTtl)
+    if (auto it = byId_.find(n->second.id); it != byId_.end()) return hit(it);
   const auto summary = library_.find(idOrName);
   if (summary && summary->source == "builtin") return nullptr;
-  std::lock_guard lock(mutex_);
   // Deleted from the library meanwhile: a session that showed it keeps it while it is cached
   // (its params name it by id, or by the name it was last found under).
   std::string id = summary ? summary->id : std::string(idOrName);
   if (!summary)
-    if (auto n = lastIdOfName_.find(id); n != lastIdOfName_.end()) id = n->second;
-  if (auto it = byId_.find(id); it != byId_.end()) {
-    ++hits_;
-    lru_.splice(lru_.begin(), lru_, it->second);
-    if (summary) lastIdOfName_[summary->name] = id;
-    return it->second->model;
-  }
+    if (auto n = lastIdOfName_.find(id); n != lastIdOfName_.end()) id = n->second.id;
+  if (summary) lastIdOfName_[summary->name] = {summary->id, now};
+  if (auto it = byId_.find(id); it != byId_.end()) return hit(it);
   if (!summary) throw AssetError("scene.model: no model '" + std::string(idOrName.substr(0, 140)) + "' in the library");
   ++misses_;
-  lastIdOfName_[summary->name] = summary->id;
   // Imported under the lock: a second caller for the same model waits for this import
   // instead of running its own (only the render thread calls get).
   auto model = library_.load(summary->id);
@@ -54,7 +59,7 @@ void ModelCache::evictLocked() {
     auto prev = std::prev(it);
     if (it->model.use_count() == 1) {
       bytes_ -= it->bytes;
-      std::erase_if(lastIdOfName_, [&](const auto& entry) { return entry.second == it->id; });
+      std::erase_if(lastIdOfName_, [&](const auto& entry) { return entry.second.id == it->id; });
       byId_.erase(it->id);
       lru_.erase(it);
       ++evictions_;

@@ -13,6 +13,7 @@
 // a restart, an eviction or an upload through another process sharing the folder.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <list>
 #include <memory>
@@ -28,6 +29,9 @@ namespace sss::server {
 class ModelCache {
  public:
   static constexpr uint64_t kDefaultCapacityBytes = 1ull << 30;  // --model-cache-bytes
+  // How long a name's resolution is trusted before the library (a folder rescan) is asked
+  // again: a newer upload of the same name shows within this time.
+  static constexpr std::chrono::milliseconds kNameTtl{1000};
 
   ModelCache(ModelLibrary& library, uint64_t capacityBytes);
 
@@ -59,7 +63,11 @@ class ModelCache {
   mutable std::mutex mutex_;
   std::list<Entry> lru_;  // most recently used first
   std::unordered_map<std::string, std::list<Entry>::iterator> byId_;
-  std::unordered_map<std::string, std::string> lastIdOfName_;  // the id a name last resolved to
+  struct Resolved {
+    std::string id;
+    std::chrono::steady_clock::time_point at;
+  };
+  std::unordered_map<std::string, Resolved> lastIdOfName_;  // the id a name last resolved to, and when
   uint64_t bytes_ = 0, hits_ = 0, misses_ = 0, evictions_ = 0;
 };
 

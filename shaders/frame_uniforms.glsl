@@ -34,7 +34,8 @@ layout(push_constant, std140) uniform ObjectConstants {
   // x normal-map scale, y roughness (< 0: the session's skin parameters; >= 0: a non-skin glTF
   // material, GGX), z alpha cutoff (0: opaque), w metallic
   vec4 surface;
-  // x occlusion-map strength (0: none), y metallic-roughness map on (glTF materials)
+  // x occlusion-map strength (0: none), y metallic-roughness map on, z the vertices' tangents
+  // (a glTF file's TANGENT) instead of the per-pixel frame
   vec4 textures;
 } object;
 

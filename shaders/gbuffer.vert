@@ -11,6 +11,7 @@ layout(constant_id = 0) const int DEPTH_ONLY = 0;
 layout(location = 0) in vec3 inPosition;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec2 inUv;
+layout(location = 3) in vec4 inTangent;  // xyz tangent, w bitangent sign (a glTF file's TANGENT)
 
 layout(location = 0) out vec3 outWorld;
 layout(location = 1) out vec3 outNormal;
@@ -20,6 +21,7 @@ layout(location = 3) out float outViewDepth;
 // the vertex, so interpolating them is exact, and the fragment stage needs no matrix per light.
 layout(location = 4) out vec4 outLightClip[MAX_LIGHTS];
 layout(location = 7) out vec4 outLightClipN[MAX_LIGHTS];
+layout(location = 10) out vec4 outTangent;
 
 void main() {
   // `precise`: the depth pre-pass (this shader without a fragment stage) and the shading pass
@@ -36,6 +38,7 @@ void main() {
   // perpendicular; the fragment stage renormalises.
   outNormal = mat3(object.model) * inNormal;
   outUv = inUv;
+  outTangent = vec4(mat3(object.model) * inTangent.xyz, inTangent.w);
   outViewDepth = -viewPos.z;
   for (int i = 0; i < MAX_LIGHTS; ++i) {
     outLightClip[i] = frame.lights[i].shadowViewProj * world;

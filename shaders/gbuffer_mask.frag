@@ -14,6 +14,7 @@ layout(location = 2) in vec2 inUv;
 layout(location = 3) in float inViewDepth;
 layout(location = 4) in vec4 inLightClip[MAX_LIGHTS];
 layout(location = 7) in vec4 inLightClipN[MAX_LIGHTS];
+layout(location = 10) in vec4 inTangent;
 
 void main() {
   if (texture(albedoTex, inUv).a * object.color.a < object.surface.z) discard;

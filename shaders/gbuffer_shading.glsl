@@ -35,6 +35,7 @@ layout(location = 2) in vec2 inUv;
 layout(location = 3) in float inViewDepth;
 layout(location = 4) in vec4 inLightClip[MAX_LIGHTS];
 layout(location = 7) in vec4 inLightClipN[MAX_LIGHTS];
+layout(location = 10) in vec4 inTangent;  // a glTF file's TANGENT (object.textures.z), world space
 
 // rgb diffuse; a: view-space distance along -Z signed by the matte (> 0 skin, < 0 other
 // geometry, 0 background). One target instead of three: every SSS tap fetches colour and depth
@@ -188,7 +189,14 @@ void main() {
   // Normal (rgb) and specular (a) maps in one fetch; uniform control flow (per draw / frame).
   vec4 maps = normalMap || specularMap ? texture(normalTex, inUv) : vec4(0.5, 0.5, 1.0, 1.0);
   if (normalMap) {
-    mat3 tbn = cotangentFrame(geomN, inWorld, inUv);
+    mat3 tbn;
+    if (object.textures.z > 0.5) {
+      // The file's tangents (glTF: B = cross(N, T) * w), Gram-Schmidt against the shading normal.
+      vec3 T = normalize(inTangent.xyz - geomN * dot(geomN, inTangent.xyz));
+      tbn = mat3(T, cross(geomN, T) * inTangent.w, geomN);
+    } else {
+      tbn = cotangentFrame(geomN, inWorld, inUv);
+    }
     vec3 n = maps.xyz * 2.0 - 1.0;
     n.xy *= frame.maps.x * object.surface.x;  // the session's strength times the material's scale
     N = normalize(tbn * vec3(n.xy, max(n.z, 1e-3)));

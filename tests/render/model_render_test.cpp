@@ -177,6 +177,38 @@ TEST_F(ModelRenderTest, OcclusionAndMetallicRoughnessMapsShadeNonSkinMaterials) 
   EXPECT_GT(differing(sa, sb), size_t(50));
 }
 
+// A card whose normal map tilts every normal along the tangent (texel (230, 128, 180)), lit
+// from the side: with the file's TANGENT along +u the picture is the per-pixel frame's (the
+// same direction); with TANGENT reversed the tilt turns the other way and the shading changes.
+GltfBuilder tiltedCard(int tangentSign /* 0: no TANGENT */) {
+  GltfBuilder b;
+  const int tilt = b.addImage(solidPng(8, 8, 230, 128, 180), "image/png", "tilt");
+  const int mat = b.addMaterial({{"name", "Tilted"},
+                                 {"pbrMetallicRoughness", {{"metallicFactor", 0.0}}},  // glTF's default is metal
+                                 {"normalTexture", {{"index", b.addTexture(tilt)}}},
+                                 {"extras", {{"skin", false}}}});
+  const MeshArrays quad = card(0.2f, 0.2f);
+  json prim = b.primitive(quad, mat);
+  if (tangentSign != 0) {
+    std::vector<float> tangents;
+    for (size_t i = 0; i < quad.vertexCount(); ++i) tangents.insert(tangents.end(), {float(tangentSign), 0, 0, 1});
+    prim["attributes"]["TANGENT"] = b.addFloats(tangents, "VEC4");
+  }
+  b.addRootNode({{"mesh", b.addMesh(json::array({prim}))}});
+  return b;
+}
+
+TEST_F(ModelRenderTest, NormalMapsUseTheFilesTangents) {
+  const std::string side = R"(,"light":{"position":[0.8,0.0,0.4],"shadow":false},"debug":{"view":"diffuse"})";
+  ASSERT_TRUE(modelOf(tiltedCard(1))->primitives.at(0).tangentsFromFile);
+  ASSERT_FALSE(modelOf(tiltedCard(0))->primitives.at(0).tangentsFromFile);
+  Image perPixel = renderModel(modelOf(tiltedCard(0)), patch(side));
+  Image along = renderModel(modelOf(tiltedCard(1)), patch(side));
+  Image reversed = renderModel(modelOf(tiltedCard(-1)), patch(side));
+  EXPECT_LT(differing(perPixel, along, 3), size_t(kW * kH / 100));
+  EXPECT_GT(differing(along, reversed, 3), size_t(kW * kH / 10));
+}
+
 TEST_F(ModelRenderTest, ReleasesTheGpuCopyWithItsLastOwner) {
   auto model = modelOf(testScene());
   render(patch(), kW, kH);  // drops the copies of earlier tests' models
