@@ -19,6 +19,7 @@ GpuModel uploadModel(const vkx::Context& ctx, const vk::raii::CommandPool& pool,
   const glm::vec3 centre = 0.5f * (model.worldBoundsMin() + model.worldBoundsMax());
   gpu.placement = glm::translate(glm::mat4(1.0f), -centre) * model.placement;
   gpu.radius = 0.5f * glm::length(model.worldBoundsMax() - model.worldBoundsMin());
+  gpu.halfWidth = 0.5f * (model.worldBoundsMax().x - model.worldBoundsMin().x);
   for (const ModelPrimitive& p : model.primitives) {
     if (p.mesh.indices.empty() || p.mesh.vertices.empty()) continue;  // nothing to draw
     GpuModel::Primitive prim;

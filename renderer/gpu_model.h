@@ -38,6 +38,7 @@ struct GpuModel {
   std::vector<std::optional<vkx::Image>> dataImages;    // (UNORM)
   glm::mat4 placement{1.0f};  // model space to world, centred at the origin (scale 1)
   float radius = 0.0f;        // of the bounding sphere about the origin, metres at scale 1
+  float halfWidth = 0.0f;     // half the world bounds' extent along x, metres at scale 1
   uint64_t deviceBytes = 0;
 
   // Model space to world space at scene.model_scale `scale`.

@@ -492,8 +492,11 @@ Renderer::Impl::SampleKeys Renderer::Impl::beginSample(RenderTarget::Impl& t, co
   const float aspect = float(t.extent.width) / float(t.extent.height);
   const glm::vec2 jitter = cameraJitterPx(k);
   // A larger model widens the shadow frusta to its bounding sphere (the head's stay as they were).
+  // (the sphere and the teapot, beside it, reach 12 cm past its sides)
+  const bool objects = params.scene.sphere || params.scene.teapot;
   const float casterRadius =
-      model ? std::max(kShadowCasterRadius, model->radius * float(params.scene.modelScale)) : kShadowCasterRadius;
+      model ? std::max(kShadowCasterRadius, model->radius * float(params.scene.modelScale) + (objects ? 0.13f : 0.0f))
+            : kShadowCasterRadius;
   uniforms = makeFrameUniforms(params, aspect, jitter * 2.0f / glm::vec2(t.extent.width, t.extent.height), casterRadius);
   uniforms.sampleJitter = glm::vec4(shadowJitterTexels(k), 0.0f, 0.0f);
   uniforms.maps.z = specularMapScale;
@@ -542,15 +545,18 @@ Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, Rende
                      &albedo, &normalMap});
     casters.push_back({&head, headModel});
   }
+  // Beside the model (as beside the head): their places follow its width.
+  const glm::mat4 sphereModel = model ? sphereModelMatrix(model->halfWidth * float(params.scene.modelScale))
+                                      : sphereModelMatrix();
+  const glm::mat4 teapotModel = model ? teapotModelMatrix(model->halfWidth * float(params.scene.modelScale))
+                                      : teapotModelMatrix();
   if (params.scene.sphere) {
-    draws.push_back({&sphere, {sphereModelMatrix(), glm::vec4(kSphereColor, 1.0f), glm::vec4(0.0f)}, &white,
-                     &flatNormal});
-    casters.push_back({&sphere, sphereModelMatrix()});
+    draws.push_back({&sphere, {sphereModel, glm::vec4(kSphereColor, 1.0f), glm::vec4(0.0f)}, &white, &flatNormal});
+    casters.push_back({&sphere, sphereModel});
   }
   if (params.scene.teapot) {
-    draws.push_back({&teapot, {teapotModelMatrix(), glm::vec4(kTeapotColor, 1.0f), glm::vec4(0.0f)}, &white,
-                     &flatNormal});
-    casters.push_back({&teapot, teapotModelMatrix()});
+    draws.push_back({&teapot, {teapotModel, glm::vec4(kTeapotColor, 1.0f), glm::vec4(0.0f)}, &white, &flatNormal});
+    casters.push_back({&teapot, teapotModel});
   }
 
   ShadowMaps used;

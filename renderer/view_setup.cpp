@@ -213,4 +213,16 @@ glm::mat4 teapotModelMatrix() {
   return glm::scale(m, glm::vec3(0.055f));
 }
 
+// Beside a model as beside the head (kHeadHalfWidth: the head's matrices above): the sphere
+// 6.5 cm left of its side, the teapot 7.5 cm right of it.
+glm::mat4 sphereModelMatrix(float halfWidth) {
+  return glm::scale(glm::translate(glm::mat4(1.0f), {-(halfWidth + 0.065f), -0.02f, 0.05f}), glm::vec3(0.045f));
+}
+
+glm::mat4 teapotModelMatrix(float halfWidth) {
+  glm::mat4 m = glm::translate(glm::mat4(1.0f), {halfWidth + 0.075f, -0.03f, 0.04f});
+  m = glm::rotate(m, glm::radians(-30.0f), {0.0f, 1.0f, 0.0f});
+  return glm::scale(m, glm::vec3(0.055f));
+}
+
 }  // namespace sss

@@ -91,6 +91,11 @@ PixelRect sssPixelRect(const RenderParams& params, uint32_t width, uint32_t heig
 glm::mat4 headModelMatrix(glm::vec3 meshBoundsMin, glm::vec3 meshBoundsMax);
 glm::mat4 sphereModelMatrix();
 glm::mat4 teapotModelMatrix();
+// Beside a model `halfWidth` metres wide either side of the origin (an uploaded model; the
+// head's own placement above is these at kHeadHalfWidth, up to float rounding).
+constexpr float kHeadHalfWidth = 0.09f;
+glm::mat4 sphereModelMatrix(float halfWidth);
+glm::mat4 teapotModelMatrix(float halfWidth);
 extern const glm::vec3 kSphereColor;
 extern const glm::vec3 kTeapotColor;
 extern const glm::vec3 kBackgroundColor;  // linear

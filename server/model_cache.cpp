@@ -9,7 +9,7 @@ ModelCache::ModelCache(ModelLibrary& library, uint64_t capacityBytes) : library_
 
 std::shared_ptr<const ModelData> ModelCache::get(std::string_view idOrName) {
   const auto now = std::chrono::steady_clock::now();
-  std::lock_guard lock(mutex_);
+  std::unique_lock lock(mutex_);
   auto hit = [&](std::unordered_map<std::string, std::list<Entry>::iterator>::iterator it) {
     ++hits_;
     lru_.splice(lru_.begin(), lru_, it->second);
@@ -30,9 +30,13 @@ std::shared_ptr<const ModelData> ModelCache::get(std::string_view idOrName) {
   if (auto it = byId_.find(id); it != byId_.end()) return hit(it);
   if (!summary) throw AssetError("scene.model: no model '" + std::string(idOrName.substr(0, 140)) + "' in the library");
   ++misses_;
-  // Imported under the lock: a second caller for the same model waits for this import
-  // instead of running its own (only the render thread calls get).
+  // Imported without the lock: /metrics (an I/O thread) and the import worker's put() must not
+  // wait seconds for it. Only the render thread calls get(), so no second import of the same
+  // model runs meanwhile; an upload's put() of it may, and then wins.
+  lock.unlock();
   auto model = library_.load(summary->id);
+  lock.lock();
+  if (auto it = byId_.find(summary->id); it != byId_.end()) return hit(it);
   insertLocked(summary->id, model);
   return model;
 }

@@ -8,9 +8,10 @@
 // its bound while sessions show more than it holds. The built-in head is not cached here: the
 // renderer draws it from its own start-up copy.
 //
-// Thread-safe. get() may import (seconds for a large model): the render thread calls it only
-// for a model that is neither cached nor just uploaded (put() by the import worker), i.e. after
-// a restart, an eviction or an upload through another process sharing the folder.
+// Thread-safe. get() may import (seconds for a large model, without holding the cache's lock):
+// the render thread calls it, and it imports only a model that is neither cached nor just
+// uploaded (put() by the import worker), i.e. after a restart, an eviction or an upload through
+// another process sharing the folder.
 #pragma once
 
 #include <chrono>

@@ -209,6 +209,29 @@ TEST_F(ModelRenderTest, NormalMapsUseTheFilesTangents) {
   EXPECT_GT(differing(along, reversed, 3), size_t(kW * kH / 10));
 }
 
+// A 60 cm wide card: scene.sphere stands beside it, not in front of it as it would at the
+// head's place.
+TEST_F(ModelRenderTest, TheSphereStandsBesideAWideModel) {
+  GltfBuilder b;
+  const int mat = b.addMaterial({{"name", "Board"},
+                                 {"pbrMetallicRoughness", {{"baseColorFactor", {0.2, 0.6, 0.3, 1.0}}, {"metallicFactor", 0.0}}},
+                                 {"extras", {{"skin", false}}}});
+  b.addRootNode({{"mesh", b.addMesh(json::array({b.primitive(card(0.6f, 0.3f), mat)}))}});
+  auto model = modelOf(b);
+  const std::string view = R"(,"camera":{"distance":1.6},"light":{"shadow":false})";
+  Image without = renderModel(model, patch(view));
+  Image with = renderModel(model, patch(view + R"(,"scene":{"sphere":true})"));
+  const uint8_t* bg = without.px(0, 0);
+  size_t sphere = 0, inFrontOfTheCard = 0;
+  for (size_t i = 0; i < with.rgba.size(); i += 4) {
+    if (std::memcmp(&with.rgba[i], &without.rgba[i], 3) == 0) continue;
+    ++sphere;
+    inFrontOfTheCard += std::memcmp(&without.rgba[i], bg, 3) != 0;
+  }
+  EXPECT_GT(sphere, size_t(30));
+  EXPECT_LT(inFrontOfTheCard, sphere / 10) << sphere;
+}
+
 TEST_F(ModelRenderTest, ReleasesTheGpuCopyWithItsLastOwner) {
   auto model = modelOf(testScene());
   render(patch(), kW, kH);  // drops the copies of earlier tests' models

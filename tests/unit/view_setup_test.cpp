@@ -61,5 +61,20 @@ TEST(SssPixelRect, ATriangleCrossingTheScreenEdgeCountsOnlyWithItsVisiblePart) {
   EXPECT_LT(r.x + int32_t(r.width), 900);   // but not the right edge
 }
 
+// The sphere and the teapot beside an uploaded model follow its width; at the head's width
+// they are where the head's own matrices put them.
+TEST(SceneObjects, SphereAndTeapotFollowTheModelsWidth) {
+  const glm::mat4 sphereAtHead = sphereModelMatrix(kHeadHalfWidth), teapotAtHead = teapotModelMatrix(kHeadHalfWidth);
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) {
+      EXPECT_NEAR(sphereAtHead[c][r], sphereModelMatrix()[c][r], 1e-6f);
+      EXPECT_NEAR(teapotAtHead[c][r], teapotModelMatrix()[c][r], 1e-6f);
+    }
+  const float wide = 0.4f;
+  EXPECT_NEAR(sphereModelMatrix(wide)[3][0], -(wide + 0.065f), 1e-6f);
+  EXPECT_NEAR(teapotModelMatrix(wide)[3][0], wide + 0.075f, 1e-6f);
+  EXPECT_EQ(sphereModelMatrix(wide)[3][1], sphereModelMatrix()[3][1]);
+}
+
 }  // namespace
 }  // namespace sss
