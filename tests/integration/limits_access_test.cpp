@@ -154,7 +154,25 @@ class SssdToken : public ::testing::Test {
         args({"--token", kToken, "--allow-origin", "https://app.example"}));
   }
   static void TearDownTestSuite() { server_.reset(); }
-  void SetUp() override { ASSERT_TRUE(server_->ok()) << server_->error(); }
+  void SetUp() override {
+    ASSERT_TRUE(server_->ok()) << server_->error();
+    // The tests open up to four sessions each (--max-sessions' default): the previous test's
+    // must have left (a closed session's slot comes back once its frame in flight is done,
+    // seconds under a sanitizer), or this one's last connect would find the server full.
+    const auto until = std::chrono::steady_clock::now() + 20s;
+    int sessions = -1;
+    while (std::chrono::steady_clock::now() < until) {
+      auto health = json::parse(bodyOf(get("/healthz")), nullptr, false);
+      sessions = health.is_object() && health.contains("sessions") ? health["sessions"].get<int>() : -1;
+      if (sessions == 0) break;
+      std::this_thread::sleep_for(50ms);
+    }
+    ASSERT_EQ(sessions, 0) << "the previous test's sessions did not leave";
+  }
+  static std::string bodyOf(const std::string& raw) {
+    const auto body = raw.find("\r\n\r\n");
+    return body == std::string::npos ? "" : raw.substr(body + 4);
+  }
   static unsigned short port() { return server_->port(); }
   static std::string get(const std::string& target, const std::string& extra = "") {
     return rawHttp(port(), "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" +
