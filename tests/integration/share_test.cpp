@@ -230,7 +230,12 @@ TEST_F(SssdShare, ViewersReceiveByteIdenticalFrames) {
     }
   }
   EXPECT_GE(compared, 3) << "too few frames of the viewers matched one of the driver's";
-  EXPECT_GE(metricValue(metrics(), "sssd_viewer_frames_sent_total") - sentBefore, 6);
+  // The counter goes up when the server's write completes, which may be a moment after the
+  // viewer has read the bytes (seen under ASan): wait for it a little.
+  double sent = 0;
+  for (int i = 0; i < 100 && sent < 6; ++i, std::this_thread::sleep_for(50ms))
+    sent = metricValue(metrics(), "sssd_viewer_frames_sent_total") - sentBefore;
+  EXPECT_GE(sent, 6);
 }
 
 TEST_F(SssdShare, ViewerStateMessagesAreRefusedReadOnly) {
