@@ -15,8 +15,9 @@ std::shared_ptr<const ModelData> ModelCache::get(std::string_view idOrName) {
     lru_.splice(lru_.begin(), lru_, it->second);
     return it->second->model;
   };
-  // A name the library answered within kNameTtl: looking a name up rescans the folder (the
-  // newest upload of that name wins), which a session's every frame should not do.
+  // An id or name the library answered within kNameTtl: a lookup stats (an id) or rescans (a
+  // name: the newest upload of that name wins) the folder, which a session's every frame
+  // should not do.
   if (auto n = lastIdOfName_.find(std::string(idOrName)); n != lastIdOfName_.end() && now - n->second.at < kNameTtl)
     if (auto it = byId_.find(n->second.id); it != byId_.end()) return hit(it);
   const auto summary = library_.find(idOrName);
@@ -26,7 +27,10 @@ std::shared_ptr<const ModelData> ModelCache::get(std::string_view idOrName) {
   std::string id = summary ? summary->id : std::string(idOrName);
   if (!summary)
     if (auto n = lastIdOfName_.find(id); n != lastIdOfName_.end()) id = n->second.id;
-  if (summary) lastIdOfName_[summary->name] = {summary->id, now};
+  if (summary) {
+    lastIdOfName_[summary->name] = {summary->id, now};
+    lastIdOfName_[std::string(idOrName)] = {summary->id, now};
+  }
   if (auto it = byId_.find(id); it != byId_.end()) return hit(it);
   if (!summary) throw AssetError("scene.model: no model '" + std::string(idOrName.substr(0, 140)) + "' in the library");
   ++misses_;

@@ -30,8 +30,8 @@ namespace sss::server {
 class ModelCache {
  public:
   static constexpr uint64_t kDefaultCapacityBytes = 1ull << 30;  // --model-cache-bytes
-  // How long a name's resolution is trusted before the library (a folder rescan) is asked
-  // again: a newer upload of the same name shows within this time.
+  // How long a resolution of an id or name is trusted before the library (a stat or a folder
+  // rescan) is asked again: a newer upload of the same name shows within this time.
   static constexpr std::chrono::milliseconds kNameTtl{1000};
 
   ModelCache(ModelLibrary& library, uint64_t capacityBytes);
@@ -68,7 +68,7 @@ class ModelCache {
     std::string id;
     std::chrono::steady_clock::time_point at;
   };
-  std::unordered_map<std::string, Resolved> lastIdOfName_;  // the id a name last resolved to, and when
+  std::unordered_map<std::string, Resolved> lastIdOfName_;  // the id an id or name last resolved to, and when
   uint64_t bytes_ = 0, hits_ = 0, misses_ = 0, evictions_ = 0;
 };
 

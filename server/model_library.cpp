@@ -392,15 +392,8 @@ void frameSceneModel(ModelLibrary* library, const json& patch, const RenderParam
   const auto model = library->find(merged.scene.model);
   const auto head = library->find(kBuiltinModelId);
   if (!model || !head) return;
-  if (!scene->contains("model_scale")) merged.scene.modelScale = std::clamp(model->suggestedScale, 0.0001, 10000.0);
-  if (patch.contains("camera")) return;
-  auto radius = [](const ModelSummary& s) {
-    double sum = 0.0;
-    for (int i = 0; i < 3; ++i) sum += (s.boundsMax[i] - s.boundsMin[i]) * (s.boundsMax[i] - s.boundsMin[i]);
-    return 0.5 * std::sqrt(sum);
-  };
-  merged.camera.target = {0.0, 0.0, 0.0};
-  merged.camera.distance = framingDistance(radius(*model) * merged.scene.modelScale, radius(*head), merged.camera.fovy);
+  frameModel(merged, boundingRadius(model->boundsMin, model->boundsMax), model->suggestedScale,
+             boundingRadius(head->boundsMin, head->boundsMax), scene->contains("model_scale"), patch.contains("camera"));
 }
 
 }  // namespace sss::server

@@ -137,6 +137,6 @@ std::optional<ParamError> checkSceneModel(ModelLibrary* library, const nlohmann:
 // model's bounding radius (and the field of view), unless the patch sets the camera.
 void frameSceneModel(ModelLibrary* library, const nlohmann::json& patch, const RenderParams& before,
                      RenderParams& merged);
-// (framingDistance, the distance rule itself, is in renderer/scene/model.h: sss-render uses it.)
+// (frameModel, the rule itself, is in renderer/scene/model.h: sss-render applies it too.)
 
 }  // namespace sss::server

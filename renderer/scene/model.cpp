@@ -53,11 +53,23 @@ double framingDistance(double radius, double headRadius, double fovyDegrees) {
   return std::clamp(d, 0.05, 5.0);  // the schema's camera.distance range
 }
 
+double boundingRadius(const std::array<double, 3>& lo, const std::array<double, 3>& hi) {
+  double sum = 0.0;
+  for (int i = 0; i < 3; ++i) sum += (hi[i] - lo[i]) * (hi[i] - lo[i]);
+  return 0.5 * std::sqrt(sum);
+}
+
 double boundingRadius(const ModelData& model) {
   const glm::vec3 lo = model.worldBoundsMin(), hi = model.worldBoundsMax();
-  double sum = 0.0;
-  for (int i = 0; i < 3; ++i) sum += (double(hi[i]) - double(lo[i])) * (double(hi[i]) - double(lo[i]));
-  return 0.5 * std::sqrt(sum);
+  return boundingRadius({lo.x, lo.y, lo.z}, {hi.x, hi.y, hi.z});
+}
+
+void frameModel(RenderParams& params, double modelRadius, double suggestedScale, double headRadius, bool setsScale,
+                bool setsCamera) {
+  if (!setsScale) params.scene.modelScale = std::clamp(suggestedScale, 0.0001, 10000.0);  // the schema's range
+  if (setsCamera) return;
+  params.camera.target = {0.0, 0.0, 0.0};
+  params.camera.distance = framingDistance(modelRadius * params.scene.modelScale, headRadius, params.camera.fovy);
 }
 
 bool isSkinMaterial(const ModelMaterial& material, const std::vector<std::string>& skinMaterials) {

@@ -5,6 +5,7 @@
 // indices are in range, positions finite and bounded, images within the limits.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -12,6 +13,7 @@
 
 #include <glm/glm.hpp>
 
+#include "params.h"
 #include "scene/mesh.h"
 
 namespace sss {
@@ -107,8 +109,16 @@ struct ModelData {
 // the default camera frames the built-in head (`headRadius`), at a vertical fov in degrees,
 // clamped to the schema's camera.distance range (docs/models.md, Scale and framing).
 double framingDistance(double radius, double headRadius, double fovyDegrees);
-// Half the diagonal of the world bounds (placement applied, scale 1): the radius above.
+// Half the diagonal of the world bounds (placement applied, scale 1): the radius above; the
+// box overload for GET /api/models' summaries (bounds in metres, as doubles).
 double boundingRadius(const ModelData& model);
+double boundingRadius(const std::array<double, 3>& boundsMin, const std::array<double, 3>& boundsMax);
+
+// The framing of a model change (docs/models.md "Scale and framing"), the one rule sssd and
+// sss-render apply: the model's suggested scale unless the request set the scale, and, unless
+// it set the camera, the camera at the origin at framingDistance. Radii at scale 1.
+void frameModel(RenderParams& params, double modelRadius, double suggestedScale, double headRadius, bool setsScale,
+                bool setsCamera);
 
 // The skin rule (docs/models.md): a material is skin when its extras.skin is true; when the file
 // says false it is not; otherwise when scene.skin_materials names it or is ["*"].

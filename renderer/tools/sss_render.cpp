@@ -161,18 +161,13 @@ int main(int argc, char** argv) {
   // or the scale.
   if (model) {
     const bool setsScale = given.contains("scene") && given["scene"].is_object() && given["scene"].contains("model_scale");
-    if (!setsScale) params.scene.modelScale = std::clamp(model->suggestedScale(), 0.0001, 10000.0);
-    if (!given.contains("camera")) {
-      try {
-        const auto head = sss::loadBuiltinHead(sss::resolveAssetDir(assets.empty() ? std::nullopt
-                                                                                   : std::optional<std::filesystem::path>(assets)),
-                                               false);
-        params.camera.target = {0.0, 0.0, 0.0};
-        params.camera.distance = sss::framingDistance(sss::boundingRadius(*model) * params.scene.modelScale,
-                                                      sss::boundingRadius(head), params.camera.fovy);
-      } catch (const std::exception& e) {
-        return fail(e.what());
-      }
+    try {
+      const auto head = sss::loadBuiltinHead(
+          sss::resolveAssetDir(assets.empty() ? std::nullopt : std::optional<std::filesystem::path>(assets)), false);
+      sss::frameModel(params, sss::boundingRadius(*model), model->suggestedScale(), sss::boundingRadius(head), setsScale,
+                      given.contains("camera"));
+    } catch (const std::exception& e) {
+      return fail(e.what());
     }
   }
   try {
