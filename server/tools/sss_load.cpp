@@ -4,7 +4,7 @@
 //
 //   sss-load --url ws://127.0.0.1:8080/ws --sessions 4 --seconds 10 [--width W --height H]
 //            [--interactive-scale S] [--still-samples N] [--codec jpeg|vp8] [--video-quality Q]
-//            [--viewers N] [--converge | --mixed] [--json]
+//            [--viewers N] [--models ID,ID,...] [--converge | --mixed] [--json]
 //
 // Scenarios (issue 13, converged stills; rest_cycle.h says what is measured):
 // - default: every session drags (an update each 1/60 s);
@@ -20,6 +20,9 @@
 // --viewers N shares every session (docs/review.md) and opens N view-only viewers on each
 // (/ws?watch=TOKEN) that read every frame: the drivers' fps and latency with and without
 // viewers show what the fan-out costs; the report adds the viewers' frame rates.
+// --models A,B,... gives session i the model list[i % n] (scene.model: an id or name of
+// GET /api/models; "head" is the built-in one): the per-session frame rates and render times
+// show how sessions with different models share the renderer (docs/models.md).
 //
 // A benchmark, not a test: it never fails on slow numbers. It only connects to loopback
 // addresses, and it always ends: after --seconds it closes every session (and gives up on
@@ -67,6 +70,7 @@ struct Options {
   std::string codec = "jpeg";
   std::optional<int> videoQuality;
   int viewers = 0;  // per session
+  std::vector<std::string> models;  // session i shows models[i % size]; empty: the default
   bool json = false;
 };
 
@@ -175,6 +179,10 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
                                       if (!stream.empty())
                                         self->control_.push_back(json{
                                             {"type", "params"}, {"seq", 0}, {"params", {{"stream", stream}}}});
+                                      if (!self->opts_.models.empty())
+                                        self->control_.push_back(json{
+                                            {"type", "params"}, {"seq", 0},
+                                            {"params", {{"scene", {{"model", self->model()}}}}}});
                                       if (self->opts_.viewers > 0)
                                         self->control_.push_back(
                                             json{{"type", "share"}, {"seq", 0}});
@@ -206,6 +214,10 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
     return stats_;
   }
   const std::vector<std::shared_ptr<ViewerLoad>>& viewers() const { return viewers_; }
+  // The model this session shows (--models), or "" for the server's default.
+  std::string model() const {
+    return opts_.models.empty() ? "" : opts_.models[size_t(index_) % opts_.models.size()];
+  }
 
  private:
   void fail(const char* what, beast::error_code ec) {
@@ -359,6 +371,7 @@ int usage(const char* why) {
   std::cerr << "usage: sss-load --url ws://HOST:PORT/ws [--sessions N] [--seconds T]\n"
                "                [--width W --height H] [--interactive-scale S] [--still-samples N]\n"
                "                [--codec jpeg|vp8] [--video-quality Q] [--viewers N]\n"
+               "                [--models ID,ID,...]\n"
                "                [--converge | --mixed] [--json]\n";
   return 2;
 }
@@ -406,7 +419,8 @@ Run runSessions(const Options& o, const tcp::resolver::results_type& endpoints,
 
 // The default scenario's report (every session drags).
 int reportDrag(const Options& o, const std::vector<std::shared_ptr<LoadSession>>& sessions) {
-  std::vector<double> fps, latency, render, encode, viewerFps;
+  std::vector<double> fps, latency, render, encode, viewerFps, sessionRender;
+  json perModel = json::object();
   double totalFps = 0, bytes = 0, interactive = 0, frames = 0, videoFrames = 0, videoBytes = 0,
          keyframes = 0;
   std::vector<std::string> errors;
@@ -414,6 +428,17 @@ int reportDrag(const Options& o, const std::vector<std::shared_ptr<LoadSession>>
     const auto& st = s->stats();
     fps.push_back(st.frames / o.seconds);
     totalFps += fps.back();
+    sessionRender.push_back(percentile(st.renderMs, 50));
+    if (!o.models.empty()) {
+      json& m = perModel[s->model()];
+      if (!m.is_object()) m = json::object();
+      m["sessions"] = m.value("sessions", 0) + 1;
+      m["fps"] = m.value("fps", 0.0) + fps.back();
+      // The render time this model's sessions took, per second of the run.
+      double busy = 0;
+      for (double r : st.renderMs) busy += r;
+      m["render_ms_per_s"] = m.value("render_ms_per_s", 0.0) + busy / o.seconds;
+    }
     bytes += static_cast<double>(st.bytes);
     latency.insert(latency.end(), st.latencyMs.begin(), st.latencyMs.end());
     render.insert(render.end(), st.renderMs.begin(), st.renderMs.end());
@@ -442,6 +467,8 @@ int reportDrag(const Options& o, const std::vector<std::shared_ptr<LoadSession>>
               {"height", o.height},
               {"aggregate_fps", totalFps},
               {"per_session_fps", fps},
+              {"per_session_render_ms_p50", sessionRender},
+              {"per_model", perModel},
               {"latency_ms", {{"p50", p50}, {"p95", p95}, {"p99", p99}}},
               {"bytes_per_s", bytes / o.seconds},
               {"codec", o.codec},
@@ -457,7 +484,13 @@ int reportDrag(const Options& o, const std::vector<std::shared_ptr<LoadSession>>
     std::cout << j.dump() << "\n";
   } else {
     std::printf("sessions %d, %.1f s, %ux%u\n", o.sessions, o.seconds, o.width, o.height);
-    for (size_t i = 0; i < fps.size(); ++i) std::printf("  session %zu: %.1f fps\n", i, fps[i]);
+    for (size_t i = 0; i < fps.size(); ++i)
+      std::printf("  session %zu%s%s: %.1f fps, render p50 %.1f ms\n", i,
+                  o.models.empty() ? "" : " model ", sessions[i]->model().c_str(), fps[i],
+                  sessionRender[i]);
+    for (const auto& [model, m] : perModel.items())
+      std::printf("  model %s: %d sessions, %.1f fps, render %.0f ms per second\n", model.c_str(),
+                  m["sessions"].get<int>(), m["fps"].get<double>(), m["render_ms_per_s"].get<double>());
     std::printf("aggregate %.1f fps; update-to-frame latency p50 %.0f ms, p95 %.0f ms, "
                 "p99 %.0f ms; %.0f KB/s\n",
                 totalFps, p50, p95, p99, bytes / o.seconds / 1024.0);
@@ -624,6 +657,15 @@ int main(int argc, char** argv) {
       else if (a == "--codec") o.codec = value().value();
       else if (a == "--video-quality") o.videoQuality = std::stoi(value().value());
       else if (a == "--viewers") o.viewers = std::stoi(value().value());
+      else if (a == "--models") {
+        const std::string list = value().value();
+        for (size_t at = 0; at <= list.size();) {
+          const size_t comma = std::min(list.find(',', at), list.size());
+          if (comma > at) o.models.push_back(list.substr(at, comma - at));
+          at = comma + 1;
+        }
+        if (o.models.empty()) return usage("--models needs at least one id or name");
+      }
       else if (a == "--help" || a == "-h") return usage(nullptr), 0;
       else return usage(("unknown option " + a).c_str());
     } catch (const std::exception&) {

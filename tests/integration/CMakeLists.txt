@@ -3,16 +3,34 @@
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 file(GLOB SSS_INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_executable(integration_tests ${SSS_INTEGRATION_TESTS} sssd_process.cpp clients.cpp images.cpp
-               model_client.cpp
-               ${CMAKE_SOURCE_DIR}/server/frame_header.cpp ${CMAKE_SOURCE_DIR}/tests/bench/vp8_decoder.cpp)
-target_include_directories(integration_tests PRIVATE ${CMAKE_SOURCE_DIR}/server
-                           ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tests/bench)
+
+# The Beast clients and the sssd child process, shared by this suite and sss-soak (tests/soak):
+# compiled once, at -O0 like the suites' own code (clients.cpp is one of the slowest files of
+# the build: Beast's HTTP and WebSocket streams).
+add_library(sss_test_clients STATIC clients.cpp sssd_process.cpp
+            ${CMAKE_SOURCE_DIR}/server/frame_header.cpp)
+target_include_directories(sss_test_clients PUBLIC ${CMAKE_SOURCE_DIR}/server
+                           ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(sss_test_clients PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW
+                           PRIVATE SSSD_PATH="$<TARGET_FILE:sssd>")
+target_compile_options(sss_test_clients PRIVATE -O0)
+target_link_libraries(sss_test_clients PUBLIC Boost::boost Threads::Threads
+                      nlohmann_json::nlohmann_json GTest::gtest)
+add_dependencies(sss_test_clients sssd)
+
+add_executable(integration_tests ${SSS_INTEGRATION_TESTS} images.cpp model_client.cpp
+               ${CMAKE_SOURCE_DIR}/tests/bench/vp8_decoder.cpp)
+target_include_directories(integration_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/bench)
 target_compile_definitions(integration_tests PRIVATE SSSD_PATH="$<TARGET_FILE:sssd>"
-                           BOOST_BEAST_USE_STD_STRING_VIEW
                            SSS_FAULT_INJECTION=$<BOOL:${SSS_FAULT_INJECTION}>)
-target_link_libraries(integration_tests PRIVATE GTest::gtest_main Boost::boost Threads::Threads
-                      nlohmann_json::nlohmann_json PkgConfig::TURBOJPEG PkgConfig::STB
+target_link_libraries(integration_tests PRIVATE sss_test_clients GTest::gtest_main
+                      PkgConfig::TURBOJPEG PkgConfig::STB
                       PkgConfig::VPX OpenSSL::SSL sss_test_glb OpenSSL::Crypto)
+# Unity batches of three test files: each file spends most of its compile time parsing Beast,
+# gtest and nlohmann::json, which a batch parses once (in the test, ASan and TSan builds alike).
+# The files keep their helpers in anonymous namespaces with distinct names for this reason.
+set_target_properties(integration_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 3)
+# A TEST_F of a fixture in an anonymous namespace warns when the file is #included by a batch.
+target_compile_options(integration_tests PRIVATE -Wno-subobject-linkage)
 add_dependencies(integration_tests sssd)
 sss_add_gtests(integration_tests integration 120)

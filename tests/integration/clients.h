@@ -146,4 +146,12 @@ std::string rawHttp(unsigned short port, const std::string& request,
 // One sample from /metrics ("name" or "name{labels}"), -1 when absent.
 double metricValue(const std::string& metricsText, const std::string& series);
 
+// The protocol's client messages (proto/protocol.md), as the suites send them.
+inline nlohmann::json paramsMsg(uint32_t seq, nlohmann::json patch) {
+  return {{"type", "params"}, {"seq", seq}, {"params", std::move(patch)}};
+}
+inline nlohmann::json resizeMsg(uint32_t seq, int w, int h) {
+  return {{"type", "resize"}, {"seq", seq}, {"width", w}, {"height", h}};
+}
+
 }  // namespace sss::test

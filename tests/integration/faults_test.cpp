@@ -19,7 +19,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::vector<std::string> args(std::vector<std::string> extra = {}) {
+std::vector<std::string> faultArgs(std::vector<std::string> extra = {}) {
   std::vector<std::string> a = {"--log-level", "info"};
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
@@ -48,7 +48,7 @@ fs::path assetDir() {
   return dir ? fs::path(dir) : fs::path();
 }
 
-json paramsMsg(uint32_t seq, double yaw) {
+json yawParamsMsg(uint32_t seq, double yaw) {
   return {{"type", "params"}, {"seq", seq}, {"params", {{"camera", {{"yaw", yaw}}}}}};
 }
 
@@ -78,7 +78,7 @@ std::string failedStart(const fs::path& assets) {
   SssdProcess::Options o;
   o.env = {{"SSS_ASSET_DIR", assets.string()}};
   o.stderrPath = (log.path / "stderr").string();
-  SssdProcess s(args(), o);
+  SssdProcess s(faultArgs(), o);
   EXPECT_FALSE(s.ok());
   EXPECT_EQ(s.exitCode(), 1) << s.error();
   return slurp(o.stderrPath);
@@ -115,7 +115,7 @@ TEST(SssdShutdownUnderLoad, SigtermExitsZeroAndLeavesNothing) {
   TempDir log("sssd_term_log");
   SssdProcess::Options o;
   o.stderrPath = (log.path / "stderr").string();
-  SssdProcess s(args(), o);
+  SssdProcess s(faultArgs(), o);
   ASSERT_TRUE(s.ok()) << s.error();
   std::vector<std::unique_ptr<WsClient>> clients;
   for (int i = 0; i < 4; ++i) {
@@ -157,7 +157,7 @@ TEST(SssdFaults, RenderEncodeAndMemoryFaultsReachOnlyTheirSession) {
   // Renders 2 and 5 fail (render, out of memory); encode 3 (the frame of render 4) fails.
   SssdProcess::Options o;
   o.env = {{"SSS_FAULTS", "render:2,encode:3,oom:5"}};
-  SssdProcess s(args({"--log-level", "error"}), o);
+  SssdProcess s(faultArgs({"--log-level", "error"}), o);
   ASSERT_TRUE(s.ok()) << s.error();
   WsClient a(s.port());
   ASSERT_TRUE(openSession(a)) << a.error();  // render 1, encode 1
@@ -169,7 +169,7 @@ TEST(SssdFaults, RenderEncodeAndMemoryFaultsReachOnlyTheirSession) {
   for (const Step& step : {Step{1, "render_failed"}, Step{2, nullptr}, Step{3, "encode_failed"},
                            Step{4, "out_of_memory"}, Step{5, nullptr}}) {
     SCOPED_TRACE(step.seq);
-    ASSERT_TRUE(a.sendJson(paramsMsg(step.seq, 10.0 * step.seq)));
+    ASSERT_TRUE(a.sendJson(yawParamsMsg(step.seq, 10.0 * step.seq)));
     for (;;) {
       auto m = a.read(30s);
       ASSERT_TRUE(m) << a.error();
@@ -191,7 +191,7 @@ TEST(SssdFaults, RenderEncodeAndMemoryFaultsReachOnlyTheirSession) {
   ASSERT_TRUE(openSession(b)) << b.error();
   auto r = postRender(s.port(), {{"width", 160}, {"height", 90}});
   EXPECT_EQ(r.status(), 200u) << r.response.body();
-  ASSERT_TRUE(a.sendJson(paramsMsg(6, 5)));
+  ASSERT_TRUE(a.sendJson(yawParamsMsg(6, 5)));
   EXPECT_TRUE(a.readFrameWithSeq(6)) << a.error();
   auto metrics = httpGet(s.port(), "/metrics").response.body();
   EXPECT_GE(metricValue(metrics, "sssd_render_errors_total"), 2);
@@ -200,7 +200,7 @@ TEST(SssdFaults, RenderEncodeAndMemoryFaultsReachOnlyTheirSession) {
 TEST(SssdFaults, HttpRenderFaultIs500AndOutOfMemoryIs503) {
   SssdProcess::Options o;
   o.env = {{"SSS_FAULTS", "render:1,oom:2"}};
-  SssdProcess s(args({"--log-level", "error"}), o);
+  SssdProcess s(faultArgs({"--log-level", "error"}), o);
   ASSERT_TRUE(s.ok()) << s.error();
   auto failed = postRender(s.port(), {{"width", 160}, {"height", 90}});
   EXPECT_EQ(failed.status(), 500u);
@@ -217,12 +217,12 @@ TEST(SssdFaults, DeviceLostTellsTheSessionClosesAllAndExitsThree) {
   SssdProcess::Options o;
   o.env = {{"SSS_FAULTS", "device_lost:3"}};
   o.stderrPath = (log.path / "stderr").string();
-  SssdProcess s(args(), o);
+  SssdProcess s(faultArgs(), o);
   ASSERT_TRUE(s.ok()) << s.error();
   WsClient a(s.port()), b(s.port());
   ASSERT_TRUE(openSession(a)) << a.error();  // render 1
   ASSERT_TRUE(openSession(b)) << b.error();  // render 2
-  ASSERT_TRUE(a.sendJson(paramsMsg(1, 20)));  // render 3: the device is lost
+  ASSERT_TRUE(a.sendJson(yawParamsMsg(1, 20)));  // render 3: the device is lost
   auto e = a.readType("error", 30s);
   ASSERT_TRUE(e) << a.error();
   EXPECT_EQ((*e)["error"]["code"], "device_lost");
@@ -241,7 +241,7 @@ TEST(SssdFaults, DeviceLostTellsTheSessionClosesAllAndExitsThree) {
 TEST(SssdFaults, BadFaultSpecRefusesToStart) {
   SssdProcess::Options o;
   o.env = {{"SSS_FAULTS", "render:zero"}};
-  SssdProcess s(args(), o);
+  SssdProcess s(faultArgs(), o);
   EXPECT_FALSE(s.ok());
   EXPECT_EQ(s.exitCode(), 2) << s.error();
 }
@@ -251,7 +251,7 @@ TEST(SssdFaults, BadFaultSpecRefusesToStart) {
 TEST(SssdFaults, BuildWithoutFaultInjectionRefusesSssFaults) {
   SssdProcess::Options o;
   o.env = {{"SSS_FAULTS", "render:1"}};
-  SssdProcess s(args(), o);
+  SssdProcess s(faultArgs(), o);
   EXPECT_FALSE(s.ok());
   EXPECT_EQ(s.exitCode(), 2) << s.error();
 }

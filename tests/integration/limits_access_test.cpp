@@ -18,7 +18,7 @@ namespace {
 
 constexpr const char* kToken = "it-token-0123456789";
 
-std::vector<std::string> args(std::vector<std::string> extra) {
+std::vector<std::string> limitArgs(std::vector<std::string> extra) {
   std::vector<std::string> a = {"--log-level", "error"};
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
@@ -49,14 +49,14 @@ std::string listeningAddress(unsigned short port) {
 }  // namespace
 
 TEST(SssdLimits, DefaultBindIsLoopbackOnly) {
-  SssdProcess s(args({}));
+  SssdProcess s(limitArgs({}));
   ASSERT_TRUE(s.ok()) << s.error();
   EXPECT_NE(s.firstLine().find("http://127.0.0.1:"), std::string::npos) << s.firstLine();
   EXPECT_EQ(listeningAddress(s.port()), "0100007F") << "sssd must bind 127.0.0.1 unless --host";
 }
 
 TEST(SssdLimits, ConnectionsPerAddressAreCappedAndComeBack) {
-  SssdProcess s(args({"--max-connections-per-ip", "3"}));
+  SssdProcess s(limitArgs({"--max-connections-per-ip", "3"}));
   ASSERT_TRUE(s.ok()) << s.error();
   const auto p = s.port();
   {
@@ -90,7 +90,7 @@ TEST(SssdLimits, ConnectionsPerAddressAreCappedAndComeBack) {
 }
 
 TEST(SssdLimits, PixelBudgetFlagAndSizeFlags) {
-  SssdProcess s(args({"--max-resolution", "4096x4096", "--max-pixels", "300000",
+  SssdProcess s(limitArgs({"--max-resolution", "4096x4096", "--max-pixels", "300000",
                       "--max-body-bytes", "2048", "--max-header-bytes", "2048"}));
   ASSERT_TRUE(s.ok()) << s.error();
   const auto p = s.port();
@@ -124,7 +124,7 @@ TEST(SssdLimits, PixelBudgetFlagAndSizeFlags) {
 }
 
 TEST(SssdLimits, WebSocketIdleTimeoutClosesSilentPeersOnly) {
-  SssdProcess s(args({"--ws-idle-timeout", "1"}));
+  SssdProcess s(limitArgs({"--ws-idle-timeout", "1"}));
   ASSERT_TRUE(s.ok()) << s.error();
   WsClient silent(s.port()), alive(s.port());
   ASSERT_TRUE(silent.connect()) << silent.error();
@@ -151,7 +151,7 @@ class SssdToken : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     server_ = std::make_unique<SssdProcess>(
-        args({"--token", kToken, "--allow-origin", "https://app.example"}));
+        limitArgs({"--token", kToken, "--allow-origin", "https://app.example"}));
   }
   static void TearDownTestSuite() { server_.reset(); }
   void SetUp() override {
@@ -281,13 +281,13 @@ TEST_F(SssdToken, OriginAllowList) {
 TEST(SssdAccess, TokenFromTheEnvironment) {
   SssdProcess::Options o;
   o.env = {{"SSS_TOKEN", kToken}};
-  SssdProcess s(args({}), o);
+  SssdProcess s(limitArgs({}), o);
   ASSERT_TRUE(s.ok()) << s.error();
   EXPECT_EQ(httpGet(s.port(), "/api/params").status(), 401u);
   EXPECT_EQ(httpGet(s.port(), "/healthz").status(), 200u);
   SssdProcess::Options bad;
   bad.env = {{"SSS_TOKEN", "short"}};
-  SssdProcess b(args({}), bad);
+  SssdProcess b(limitArgs({}), bad);
   EXPECT_FALSE(b.ok());
   EXPECT_EQ(b.exitCode(), 2) << b.error();
 }

@@ -19,6 +19,13 @@ struct ModelsDir {
   std::vector<std::string> files() const;
 };
 
+// sssd's arguments for a server on that folder, quiet, plus `extra`.
+inline std::vector<std::string> withModels(const ModelsDir& dir, std::vector<std::string> extra = {}) {
+  std::vector<std::string> args{"--log-level", "error", "--models", dir.path.string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
 HttpResult uploadModel(unsigned short port, const std::string& bytes, const std::string& name,
                        const std::string& contentType = "model/gltf-binary");
 // The ids GET /api/models lists (the built-in head first).

@@ -18,9 +18,6 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::vector<std::string> withModels(const ModelsDir& dir) {
-  return {"--log-level", "error", "--models", dir.path.string()};
-}
 
 json pngRequest(const json& params) {
   return {{"params", params}, {"width", 160}, {"height", 96}, {"format", "png"}};

@@ -17,7 +17,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-struct Case {
+struct UploadCase {
   std::string name;
   std::function<void()> run;
 };
@@ -69,7 +69,7 @@ TEST(ModelsBadInput, CatalogueAnswersEveryCaseStoresNothingAndKeepsRendering) {
   const std::string good = cardModel().glb();
   auto up = [&](const std::string& bytes, const std::string& name = "bad") { return uploadModel(p, bytes, name); };
 
-  const std::vector<Case> cases = {
+  const std::vector<UploadCase> cases = {
       // ---- the container ----
       {"truncated glb", [&] { expectModelError(up(good.substr(0, good.size() / 2)), 400, "invalid_model", {"bad: truncated", "declares"}); }},
       {"header only", [&] { expectModelError(up(good.substr(0, 12)), 400, "invalid_model", {"truncated: the header declares"}); }},

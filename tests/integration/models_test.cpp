@@ -18,11 +18,6 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::vector<std::string> withModels(const ModelsDir& dir, std::vector<std::string> extra = {}) {
-  std::vector<std::string> args{"--log-level", "error", "--models", dir.path.string()};
-  args.insert(args.end(), extra.begin(), extra.end());
-  return args;
-}
 
 const json* findModel(const json& listing, const std::string& id) {
   for (const json& m : listing["models"])

@@ -20,9 +20,6 @@ using namespace std::chrono_literals;
 
 namespace {
 
-json paramsMsg(uint32_t seq, json patch) {
-  return {{"type", "params"}, {"seq", seq}, {"params", std::move(patch)}};
-}
 
 // How long a session that has converged is watched for a frame that must not come.
 constexpr auto kQuietWatch = 1500ms;

@@ -20,9 +20,6 @@ namespace {
 
 constexpr uint16_t kEnded = 4000, kRevoked = 4001, kUnknown = 4004, kTooMany = 4029;
 
-json paramsMsg(uint32_t seq, json patch) {
-  return {{"type", "params"}, {"seq", seq}, {"params", std::move(patch)}};
-}
 
 std::string watchPath(const std::string& token) { return "/ws?watch=" + token; }
 

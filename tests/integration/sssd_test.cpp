@@ -49,12 +49,6 @@ std::vector<std::string> serverArgs(std::vector<std::string> extra = {}) {
   return args;
 }
 
-json paramsMsg(uint32_t seq, json patch) {
-  return {{"type", "params"}, {"seq", seq}, {"params", std::move(patch)}};
-}
-json resizeMsg(uint32_t seq, int w, int h) {
-  return {{"type", "resize"}, {"seq", seq}, {"width", w}, {"height", h}};
-}
 
 // The fixture: one sssd per test suite (per process under ctest).
 class Sssd : public ::testing::Test {

@@ -17,9 +17,6 @@ namespace {
 
 constexpr int kWidth = 320, kHeight = 180;
 
-json paramsMsg(uint32_t seq, json patch) {
-  return {{"type", "params"}, {"seq", seq}, {"params", std::move(patch)}};
-}
 
 // The next binary frame (text replies skipped); nullopt on timeout.
 std::optional<Frame> nextFrame(WsClient& c, std::chrono::milliseconds timeout = 30s) {
