@@ -16,8 +16,19 @@ option(SSS_TESTS_PER_BINARY "Register each gtest binary as one ctest test (sanit
 # its speed does not matter, since what it tests (sssd, the renderer, the libraries) keeps the
 # build's flags, and the test files (Beast clients, gtest) were more than half of the compile
 # time of every build that has them (docs/ci.md). Sanitizers instrument -O0 code all the same.
+#
+# And in unity batches (four files a batch unless the target sets its own size): a test file
+# spends most of its compile time parsing gtest, Beast and nlohmann::json and instantiating
+# the same templates, which a batch does once. So helpers in a test file's anonymous namespace
+# need names no other file of its binary uses; a fixture of an anonymous namespace in a file
+# that a batch #includes warns (-Wsubobject-linkage) for no reason here.
 function(sss_add_gtests target label timeout)
-  target_compile_options(${target} PRIVATE -O0)
+  target_compile_options(${target} PRIVATE -O0 -Wno-subobject-linkage)
+  get_target_property(batch ${target} UNITY_BUILD_BATCH_SIZE)
+  if(NOT batch)
+    set(batch 4)
+  endif()
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${batch})
   if(SSS_TESTS_PER_BINARY)
     add_test(NAME ${target} COMMAND ${target})
     set_tests_properties(${target} PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS ${label}

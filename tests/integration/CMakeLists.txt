@@ -26,11 +26,7 @@ target_compile_definitions(integration_tests PRIVATE SSSD_PATH="$<TARGET_FILE:ss
 target_link_libraries(integration_tests PRIVATE sss_test_clients GTest::gtest_main
                       PkgConfig::TURBOJPEG PkgConfig::STB
                       PkgConfig::VPX OpenSSL::SSL sss_test_glb OpenSSL::Crypto)
-# Unity batches of three test files: each file spends most of its compile time parsing Beast,
-# gtest and nlohmann::json, which a batch parses once (in the test, ASan and TSan builds alike).
-# The files keep their helpers in anonymous namespaces with distinct names for this reason.
-set_target_properties(integration_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 3)
-# A TEST_F of a fixture in an anonymous namespace warns when the file is #included by a batch.
-target_compile_options(integration_tests PRIVATE -Wno-subobject-linkage)
+# Unity batches of three (sss_add_gtests, tests/CMakeLists.txt): these files are the largest.
+set_target_properties(integration_tests PROPERTIES UNITY_BUILD_BATCH_SIZE 3)
 add_dependencies(integration_tests sssd)
 sss_add_gtests(integration_tests integration 120)

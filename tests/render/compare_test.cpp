@@ -9,7 +9,7 @@
 namespace sss::test {
 namespace {
 
-constexpr uint32_t kW = 192, kH = 108;
+constexpr uint32_t kCompareW = 192, kCompareH = 108;
 
 bool hasPassStartingWith(const Frame& f, const std::string& prefix) {
   return std::any_of(f.passes.begin(), f.passes.end(), [&](const PassTiming& p) { return p.name.starts_with(prefix); });
@@ -43,25 +43,25 @@ Halves renderHalves(const std::string& patch, uint32_t samples = 1) {
   const RenderParams params = RenderTest::paramsFrom(patch);
   RenderParams aAlone = params;
   aAlone.compare = {};
-  auto target = RenderTest::renderer().createTarget(kW, kH);
+  auto target = RenderTest::renderer().createTarget(kCompareW, kCompareH);
   Halves h;
   h.frame = RenderTest::renderer().render(*target, params, {.samples = samples});
   h.both = imageOf(h.frame);
-  auto ta = RenderTest::renderer().createTarget(kW, kH);
+  auto ta = RenderTest::renderer().createTarget(kCompareW, kCompareH);
   h.a = imageOf(RenderTest::renderer().render(*ta, aAlone, {.samples = samples}));
-  auto tb = RenderTest::renderer().createTarget(kW, kH);
+  auto tb = RenderTest::renderer().createTarget(kCompareW, kCompareH);
   h.b = imageOf(RenderTest::renderer().render(*tb, sideB(params), {.samples = samples}));
   return h;
 }
 
 TEST_F(RenderTest, CompareShowsALeftOfTheSplitAndBRightOfIt) {
   const Halves h = renderHalves(comparison("{", 0.5, R"({"sss":{"enabled":false}})"));
-  const uint32_t split = kW / 2;
+  const uint32_t split = kCompareW / 2;
   EXPECT_TRUE(h.frame.compared);
   ASSERT_NE(h.a, h.b) << "the two sides must differ for the test to mean anything";
-  EXPECT_FALSE(sameColumns(h.a, h.b, split, kW)) << "B's half of the frame is A's";
+  EXPECT_FALSE(sameColumns(h.a, h.b, split, kCompareW)) << "B's half of the frame is A's";
   EXPECT_TRUE(sameColumns(h.both, h.a, 0, split)) << "left of the split is not A";
-  EXPECT_TRUE(sameColumns(h.both, h.b, split, kW)) << "right of the split is not B";
+  EXPECT_TRUE(sameColumns(h.both, h.b, split, kCompareW)) << "right of the split is not B";
 }
 
 TEST_F(RenderTest, CompareSplitAtTheEdgesShowsOneSide) {
@@ -71,9 +71,9 @@ TEST_F(RenderTest, CompareSplitAtTheEdgesShowsOneSide) {
   const Halves right = renderHalves(comparison("{", 1.0, b));
   EXPECT_EQ(right.both, right.a) << "split 1: the whole frame is A";
   const Halves third = renderHalves(comparison("{", 0.3, b));
-  const uint32_t split = uint32_t(std::lround(0.3 * kW));
+  const uint32_t split = uint32_t(std::lround(0.3 * kCompareW));
   EXPECT_TRUE(sameColumns(third.both, third.a, 0, split));
-  EXPECT_TRUE(sameColumns(third.both, third.b, split, kW));
+  EXPECT_TRUE(sameColumns(third.both, third.b, split, kCompareW));
 }
 
 TEST_F(RenderTest, CompareSharesTheGBufferWhenBDiffersOnlyAfterIt) {
@@ -93,8 +93,8 @@ TEST_F(RenderTest, CompareSharesTheGBufferWhenBDiffersOnlyAfterIt) {
     EXPECT_FALSE(hasPassStartingWith(h.frame, "b_shadow")) << "B rendered shadow maps";
     EXPECT_TRUE(hasPass(h.frame, "b_composite"));
     EXPECT_NE(h.a, h.b);
-    EXPECT_TRUE(sameColumns(h.both, h.a, 0, kW / 2));
-    EXPECT_TRUE(sameColumns(h.both, h.b, kW / 2, kW));
+    EXPECT_TRUE(sameColumns(h.both, h.a, 0, kCompareW / 2));
+    EXPECT_TRUE(sameColumns(h.both, h.b, kCompareW / 2, kCompareW));
   }
 }
 
@@ -107,25 +107,25 @@ TEST_F(RenderTest, CompareRendersBsOwnGBufferWhenItDiffersButSharesTheShadowMaps
     EXPECT_TRUE(hasPass(h.frame, "b_gbuffer"));
     EXPECT_TRUE(hasPassStartingWith(h.frame, "shadow_"));
     EXPECT_FALSE(hasPassStartingWith(h.frame, "b_shadow")) << "B re-rendered A's shadow maps";
-    EXPECT_TRUE(sameColumns(h.both, h.b, kW / 2, kW));
+    EXPECT_TRUE(sameColumns(h.both, h.b, kCompareW / 2, kCompareW));
   }
   // A light of B's own casts its own shadow map.
   const Halves moved = renderHalves(comparison("{", 0.5, R"({"light":{"position":[-1.0,0.6,0.8]}})"));
   EXPECT_TRUE(hasPassStartingWith(moved.frame, "b_shadow"));
-  EXPECT_TRUE(sameColumns(moved.both, moved.a, 0, kW / 2));
-  EXPECT_TRUE(sameColumns(moved.both, moved.b, kW / 2, kW));
+  EXPECT_TRUE(sameColumns(moved.both, moved.a, 0, kCompareW / 2));
+  EXPECT_TRUE(sameColumns(moved.both, moved.b, kCompareW / 2, kCompareW));
 }
 
 TEST_F(RenderTest, CompareRefinesBothSides) {
   const std::string patch = comparison("{", 0.5, R"({"sss":{"mode":"six_gaussian"}})");
   const Halves h = renderHalves(patch, 4);
   EXPECT_EQ(h.frame.samples, 4u);
-  EXPECT_TRUE(sameColumns(h.both, h.a, 0, kW / 2));
-  EXPECT_TRUE(sameColumns(h.both, h.b, kW / 2, kW));
+  EXPECT_TRUE(sameColumns(h.both, h.a, 0, kCompareW / 2));
+  EXPECT_TRUE(sameColumns(h.both, h.b, kCompareW / 2, kCompareW));
   // Refined step by step (1, 2, 4 samples) on one target: the same bytes as at once, and moving
   // the split line afterwards keeps both accumulations (nothing is rendered again).
   const RenderParams params = paramsFrom(patch);
-  auto target = renderer().createTarget(kW, kH);
+  auto target = renderer().createTarget(kCompareW, kCompareH);
   for (uint32_t n : {1u, 2u}) (void)renderer().render(*target, params, {.samples = n});
   EXPECT_EQ(imageOf(renderer().render(*target, params, {.samples = 4})), h.both);
   RenderParams moved = params;
@@ -134,31 +134,31 @@ TEST_F(RenderTest, CompareRefinesBothSides) {
   EXPECT_FALSE(hasPass(f, "gbuffer"));
   EXPECT_FALSE(hasPass(f, "b_composite"));
   const Image img = imageOf(f);
-  EXPECT_TRUE(sameColumns(img, h.a, 0, kW / 4));
-  EXPECT_TRUE(sameColumns(img, h.b, kW / 4, kW));
+  EXPECT_TRUE(sameColumns(img, h.a, 0, kCompareW / 4));
+  EXPECT_TRUE(sameColumns(img, h.b, kCompareW / 4, kCompareW));
 }
 
 TEST_F(RenderTest, CompareInteractiveFramesShowBothSides) {
   const RenderParams params = paramsFrom(comparison("{", 0.5, R"({"debug":{"view":"matte"}})"));
   RenderParams aAlone = params;
   aAlone.compare = {};
-  auto target = renderer().createTarget(kW, kH);
+  auto target = renderer().createTarget(kCompareW, kCompareH);
   const Image both = imageOf(renderer().render(*target, params, {.interactive = true}));
-  auto ta = renderer().createTarget(kW, kH);
+  auto ta = renderer().createTarget(kCompareW, kCompareH);
   const Image a = imageOf(renderer().render(*ta, aAlone, {.interactive = true}));
-  auto tb = renderer().createTarget(kW, kH);
+  auto tb = renderer().createTarget(kCompareW, kCompareH);
   const Image b = imageOf(renderer().render(*tb, sideB(params), {.interactive = true}));
-  EXPECT_TRUE(sameColumns(both, a, 0, kW / 2));
-  EXPECT_TRUE(sameColumns(both, b, kW / 2, kW));
+  EXPECT_TRUE(sameColumns(both, a, 0, kCompareW / 2));
+  EXPECT_TRUE(sameColumns(both, b, kCompareW / 2, kCompareW));
 }
 
 TEST_F(RenderTest, CompareImagesLiveOnlyWhileComparing) {
-  auto target = renderer().createTarget(kW, kH);
+  auto target = renderer().createTarget(kCompareW, kCompareH);
   (void)renderer().render(*target, paramsFrom("{}"));
   const uint64_t alone = target->deviceMemoryBytes();
   (void)renderer().render(*target, paramsFrom(comparison("{", 0.5, R"({"sss":{"mode":"six_gaussian"}})")));
   const uint64_t comparing = target->deviceMemoryBytes();
-  EXPECT_GT(comparing, alone + uint64_t(kW) * kH * 8 * 3) << "B's G-buffer, SSS and output images are not counted";
+  EXPECT_GT(comparing, alone + uint64_t(kCompareW) * kCompareH * 8 * 3) << "B's G-buffer, SSS and output images are not counted";
   (void)renderer().render(*target, paramsFrom("{}"));
   EXPECT_EQ(target->deviceMemoryBytes(), alone) << "B's images outlived the comparison";
 }

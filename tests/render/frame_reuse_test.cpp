@@ -6,10 +6,10 @@
 namespace sss::test {
 namespace {
 
-constexpr uint32_t kW = 192, kH = 108;
+constexpr uint32_t kReuseW = 192, kReuseH = 108;
 
 TEST_F(RenderTest, PostProcessingChangesReuseTheGBufferAndSss) {
-  auto target = renderer().createTarget(kW, kH);
+  auto target = renderer().createTarget(kReuseW, kReuseH);
   Frame first = renderer().render(*target, paramsFrom("{}"));
   EXPECT_FALSE(first.sceneReused);
   EXPECT_TRUE(hasPass(first, "gbuffer"));
@@ -22,12 +22,12 @@ TEST_F(RenderTest, PostProcessingChangesReuseTheGBufferAndSss) {
     EXPECT_FALSE(hasPass(f, "gbuffer"));
     EXPECT_FALSE(hasPass(f, "sss_h"));
     EXPECT_TRUE(hasPass(f, "composite"));
-    EXPECT_EQ(imageOf(f), render(patch, kW, kH)) << "the reused frame differs from a fresh render";
+    EXPECT_EQ(imageOf(f), render(patch, kReuseW, kReuseH)) << "the reused frame differs from a fresh render";
   }
 }
 
 TEST_F(RenderTest, SceneChangesRenderTheGBufferAgain) {
-  auto target = renderer().createTarget(kW, kH);
+  auto target = renderer().createTarget(kReuseW, kReuseH);
   (void)renderer().render(*target, paramsFrom("{}"));
   for (const char* patch : {R"({"camera":{"yaw":20}})", R"({"sss":{"width":0.02}})", R"({"skin":{"fitzpatrick":5}})",
                             R"({"sss":{"mode":"six_gaussian"}})", R"({"scene":{"sphere":true}})"}) {
@@ -35,37 +35,37 @@ TEST_F(RenderTest, SceneChangesRenderTheGBufferAgain) {
     Frame f = renderer().render(*target, paramsFrom(patch));
     EXPECT_FALSE(f.sceneReused);
     EXPECT_TRUE(hasPass(f, "gbuffer"));
-    EXPECT_EQ(imageOf(f), render(patch, kW, kH));
+    EXPECT_EQ(imageOf(f), render(patch, kReuseW, kReuseH));
   }
 }
 
 TEST_F(RenderTest, ShadowMapsAreRenderedOnlyWhenALightOrCasterChanges) {
-  auto target = renderer().createTarget(kW, kH);
+  auto target = renderer().createTarget(kReuseW, kReuseH);
   Frame first = renderer().render(*target, paramsFrom("{}"));
   EXPECT_EQ(first.shadowMapsRendered, 2u);  // key and rim cast shadows by default
   // A camera drag moves no light.
   const char* orbit = R"({"camera":{"yaw":30,"pitch":10}})";
   Frame orbited = renderer().render(*target, paramsFrom(orbit));
   EXPECT_EQ(orbited.shadowMapsRendered, 0u);
-  EXPECT_EQ(imageOf(orbited), render(orbit, kW, kH));
+  EXPECT_EQ(imageOf(orbited), render(orbit, kReuseW, kReuseH));
   // Moving the key light re-renders its map only.
   const char* moved = R"({"camera":{"yaw":30,"pitch":10},"light":{"position":[0.2,0.5,0.4]}})";
   Frame lit = renderer().render(*target, paramsFrom(moved));
   EXPECT_EQ(lit.shadowMapsRendered, 1u);
-  EXPECT_EQ(imageOf(lit), render(moved, kW, kH));
+  EXPECT_EQ(imageOf(lit), render(moved, kReuseW, kReuseH));
   // A new caster changes every map.
   const char* sphere = R"({"camera":{"yaw":30,"pitch":10},"light":{"position":[0.2,0.5,0.4]},"scene":{"sphere":true}})";
   EXPECT_EQ(renderer().render(*target, paramsFrom(sphere)).shadowMapsRendered, 2u);
 }
 
 TEST_F(RenderTest, ConsecutiveFramesUseAlternateReadbackBuffers) {
-  auto target = renderer().createTarget(kW, kH);
+  auto target = renderer().createTarget(kReuseW, kReuseH);
   Frame a = renderer().render(*target, paramsFrom("{}"));
   Image kept = imageOf(a);
   Frame b = renderer().render(*target, paramsFrom(R"({"camera":{"yaw":40}})"));
   EXPECT_NE(a.rgba, b.rgba);
   // Frame a's pixels survive the next render (it may still be being encoded).
-  EXPECT_EQ(Image({kW, kH, std::vector<uint8_t>(a.rgba, a.rgba + a.sizeBytes())}), kept);
+  EXPECT_EQ(Image({kReuseW, kReuseH, std::vector<uint8_t>(a.rgba, a.rgba + a.sizeBytes())}), kept);
   Frame c = renderer().render(*target, paramsFrom("{}"));
   EXPECT_EQ(c.rgba, a.rgba);
 }

@@ -16,7 +16,7 @@ using nlohmann::json;
 namespace sss::test {
 namespace {
 
-constexpr uint32_t kW = 192, kH = 128;
+constexpr uint32_t kModelW = 192, kModelH = 128;
 // The key light alone, no bloom, no AA: what differs between two renders is the feature.
 const char* kBase = R"({"lights":[],"bloom":{"enabled":false},"post":{"aa":"none"},"camera":{"distance":0.7}})";
 
@@ -25,7 +25,7 @@ std::shared_ptr<const ModelData> modelOf(const GltfBuilder& b) {
 }
 
 Image renderModel(const std::shared_ptr<const ModelData>& model, const std::string& patch, uint32_t samples = 1) {
-  auto target = RenderTest::renderer().createTarget(kW, kH);
+  auto target = RenderTest::renderer().createTarget(kModelW, kModelH);
   FrameOptions options;
   options.samples = samples;
   options.model = model;
@@ -50,11 +50,11 @@ class ModelRenderTest : public RenderTest {};
 
 TEST_F(ModelRenderTest, DrawsTheModelInsteadOfTheHead) {
   auto model = modelOf(testScene());
-  Image head = render(patch(), kW, kH);
+  Image head = render(patch(), kModelW, kModelH);
   Image scene = renderModel(model, patch());
   Image matte = renderModel(model, patch(R"(,"debug":{"view":"matte"})"));
   Image depth = renderModel(model, patch(R"(,"debug":{"view":"depth"})"));
-  EXPECT_GT(differing(head, scene), size_t(kW * kH / 10));
+  EXPECT_GT(differing(head, scene), size_t(kModelW * kModelH / 10));
   size_t skin = 0, geometry = 0;
   for (size_t i = 0; i < matte.rgba.size(); i += 4) {
     skin += matte.rgba[i] > 128;
@@ -205,8 +205,8 @@ TEST_F(ModelRenderTest, NormalMapsUseTheFilesTangents) {
   Image perPixel = renderModel(modelOf(tiltedCard(0)), patch(side));
   Image along = renderModel(modelOf(tiltedCard(1)), patch(side));
   Image reversed = renderModel(modelOf(tiltedCard(-1)), patch(side));
-  EXPECT_LT(differing(perPixel, along, 3), size_t(kW * kH / 100));
-  EXPECT_GT(differing(along, reversed, 3), size_t(kW * kH / 10));
+  EXPECT_LT(differing(perPixel, along, 3), size_t(kModelW * kModelH / 100));
+  EXPECT_GT(differing(along, reversed, 3), size_t(kModelW * kModelH / 10));
 }
 
 // A 60 cm wide card: scene.sphere stands beside it, not in front of it as it would at the
@@ -234,7 +234,7 @@ TEST_F(ModelRenderTest, TheSphereStandsBesideAWideModel) {
 
 TEST_F(ModelRenderTest, ReleasesTheGpuCopyWithItsLastOwner) {
   auto model = modelOf(testScene());
-  render(patch(), kW, kH);  // drops the copies of earlier tests' models
+  render(patch(), kModelW, kModelH);  // drops the copies of earlier tests' models
   const size_t before = renderer().gpuModelCount();
   renderModel(model, patch());
   EXPECT_EQ(renderer().gpuModelCount(), before + 1);
@@ -242,13 +242,13 @@ TEST_F(ModelRenderTest, ReleasesTheGpuCopyWithItsLastOwner) {
   renderModel(model, patch(R"(,"camera":{"yaw":20})"));
   EXPECT_EQ(renderer().gpuModelCount(), before + 1);  // kept while its owner lives
   model.reset();
-  render(patch(), kW, kH);  // the next render drops the copies nobody owns
+  render(patch(), kModelW, kModelH);  // the next render drops the copies nobody owns
   EXPECT_EQ(renderer().gpuModelCount(), before);
 }
 
 TEST_F(ModelRenderTest, ScaleAndModelChangeRenderAnew) {
   auto model = modelOf(testScene());
-  auto target = renderer().createTarget(kW, kH);
+  auto target = renderer().createTarget(kModelW, kModelH);
   FrameOptions options;
   options.model = model;
   const RenderParams p = paramsFrom(patch());
@@ -262,7 +262,7 @@ TEST_F(ModelRenderTest, ScaleAndModelChangeRenderAnew) {
   // The same parameters with the head (no model): the target's reuse keys tell them apart.
   Frame head = renderer().render(*target, half, FrameOptions{});
   EXPECT_FALSE(head.sceneReused);
-  EXPECT_EQ(imageOf(head), render(patch(R"(,"scene":{"model_scale":0.5})"), kW, kH));
+  EXPECT_EQ(imageOf(head), render(patch(R"(,"scene":{"model_scale":0.5})"), kModelW, kModelH));
 }
 
 TEST_F(ModelRenderTest, RefinesDeterministicallyAndCompares) {
@@ -275,9 +275,9 @@ TEST_F(ModelRenderTest, RefinesDeterministicallyAndCompares) {
   Image on = renderModel(model, patch());
   Image off = renderModel(model, patch(R"(,"sss":{"enabled":false})"));
   Image cmp = renderModel(model, patch(R"(,"compare":{"enabled":true,"split":0.5,"b":{"sss":{"enabled":false}}})"));
-  for (uint32_t y = 0; y < kH; ++y)
-    for (uint32_t x = 0; x < kW; ++x) {
-      const uint8_t* want = x < kW / 2 ? on.px(x, y) : off.px(x, y);
+  for (uint32_t y = 0; y < kModelH; ++y)
+    for (uint32_t x = 0; x < kModelW; ++x) {
+      const uint8_t* want = x < kModelW / 2 ? on.px(x, y) : off.px(x, y);
       ASSERT_EQ(0, std::memcmp(cmp.px(x, y), want, 4)) << x << "," << y;
     }
 }

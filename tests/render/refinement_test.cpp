@@ -9,10 +9,10 @@
 namespace sss::test {
 namespace {
 
-constexpr uint32_t kW = 160, kH = 90;
+constexpr uint32_t kRefineW = 160, kRefineH = 90;
 
 Image renderSamples(const std::string& patch, uint32_t samples) {
-  auto target = RenderTest::renderer().createTarget(kW, kH);
+  auto target = RenderTest::renderer().createTarget(kRefineW, kRefineH);
   FrameOptions o;
   o.samples = samples;
   Frame f = RenderTest::renderer().render(*target, RenderTest::paramsFrom(patch), o);
@@ -21,7 +21,7 @@ Image renderSamples(const std::string& patch, uint32_t samples) {
 }
 
 // Pixels whose luminance differs by more than `threshold` levels.
-size_t differing(const Image& a, const Image& b, int threshold) {
+size_t differingPixels(const Image& a, const Image& b, int threshold) {
   size_t n = 0;
   for (size_t i = 0; i < size_t(a.width) * a.height; ++i)
     n += std::abs(lum(&a.rgba[i * 4]) - lum(&b.rgba[i * 4])) > threshold;
@@ -33,10 +33,10 @@ size_t differing(const Image& a, const Image& b, int threshold) {
 size_t intermediateEdgePixels(const Image& img, const Classes& cls) {
   size_t n = 0;
   const int background = lum(img.px(0, 0));
-  for (uint32_t y = 1; y + 1 < kH; ++y)
-    for (uint32_t x = 1; x + 1 < kW; ++x) {
-      size_t i = size_t(y) * kW + x;
-      bool edge = (cls.depth[i] == 0) != (cls.depth[i + 1] == 0) || (cls.depth[i] == 0) != (cls.depth[i + kW] == 0);
+  for (uint32_t y = 1; y + 1 < kRefineH; ++y)
+    for (uint32_t x = 1; x + 1 < kRefineW; ++x) {
+      size_t i = size_t(y) * kRefineW + x;
+      bool edge = (cls.depth[i] == 0) != (cls.depth[i + 1] == 0) || (cls.depth[i] == 0) != (cls.depth[i + kRefineW] == 0);
       if (!edge || cls.depth[i] != 0) continue;  // background pixels next to geometry
       n += std::abs(lum(img.px(x, y)) - background) > 4;
     }
@@ -50,7 +50,7 @@ TEST_F(RenderTest, RefinedStillsAreDeterministic) {
 }
 
 TEST_F(RenderTest, OneSampleAtATimeEqualsAllAtOnce) {
-  auto target = renderer().createTarget(kW, kH);
+  auto target = renderer().createTarget(kRefineW, kRefineH);
   const RenderParams p = paramsFrom("{}");
   Frame f;
   for (uint32_t n = 1; n <= 4; ++n) {
@@ -65,7 +65,7 @@ TEST_F(RenderTest, OneSampleAtATimeEqualsAllAtOnce) {
 }
 
 TEST_F(RenderTest, AChangedStateRestartsTheAccumulation) {
-  auto target = renderer().createTarget(kW, kH);
+  auto target = renderer().createTarget(kRefineW, kRefineH);
   FrameOptions o;
   o.samples = 4;
   (void)renderer().render(*target, paramsFrom("{}"), o);
@@ -91,7 +91,7 @@ TEST_F(RenderTest, RefinementAntiAliasesTheOutline) {
   // anti-aliasing, so that the 1-sample frame shows the aliased outline the jitter resolves.
   const std::string open = R"({"sss":{"enabled":false},"bloom":{"enabled":false},"post":{"aa":"none"})";
   const std::string patch = open + "}";
-  Classes cls = classify(open, kW, kH);
+  Classes cls = classify(open, kRefineW, kRefineH);
   Image one = renderSamples(patch, 1);
   Image sixteen = renderSamples(patch, 16);
   const size_t before = intermediateEdgePixels(one, cls), after = intermediateEdgePixels(sixteen, cls);
@@ -99,7 +99,7 @@ TEST_F(RenderTest, RefinementAntiAliasesTheOutline) {
               after);
   EXPECT_GT(after, before + before / 2 + 10) << "16 jittered samples should blend the outline into the background";
   // Away from edges the image stays: the refinement sharpens edges, it does not move the picture.
-  EXPECT_LT(differing(one, sixteen, 24), size_t(kW) * kH / 20);
+  EXPECT_LT(differingPixels(one, sixteen, 24), size_t(kRefineW) * kRefineH / 20);
 }
 
 }  // namespace
@@ -110,17 +110,17 @@ TEST_F(RenderTest, InteractiveTierChangesShadowEdgesOnlyAndIsNotReusedForTheStil
   const std::string sideLit = R"({"lights":[],"light":{"position":[0.6,0.1,0.1]},"bloom":{"enabled":false}})";
   const RenderParams p = paramsFrom(sideLit);
   Image still = renderSamples(sideLit, 1);
-  auto target = renderer().createTarget(kW, kH);
+  auto target = renderer().createTarget(kRefineW, kRefineH);
   FrameOptions interactive;
   interactive.interactive = true;
   Image moving = imageOf(renderer().render(*target, p, interactive));
   Image after = imageOf(renderer().render(*target, p, FrameOptions{}));
   EXPECT_TRUE(after == still) << "the still after an interactive frame reused its cheaper G-buffer";
-  const size_t changed = differing(moving, still, 2);
+  const size_t changed = differingPixels(moving, still, 2);
   EXPECT_GT(changed, 0u) << "the interactive tier filters shadows as the still does";
-  EXPECT_LT(changed, size_t(kW) * kH / 10) << "the interactive tier changed more than shadow edges";
+  EXPECT_LT(changed, size_t(kRefineW) * kRefineH / 10) << "the interactive tier changed more than shadow edges";
   Image unshadowedStill = renderSamples(R"({"lights":[],"light":{"position":[0.6,0.1,0.1],"shadow":false}})", 1);
-  auto t2 = renderer().createTarget(kW, kH);
+  auto t2 = renderer().createTarget(kRefineW, kRefineH);
   Image unshadowedMoving =
       imageOf(renderer().render(*t2, paramsFrom(R"({"lights":[],"light":{"position":[0.6,0.1,0.1],"shadow":false}})"), interactive));
   EXPECT_TRUE(unshadowedMoving == unshadowedStill) << "without shadows both tiers are one image";

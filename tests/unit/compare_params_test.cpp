@@ -6,6 +6,7 @@
 #include <set>
 #include <string>
 
+#include "param_assertions.h"
 #include "params.h"
 
 namespace sss {
@@ -13,11 +14,6 @@ namespace {
 
 using nlohmann::json;
 
-::testing::AssertionResult Accepted(const std::optional<ParamError>& e) {
-  if (!e) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure()
-         << "rejected: {" << e->code << ", \"" << e->field << "\", \"" << e->message << "\"}";
-}
 
 json bOf(const RenderParams& p) { return toJson(p).at("compare").at("b"); }
 

@@ -1,6 +1,7 @@
 // Unit tests of the parameter contract (proto/params.h): the schema's shape and defaults, JSON
 // round trips, merge-patch semantics, every rejection code, parseJson and --set assignments.
 #include "params.h"
+#include "param_assertions.h"
 
 #include <gtest/gtest.h>
 
@@ -25,12 +26,6 @@ using nlohmann::json;
          << "\"" << text << "\" does not contain \"" << needle << "\"";
 }
 
-// Success when no error came back; otherwise the failure shows the error.
-::testing::AssertionResult Accepted(const std::optional<ParamError>& e) {
-  if (!e) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure()
-         << "rejected: {" << e->code << ", \"" << e->field << "\", \"" << e->message << "\"}";
-}
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
