@@ -30,6 +30,17 @@ struct RenderTarget::Impl {
   vk::Extent2D extent;
   vk::Extent2D bloomExtent;  // a quarter of `extent` per side (bloom is a wide, soft glow)
 
+  // A comparison's side blurs only the columns [first, last) it shows and what reads them
+  // (restrictToShownColumns in renderer.cpp): those columns and what the margin around them
+  // depends on. Its scene and samples are reused only for equal ones; nullopt: every column.
+  struct ShownColumns {
+    int32_t first = 0, last = 0;
+    bool bloom = false;
+    double bloomRadius = 0.0;
+    bool fxaa = false;
+    bool operator==(const ShownColumns&) const = default;
+  };
+
   // G-buffer (MRT of the G-buffer pass) and its depth attachment.
   // RGBA16F: rgb albedo x diffuse irradiance; a: view-space distance along -Z signed by the
   // matte (> 0 skin, < 0 other geometry, 0 background). Depth rides in the colour's alpha so
@@ -60,6 +71,7 @@ struct RenderTarget::Impl {
   // tone-mapped), `accumSamples` samples of the state `accumKey`.
   vkx::Image accum;
   std::optional<RenderParams> accumKey;
+  std::optional<ShownColumns> accumColumns;  // the columns its samples were blurred in
   uint32_t accumSamples = 0;
   // accumSamples is 1 and that sample is still only in `ldr` (a one-sample still is not
   // accumulated until a second sample of its state is asked for).
@@ -91,6 +103,7 @@ struct RenderTarget::Impl {
   // jitter) that the G-buffer and the SSS result in `diffuse` were rendered with.
   std::optional<RenderParams> sceneKey;
   uint32_t sceneSample = 0;
+  std::optional<ShownColumns> sceneColumns;  // the columns `diffuse` is blurred in (nullopt: all)
 
   // A comparison's side B (passes/compare_pass.h): its own G-buffer, SSS, bloom, accumulation
   // and output images at this size, created by the first frame with `compare.enabled` and

@@ -280,6 +280,52 @@ ModelBoxes modelBoxes(const GpuModel& model, const RenderParams& params, bool sk
   return boxes;
 }
 
+using ShownColumns = RenderTarget::Impl::ShownColumns;
+
+// FXAA's search reaches 1 + 1.5 + 2 + 4 + 12 pixels past its 3x3 neighbourhood: a side's
+// composite covers its shown columns and this many more on each side.
+constexpr int32_t kFxaaReachPx = 24;
+
+// The columns a side's composite covers: its shown columns and what FXAA reads around them.
+vk::Rect2D compositeArea(const ShownColumns& shown, vk::Extent2D extent) {
+  const int32_t reach = shown.fxaa ? kFxaaReachPx : 0;
+  const int32_t first = std::clamp(shown.first - reach, 0, int32_t(extent.width) - 1);
+  const int32_t last = std::clamp(shown.last + reach, first + 1, int32_t(extent.width));
+  return {{first, 0}, {uint32_t(last - first), extent.height}};
+}
+
+// A comparison's side only needs its SSS where its composite reads it: bloom (13 taps over
+// 3 sigma at quarter size, its bright pass and the composite's bilinear upsampling: 24 pixels
+// more) reads the blurred diffuse that far beyond the composite's columns. The separable
+// kernel's horizontal pass reads the G-buffer's diffuse, which is whole, so its output is exact
+// in any columns; each step of the six-Gaussian cascade reads the previous step's output, so
+// its columns grow by every step's reach (cascadeReachMm, in pixels at the nearest skin, plus
+// 8 pixels for its quarter-size steps). The frame is bit-identical in the shown columns
+// (tests/render/compare_test.cpp). The reference kernel keeps the whole rect.
+PixelRect restrictToShownColumns(PixelRect rect, const ShownColumns& shown, const RenderTarget::Impl& t,
+                                 bool separable, float pxPerMm) {
+  float margin = 2.0f;
+  if (shown.fxaa) margin += float(kFxaaReachPx);
+  if (shown.bloom) margin += 3.0f * float(shown.bloomRadius) * float(t.extent.height) / 720.0f + 24.0f;
+  if (!separable) margin += SssSixGaussianPass::cascadeReachMm() * pxPerMm + 2.0f * 6.0f + 8.0f;
+  const int32_t m = int32_t(std::ceil(margin));
+  const int32_t first = std::max(rect.x, shown.first - m);
+  const int32_t last = std::min(rect.x + int32_t(rect.width), shown.last + m);
+  if (last <= first) return {};
+  rect.x = first;
+  rect.width = uint32_t(last - first);
+  return rect;
+}
+
+// `rect` within a side's shown columns (all of it without a restriction).
+PixelRect shownPart(PixelRect rect, const std::optional<ShownColumns>& columns) {
+  if (!columns) return rect;
+  const int32_t first = std::max(rect.x, columns->first);
+  const int32_t last = std::min(rect.x + int32_t(rect.width), columns->last);
+  if (last <= first) return {};
+  return {first, rect.y, uint32_t(last - first), rect.height};
+}
+
 // Two sides' G-buffer uniforms are equal but for their transmittance (transmit).
 bool sameButTransmittance(gpu::FrameUniforms a, gpu::FrameUniforms b) {
   a.transmit = b.transmit = glm::vec4(0.0f);
@@ -390,6 +436,7 @@ struct Renderer::Impl {
     std::array<std::optional<RenderTarget::Impl::ShadowKey>, gpu::kMaxLights> shadows;
     bool sceneReused = false;
     uint32_t shadowMapsRendered = 0;
+    std::optional<ShownColumns> columns;  // a comparison's side: the columns its SSS covers
   };
   // The shadow maps a sample's G-buffer reads, and what each holds (a comparison's side B reads
   // side A's where its own would be equal).
@@ -401,8 +448,10 @@ struct Renderer::Impl {
   // Writes sample k's uniforms (returned) and SSS kernel into the target and says whether its
   // G-buffer and SSS result can be kept (keys.sceneReused). Clears the target's scene key: its
   // images are about to change.
+  // `columns`: a comparison's side blurs only these (chooseColumns); nullopt: every column.
   SampleKeys beginSample(RenderTarget::Impl& t, const RenderParams& params, uint32_t k, bool interactive,
-                         const GpuModel* model, gpu::FrameUniforms& uniforms);
+                         const GpuModel* model, gpu::FrameUniforms& uniforms,
+                         std::optional<ShownColumns> columns = {});
   // Shadow maps (each skipped when its light and casters did not move, or taken from `shared`
   // when that holds an equal one) and the G-buffer. Not called when keys.sceneReused.
   ShadowMaps recordScene(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params,
@@ -410,10 +459,14 @@ struct Renderer::Impl {
                          const GpuModel* model, const ShadowMaps* shared, vkx::Image* diffuseB = nullptr);
   // SSS: blurs diffuse in place, only within the rectangle around the skin. Not called when
   // keys.sceneReused.
+  // `shown`: the columns [first, last) of this target the frame shows (a comparison's side),
+  // empty for all of them; the blur then covers only what those columns read.
   void recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k,
-                 const GpuModel* model);
-  // Bloom and composite into target.output (and its ldr copy).
-  void recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params);
+                 const GpuModel* model, std::optional<ShownColumns> shown = {});
+  // Bloom and composite into target.output (and its ldr copy); `columns`: a comparison's side,
+  // composited in its shown columns and what FXAA reads around them.
+  void recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params,
+                  const std::optional<ShownColumns>& columns = {});
   // The shadow maps the target holds from earlier frames, with what each holds: what a
   // comparison's side B may take when side A's scene is reused.
   ShadowMaps heldShadowMaps(RenderTarget::Impl& t) {
@@ -428,6 +481,7 @@ struct Renderer::Impl {
   static void commit(RenderTarget::Impl& t, const SampleKeys& keys) {
     t.sceneKey = keys.scene;
     t.sceneSample = keys.sceneSample;
+    t.sceneColumns = keys.columns;
     for (size_t i = 0; i < keys.shadows.size(); ++i)
       if (keys.shadows[i]) t.shadowKeys[i] = keys.shadows[i];
   }
@@ -488,7 +542,8 @@ std::unique_ptr<RenderTarget> Renderer::createTarget(uint32_t width, uint32_t he
 
 Renderer::Impl::SampleKeys Renderer::Impl::beginSample(RenderTarget::Impl& t, const RenderParams& params, uint32_t k,
                                                        bool interactive, const GpuModel* model,
-                                                       gpu::FrameUniforms& uniforms) {
+                                                       gpu::FrameUniforms& uniforms,
+                                                       std::optional<ShownColumns> columns) {
   const float aspect = float(t.extent.width) / float(t.extent.height);
   const glm::vec2 jitter = cameraJitterPx(k);
   // A larger model widens the shadow frusta to its bounding sphere (the head's stay as they were).
@@ -509,7 +564,8 @@ Renderer::Impl::SampleKeys Renderer::Impl::beginSample(RenderTarget::Impl& t, co
   keys.scene = withModel(sceneKeyOf(params), model);
   // An interactive frame's G-buffer is of the cheaper tier: never reused for a still.
   keys.sceneSample = interactive ? kInteractiveSample : k;
-  keys.sceneReused = t.sceneKey && *t.sceneKey == keys.scene && t.sceneSample == k;
+  keys.columns = columns;
+  keys.sceneReused = t.sceneKey && *t.sceneKey == keys.scene && t.sceneSample == k && t.sceneColumns == keys.columns;
   t.sceneKey.reset();
   return keys;
 }
@@ -585,7 +641,7 @@ Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, Rende
 }
 
 void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k,
-                               const GpuModel* model) {
+                               const GpuModel* model, std::optional<ShownColumns> shown) {
   if (!params.sss.enabled || params.sss.width <= 0.0) return;
   const float aspect = float(t.extent.width) / float(t.extent.height);
   const Samplers s = samplers();
@@ -598,12 +654,16 @@ void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const 
                         : separable ? t.kernelReachMm
                                     : SssSixGaussianPass::passReachMm();
   PixelRect rect;
+  glm::vec2 reachPx;
   if (model) {
     const ModelBoxes skin = modelBoxes(*model, params, true);
-    rect = sssPixelRect(params, t.extent.width, t.extent.height, skin.corners, skin.triangles, reachMm);
+    rect = sssPixelRect(params, t.extent.width, t.extent.height, skin.corners, skin.triangles, reachMm, &reachPx);
   } else {
-    rect = sssPixelRect(params, t.extent.width, t.extent.height, headPositions, headTriangles, reachMm);
+    rect = sssPixelRect(params, t.extent.width, t.extent.height, headPositions, headTriangles, reachMm, &reachPx);
   }
+  // (reachPx: reachMm at the nearest skin, plus 2 pixels)
+  if (shown && !reference)
+    rect = restrictToShownColumns(rect, *shown, t, separable, reachMm > 0.0f ? (reachPx.x - 2.0f) / reachMm : 0.0f);
   if (rect.empty()) return;
   if (reference) {
     t.sixGaussianScratch(ctx);
@@ -616,14 +676,16 @@ void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const 
   }
 }
 
-void Renderer::Impl::recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params) {
+void Renderer::Impl::recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params,
+                                const std::optional<ShownColumns>& columns) {
   const Samplers s = samplers();
   float sigmaPixels = float(params.bloom.radius) * float(t.extent.height) / 720.0f;
   vkx::Image& bloomImage = params.bloom.enabled
                                ? bloom.record(rec, t, s, t.diffuse, float(params.bloom.threshold), sigmaPixels)
                                : bloom.recordCleared(rec, t);
   composite.record(rec, t, s, t.diffuse, bloomImage, params.debug.view,
-                   params.bloom.enabled ? float(params.bloom.intensity) : 0.0f, params.post);
+                   params.bloom.enabled ? float(params.bloom.intensity) : 0.0f, params.post,
+                   columns ? std::optional(compositeArea(*columns, t.extent)) : std::nullopt);
 }
 
 Frame Renderer::render(RenderTarget& target, const RenderParams& params, const FrameOptions& options) {
@@ -653,12 +715,33 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
       RenderParams key;   // what its accumulation holds samples of
       uint32_t first = 0; // the samples its target already holds of this state
       Impl::SampleKeys keys;
+      std::optional<ShownColumns> columns;  // a comparison's side: the columns its SSS covers
     };
     std::vector<Side> sides{{&t, &params, "", withModel(accumulationKeyOf(params), model)}};
-    if (compare) sides.push_back({t.compareB.get(), &paramsB, "b_", withModel(accumulationKeyOf(paramsB), model)});
+    if (compare) {
+      sides.push_back({t.compareB.get(), &paramsB, "b_", withModel(accumulationKeyOf(paramsB), model)});
+      const int32_t split = int32_t(splitColumn(params.compare.split, t.extent.width));
+      const std::array<std::pair<int32_t, int32_t>, 2> shown{{{0, split}, {split, int32_t(t.extent.width)}}};
+      for (size_t i = 0; i < 2; ++i) {
+        Side& side = sides[i];
+        const RenderTarget::Impl& st = *side.t;
+        const RenderParams& sp = *side.params;
+        const ShownColumns want{shown[i].first, shown[i].second, sp.bloom.enabled, sp.bloom.radius,
+                                sp.post.aa == AntiAliasing::Fxaa};
+        // Each side blurs only the columns it shows (and what reads them), unless its target
+        // holds this very state (a refined still's samples, or its scene) blurred for other
+        // columns or for all: then the split line is what moved, and the side renders (once) or
+        // keeps every column, so that moving the line further is a merge, not a render.
+        const bool heldSamples = st.accumKey && *st.accumKey == side.key && st.accumSamples > 0;
+        const bool heldScene = st.sceneKey && *st.sceneKey == withModel(sceneKeyOf(sp), model);
+        const std::optional<ShownColumns>& held = heldSamples ? st.accumColumns : st.sceneColumns;
+        if (!(heldSamples || heldScene) || held == want) side.columns = want;
+      }
+    }
     for (Side& side : sides) {
       const RenderTarget::Impl& st = *side.t;
-      if (accumulate && samples > 1 && st.accumKey && *st.accumKey == side.key && st.accumSamples <= samples)
+      if (accumulate && samples > 1 && st.accumKey && *st.accumKey == side.key && st.accumSamples <= samples &&
+          st.accumColumns == side.columns)
         side.first = st.accumSamples;
     }
     // The samples both sides already hold are kept; if they hold different counts, both start again.
@@ -731,7 +814,8 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
       if (renders) {
         std::array<gpu::FrameUniforms, 2> uniforms{};
         for (size_t i = 0; i < sides.size(); ++i)
-          sides[i].keys = r.beginSample(*sides[i].t, *sides[i].params, k, options.interactive, model, uniforms[i]);
+          sides[i].keys =
+              r.beginSample(*sides[i].t, *sides[i].params, k, options.interactive, model, uniforms[i], sides[i].columns);
         // Side B takes A's G-buffer when its own would be the same image (the same objects,
         // lights, shadows and skin, equal G-buffer uniforms: camera, jitter, transmittance),
         // or one that differs only in transmittance: then A's G-buffer pass also writes B's
@@ -761,9 +845,9 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
               r.recordScene(rec, st, *side.params, uniforms[i], side.keys, options.interactive, model, &mapsA);
             // (before A's SSS blurs its diffuse in place)
             if (i == 0 && shareGBuffer) recordSceneCopy(rec, t, *t.compareB, !writeDiffuseB);
-            r.recordSss(rec, st, *side.params, k, model);
+            r.recordSss(rec, st, *side.params, k, model, side.keys.columns);
           }
-          r.recordPost(rec, st, *side.params);
+          r.recordPost(rec, st, *side.params, side.columns);
           if (accumulate && !deferFirst) r.accumulation.accumulate(rec, st, r.samplers(), k + 1);
           frame.sceneReused = frame.sceneReused && side.keys.sceneReused;
           frame.shadowMapsRendered += side.keys.shadowMapsRendered;
@@ -775,8 +859,10 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
           rec.setPassPrefix(side.passPrefix);
           const RenderParams& sp = *side.params;
           if (samples > 1) r.accumulation.resolve(rec, *side.t, r.samplers());
-          else if (sp.post.aa == AntiAliasing::Fxaa && sp.debug.view == DebugView::Final)
-            r.fxaa.record(rec, *side.t, r.samplers(), r.antiAliasingRect(sp, *side.t, model));
+          else if (sp.post.aa == AntiAliasing::Fxaa && sp.debug.view == DebugView::Final) {
+            const PixelRect rect = shownPart(r.antiAliasingRect(sp, *side.t, model), side.columns);
+            if (!side.columns || !rect.empty()) r.fxaa.record(rec, *side.t, r.samplers(), rect);
+          }
         }
         rec.setPassPrefix("");
         if (compare) recordMerge(rec, t, *t.compareB, splitColumn(params.compare.split, t.extent.width));
@@ -794,6 +880,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
         r.commit(*side.t, side.keys);
         if (accumulate) {
           side.t->accumKey = side.key;
+          side.t->accumColumns = side.columns;
           side.t->accumSamples = k + 1;
           side.t->firstSampleInLdr = deferFirst;
         }

@@ -159,8 +159,9 @@ bool clippedBounds(std::array<glm::vec2, 3> triangle, glm::vec2 size, glm::vec2&
 }  // namespace
 
 PixelRect sssPixelRect(const RenderParams& p, uint32_t width, uint32_t height, std::span<const glm::vec3> positions,
-                       std::span<const uint32_t> triangles, float passReachMm) {
+                       std::span<const uint32_t> triangles, float passReachMm, glm::vec2* reachPixels) {
   const PixelRect full{0, 0, width, height};
+  if (reachPixels) *reachPixels = glm::vec2(float(width), float(height));  // (full: reach everything)
   const float aspect = float(width) / float(height);
   const gpu::FrameUniforms u = makeFrameUniforms(p, aspect);
   const glm::mat4 viewProj = u.proj * u.view;
@@ -191,6 +192,7 @@ PixelRect sssPixelRect(const RenderParams& p, uint32_t width, uint32_t height, s
   }
   if (nearest == 1e30f) return {};
   glm::vec2 reach = glm::vec2(passReachMm) * sssUvPerMm(p, aspect) / nearest * size + 2.0f;
+  if (reachPixels) *reachPixels = reach;
   glm::vec2 p0 = glm::clamp(glm::floor(lo - reach), glm::vec2(0.0f), size);
   glm::vec2 p1 = glm::clamp(glm::ceil(hi + reach), glm::vec2(0.0f), size);
   if (p1.x <= p0.x || p1.y <= p0.y) return {};

@@ -83,9 +83,10 @@ struct PixelRect {
 // skin and no skin pixel reads, so the passes can skip it (on a CPU device a full-screen pass
 // costs the same for every pixel, skin or not). The whole screen when a triangle reaches the
 // near plane; empty when the skin is off screen. A few thousand triangles: ~0.1 ms.
+// `reachPixels`, when given, receives the growth in pixels (x, y) of one pass's reach.
 PixelRect sssPixelRect(const RenderParams& params, uint32_t width, uint32_t height,
                        std::span<const glm::vec3> skinPositions, std::span<const uint32_t> skinTriangles,
-                       float passReachMm);
+                       float passReachMm, glm::vec2* reachPixels = nullptr);
 
 // Model matrices of the scene objects (the head's centre at the origin, facing +Z).
 glm::mat4 headModelMatrix(glm::vec3 meshBoundsMin, glm::vec3 meshBoundsMax);

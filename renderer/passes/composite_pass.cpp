@@ -33,10 +33,11 @@ CompositePass::CompositePass(const vkx::Context& ctx)
                  makePipeline(ctx.device(), layout_, 4), makePipeline(ctx.device(), layout_, 5)} {}
 
 void CompositePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& diffuse,
-                           vkx::Image& bloom, DebugView view, float bloomIntensity, const PostParams& post) const {
+                           vkx::Image& bloom, DebugView view, float bloomIntensity, const PostParams& post,
+                           std::optional<vk::Rect2D> area) const {
   const auto& cmd = rec.cmd();
   readAsTextures(cmd, {&diffuse, &t.specular, &bloom});
-  beginRendering(cmd, {{&t.output}, {&t.antiAliasingSource()}});
+  beginRendering(cmd, {{&t.output}, {&t.antiAliasingSource()}}, nullptr, DepthLoad::Clear, area);
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipelines_.at(static_cast<size_t>(view)));
   vk::DescriptorImageInfo d = sampled(s.nearestClamp, diffuse), sp = sampled(s.nearestClamp, t.specular),
                           b = sampled(s.linearClamp, bloom);

@@ -15,8 +15,11 @@ class CompositePass {
  public:
   explicit CompositePass(const vkx::Context& ctx);
 
+  // `area`: only these pixels (a comparison's side: the columns it shows and FXAA reads);
+  // the rest of the output keeps what it held.
   void record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers, vkx::Image& diffuse,
-              vkx::Image& bloom, DebugView view, float bloomIntensity, const PostParams& post) const;
+              vkx::Image& bloom, DebugView view, float bloomIntensity, const PostParams& post,
+              std::optional<vk::Rect2D> area = {}) const;
 
  private:
   vk::raii::DescriptorSetLayout setLayout_;

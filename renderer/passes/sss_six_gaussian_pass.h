@@ -35,6 +35,9 @@ class SssSixGaussianPass {
 
   // The farthest one pass reads, in profile mm: 3 sigma of the largest variance step.
   static float passReachMm();
+  // The farthest the whole cascade reads, in profile mm: each step reads the previous step's
+  // output, so the sum of every step's 3 sigma.
+  static float cascadeReachMm();
 
   // The first cascade step blurred at a quarter of the size (the steps before it: full size).
   static constexpr int kFirstLowResStep = 2;

@@ -122,20 +122,51 @@ TEST_F(RenderTest, CompareRefinesBothSides) {
   EXPECT_EQ(h.frame.samples, 4u);
   EXPECT_TRUE(sameColumns(h.both, h.a, 0, kCompareW / 2));
   EXPECT_TRUE(sameColumns(h.both, h.b, kCompareW / 2, kCompareW));
-  // Refined step by step (1, 2, 4 samples) on one target: the same bytes as at once, and moving
-  // the split line afterwards keeps both accumulations (nothing is rendered again).
+  // Refined step by step (1, 2, 4 samples) on one target: the same bytes as at once. Each side
+  // blurred only its columns, so the first move of the split line renders both sides again, in
+  // every column; from then on moving it keeps both accumulations (nothing is rendered again).
   const RenderParams params = paramsFrom(patch);
   auto target = renderer().createTarget(kCompareW, kCompareH);
   for (uint32_t n : {1u, 2u}) (void)renderer().render(*target, params, {.samples = n});
   EXPECT_EQ(imageOf(renderer().render(*target, params, {.samples = 4})), h.both);
   RenderParams moved = params;
   moved.compare.split = 0.25;
-  const Frame f = renderer().render(*target, moved, {.samples = 4});
-  EXPECT_FALSE(hasPass(f, "gbuffer"));
-  EXPECT_FALSE(hasPass(f, "b_composite"));
-  const Image img = imageOf(f);
-  EXPECT_TRUE(sameColumns(img, h.a, 0, kCompareW / 4));
-  EXPECT_TRUE(sameColumns(img, h.b, kCompareW / 4, kCompareW));
+  const Frame first = renderer().render(*target, moved, {.samples = 4});
+  EXPECT_TRUE(hasPass(first, "gbuffer"));
+  EXPECT_TRUE(hasPass(first, "b_composite"));
+  for (const double split : {0.25, 0.75}) {
+    moved.compare.split = split;
+    const Frame f = renderer().render(*target, moved, {.samples = 4});
+    EXPECT_FALSE(hasPass(f, "gbuffer")) << "split " << split;
+    EXPECT_FALSE(hasPass(f, "b_composite")) << "split " << split;
+    const Image img = imageOf(f);
+    const uint32_t column = uint32_t(std::lround(split * kCompareW));
+    EXPECT_TRUE(sameColumns(img, h.a, 0, column)) << "split " << split;
+    EXPECT_TRUE(sameColumns(img, h.b, column, kCompareW)) << "split " << split;
+  }
+}
+
+// A side blurs and post-processes only the columns it shows plus what reads them: at a size
+// where the kernels, the bloom and FXAA reach tens of pixels, with the split through the face,
+// each half is still byte for byte its side alone, for the separable kernel against the
+// six-Gaussian cascade (whose steps each widen what the next one reads) with a wide bloom.
+TEST_F(RenderTest, CompareSidesBlurOnlyTheirColumnsAndStayExact) {
+  constexpr uint32_t w = 480, h = 270;
+  const std::string patch = comparison(R"({"bloom":{"radius":12},"camera":{"distance":0.4})", 0.55,
+                                       R"({"sss":{"mode":"six_gaussian"},"bloom":{"radius":20}})");
+  const RenderParams params = paramsFrom(patch);
+  RenderParams aAlone = params;
+  aAlone.compare = {};
+  auto target = renderer().createTarget(w, h);
+  const Image both = imageOf(renderer().render(*target, params));
+  auto ta = renderer().createTarget(w, h);
+  const Image a = imageOf(renderer().render(*ta, aAlone));
+  auto tb = renderer().createTarget(w, h);
+  const Image b = imageOf(renderer().render(*tb, sideB(params)));
+  const uint32_t split = uint32_t(std::lround(0.55 * w));
+  EXPECT_FALSE(sameColumns(a, b, 0, w)) << "B looks like A: the test shows nothing";
+  EXPECT_TRUE(sameColumns(both, a, 0, split)) << "left of the split is not A";
+  EXPECT_TRUE(sameColumns(both, b, split, w)) << "right of the split is not B";
 }
 
 TEST_F(RenderTest, CompareInteractiveFramesShowBothSides) {
