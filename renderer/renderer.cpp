@@ -299,15 +299,16 @@ vk::Rect2D compositeArea(const ShownColumns& shown, vk::Extent2D extent) {
 // more) reads the blurred diffuse that far beyond the composite's columns. The separable
 // kernel's horizontal pass reads the G-buffer's diffuse, which is whole, so its output is exact
 // in any columns; each step of the six-Gaussian cascade reads the previous step's output, so
-// its columns grow by every step's reach (cascadeReachMm, in pixels at the nearest skin, plus
-// 8 pixels for its quarter-size steps). The frame is bit-identical in the shown columns
+// its columns grow by every step's reach (cascadeReachMm, in pixels at the nearest skin, two
+// pixels a step for its bilinear taps, and 8 for its quarter-size steps' down- and upsampling). The frame is bit-identical in the shown columns
 // (tests/render/compare_test.cpp). The reference kernel keeps the whole rect.
 PixelRect restrictToShownColumns(PixelRect rect, const ShownColumns& shown, const RenderTarget::Impl& t,
                                  bool separable, float pxPerMm) {
   float margin = 2.0f;
   if (shown.fxaa) margin += float(kFxaaReachPx);
   if (shown.bloom) margin += 3.0f * float(shown.bloomRadius) * float(t.extent.height) / 720.0f + 24.0f;
-  if (!separable) margin += SssSixGaussianPass::cascadeReachMm() * pxPerMm + 2.0f * 6.0f + 8.0f;
+  if (!separable)
+    margin += SssSixGaussianPass::cascadeReachMm() * pxPerMm + 2.0f * float(sixGaussianProfile().size()) + 8.0f;
   const int32_t m = int32_t(std::ceil(margin));
   const int32_t first = std::max(rect.x, shown.first - m);
   const int32_t last = std::min(rect.x + int32_t(rect.width), shown.last + m);
@@ -448,7 +449,7 @@ struct Renderer::Impl {
   // Writes sample k's uniforms (returned) and SSS kernel into the target and says whether its
   // G-buffer and SSS result can be kept (keys.sceneReused). Clears the target's scene key: its
   // images are about to change.
-  // `columns`: a comparison's side blurs only these (chooseColumns); nullopt: every column.
+  // `columns`: a comparison's side blurs only these (render() chooses them); nullopt: every column.
   SampleKeys beginSample(RenderTarget::Impl& t, const RenderParams& params, uint32_t k, bool interactive,
                          const GpuModel* model, gpu::FrameUniforms& uniforms,
                          std::optional<ShownColumns> columns = {});
@@ -459,8 +460,8 @@ struct Renderer::Impl {
                          const GpuModel* model, const ShadowMaps* shared, vkx::Image* diffuseB = nullptr);
   // SSS: blurs diffuse in place, only within the rectangle around the skin. Not called when
   // keys.sceneReused.
-  // `shown`: the columns [first, last) of this target the frame shows (a comparison's side),
-  // empty for all of them; the blur then covers only what those columns read.
+  // `shown`: a comparison's side, whose frame shows only some columns of this target (nullopt:
+  // all of them); the blur then covers only what those columns read.
   void recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k,
                  const GpuModel* model, std::optional<ShownColumns> shown = {});
   // Bloom and composite into target.output (and its ldr copy); `columns`: a comparison's side,

@@ -21,8 +21,8 @@
 // (/ws?watch=TOKEN) that read every frame: the drivers' fps and latency with and without
 // viewers show what the fan-out costs; the report adds the viewers' frame rates.
 // --models A,B,... gives session i the model list[i % n] (scene.model: an id or name of
-// GET /api/models; "head" is the built-in one): the per-session frame rates and render times
-// show how sessions with different models share the renderer (docs/models.md).
+// GET /api/models; "lee-perry-smith" is the built-in head): the per-session frame rates and
+// render times show how sessions with different models share the renderer (docs/models.md).
 //
 // A benchmark, not a test: it never fails on slow numbers. It only connects to loopback
 // addresses, and it always ends: after --seconds it closes every session (and gives up on
