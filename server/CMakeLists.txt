@@ -61,6 +61,13 @@ target_link_libraries(sss_server_core
 if(SSS_SANITIZE)
   set_source_files_properties(transport_plain.cpp transport_tls.cpp PROPERTIES COMPILE_OPTIONS -O0)
 endif()
+# Unity batches of four: nearly every file here includes Beast and nlohmann::json, whose parsing
+# and template instantiation were most of its compile time in every build (the test, sanitizer
+# and image builds alike; docs/ci.md). The two transports stay on their own: they are the
+# slowest files of the build, and two translation units that two cores compile side by side.
+# So a file's internal helpers need names no other file here uses (a clash is a compile error).
+set_target_properties(sss_server_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+set_source_files_properties(transport_plain.cpp transport_tls.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 add_executable(sssd main.cpp)
 target_link_libraries(sssd PRIVATE sss_server_core)
