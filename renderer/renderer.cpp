@@ -294,14 +294,24 @@ vk::Rect2D compositeArea(const ShownColumns& shown, vk::Extent2D extent) {
   return {{first, 0}, {uint32_t(last - first), extent.height}};
 }
 
+// `rect` within a side's shown columns (all of it without a restriction).
+PixelRect shownPart(PixelRect rect, const std::optional<ShownColumns>& columns) {
+  if (!columns) return rect;
+  const int32_t first = std::max(rect.x, columns->first);
+  const int32_t last = std::min(rect.x + int32_t(rect.width), columns->last);
+  if (last <= first) return {};
+  return {first, rect.y, uint32_t(last - first), rect.height};
+}
+
 // A comparison's side only needs its SSS where its composite reads it: bloom (13 taps over
 // 3 sigma at quarter size, its bright pass and the composite's bilinear upsampling: 24 pixels
 // more) reads the blurred diffuse that far beyond the composite's columns. The separable
 // kernel's horizontal pass reads the G-buffer's diffuse, which is whole, so its output is exact
 // in any columns; each step of the six-Gaussian cascade reads the previous step's output, so
 // its columns grow by every step's reach (cascadeReachMm, in pixels at the nearest skin, two
-// pixels a step for its bilinear taps, and 8 for its quarter-size steps' down- and upsampling). The frame is bit-identical in the shown columns
-// (tests/render/compare_test.cpp). The reference kernel keeps the whole rect.
+// pixels a step for its bilinear taps, and 8 for its quarter-size steps' down- and
+// upsampling). The frame is bit-identical in the shown columns (tests/render/compare_test.cpp).
+// The reference kernel keeps the whole rect.
 PixelRect restrictToShownColumns(PixelRect rect, const ShownColumns& shown, const RenderTarget::Impl& t,
                                  bool separable, float pxPerMm) {
   float margin = 2.0f;
@@ -310,21 +320,7 @@ PixelRect restrictToShownColumns(PixelRect rect, const ShownColumns& shown, cons
   if (!separable)
     margin += SssSixGaussianPass::cascadeReachMm() * pxPerMm + 2.0f * float(sixGaussianProfile().size()) + 8.0f;
   const int32_t m = int32_t(std::ceil(margin));
-  const int32_t first = std::max(rect.x, shown.first - m);
-  const int32_t last = std::min(rect.x + int32_t(rect.width), shown.last + m);
-  if (last <= first) return {};
-  rect.x = first;
-  rect.width = uint32_t(last - first);
-  return rect;
-}
-
-// `rect` within a side's shown columns (all of it without a restriction).
-PixelRect shownPart(PixelRect rect, const std::optional<ShownColumns>& columns) {
-  if (!columns) return rect;
-  const int32_t first = std::max(rect.x, columns->first);
-  const int32_t last = std::min(rect.x + int32_t(rect.width), columns->last);
-  if (last <= first) return {};
-  return {first, rect.y, uint32_t(last - first), rect.height};
+  return shownPart(rect, ShownColumns{shown.first - m, shown.last + m});
 }
 
 // Two sides' G-buffer uniforms are equal but for their transmittance (transmit).

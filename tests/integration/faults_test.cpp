@@ -19,11 +19,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::vector<std::string> faultArgs(std::vector<std::string> extra = {}) {
-  std::vector<std::string> a = {"--log-level", "info"};
-  a.insert(a.end(), extra.begin(), extra.end());
-  return a;
-}
+std::vector<std::string> faultArgs(std::vector<std::string> extra = {}) { return sssdArgs("info", std::move(extra)); }
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

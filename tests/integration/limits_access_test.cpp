@@ -18,11 +18,7 @@ namespace {
 
 constexpr const char* kToken = "it-token-0123456789";
 
-std::vector<std::string> limitArgs(std::vector<std::string> extra) {
-  std::vector<std::string> a = {"--log-level", "error"};
-  a.insert(a.end(), extra.begin(), extra.end());
-  return a;
-}
+std::vector<std::string> limitArgs(std::vector<std::string> extra) { return sssdArgs("error", std::move(extra)); }
 
 json errorBody(const std::string& raw) {
   const auto body = raw.find("\r\n\r\n");

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "clients.h"
+#include "sssd_process.h"
 
 namespace sss::test {
 
@@ -21,9 +22,8 @@ struct ModelsDir {
 
 // sssd's arguments for a server on that folder, quiet, plus `extra`.
 inline std::vector<std::string> withModels(const ModelsDir& dir, std::vector<std::string> extra = {}) {
-  std::vector<std::string> args{"--log-level", "error", "--models", dir.path.string()};
-  args.insert(args.end(), extra.begin(), extra.end());
-  return args;
+  extra.insert(extra.begin(), {"--models", dir.path.string()});
+  return sssdArgs("error", std::move(extra));
 }
 
 HttpResult uploadModel(unsigned short port, const std::string& bytes, const std::string& name,

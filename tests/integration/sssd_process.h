@@ -10,6 +10,13 @@
 
 namespace sss::test {
 
+// sssd's arguments for a test server: the log level, then `extra`.
+inline std::vector<std::string> sssdArgs(const std::string& logLevel, std::vector<std::string> extra = {}) {
+  std::vector<std::string> args{"--log-level", logLevel};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
 class SssdProcess {
  public:
   struct Options {
