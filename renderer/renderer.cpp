@@ -804,6 +804,24 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
           cpuMark = now;
         };
       FrameRecorder rec(cmd, *t.queries, RenderTarget::Impl::kMaxTimestamps, afterPass);
+      // Between the parts of a sample that may give way: what is recorded so far runs, then
+      // the caller is asked. Nothing committed yet (keys, accumulation) has been touched: the
+      // scene's keys were reset by beginSample, so the next frame renders the scene again.
+      const bool mayGiveWay = renders && options.interrupted && sides.size() == 1;
+      auto givesWay = [&] {
+        if (!mayGiveWay) return false;
+        cmd.end();
+        r.submitAndWait(cmd, t.fence);
+        if (options.interrupted()) return true;
+        cmd.reset();
+        cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
+        return false;
+      };
+      auto gaveWay = [&] {
+        frame.interrupted = true;
+        frame.rgba = nullptr;
+        return frame;
+      };
       // A still of one sample is not accumulated: most stills are never refined, and its
       // composite stays in `ldr` (FXAA writes only the output), which refinement's second
       // sample first adds to the mean, before its own composite overwrites it.
@@ -842,7 +860,9 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
               r.recordScene(rec, st, *side.params, uniforms[i], side.keys, options.interactive, model, &mapsA);
             // (before A's SSS blurs its diffuse in place)
             if (i == 0 && shareGBuffer) recordSceneCopy(rec, t, *t.compareB, !writeDiffuseB);
+            if (givesWay()) return gaveWay();
             r.recordSss(rec, st, *side.params, k, model, side.keys.columns);
+            if (givesWay()) return gaveWay();
           }
           r.recordPost(rec, st, *side.params, side.columns);
           if (accumulate && !deferFirst) r.accumulation.accumulate(rec, st, r.samplers(), k + 1);

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -70,6 +71,12 @@ struct FrameOptions {
   // GPU copy is made on first use and kept while any owner of `model` is alive: the caller's
   // cache decides how long (the server's ModelCache).
   std::shared_ptr<const ModelData> model;
+  // Set for work that may give way (a refinement sample): the sample is then submitted in three
+  // parts (depth and G-buffer; SSS; post-processing and accumulation) and, when this returns
+  // true between two of them, abandoned before it has written anything a later frame reads
+  // (Frame::interrupted; the target keeps the samples it held). Checked for a frame of one
+  // side only: a comparison's side A would have accumulated before side B gave way.
+  std::function<bool()> interrupted;
 };
 
 // One rendered frame. `rgba` (null without FrameOptions::readback) points into one of the
@@ -95,6 +102,8 @@ struct Frame {
   // from A only in SSS, bloom, tone mapping, debug view or AA; docs/review.md).
   bool compared = false;
   bool gbufferShared = false;
+  // FrameOptions::interrupted said so: nothing was read back or accumulated.
+  bool interrupted = false;
   size_t sizeBytes() const { return size_t(width) * height * 4; }
 };
 

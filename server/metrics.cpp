@@ -144,6 +144,9 @@ std::string Metrics::prometheusText(const MetricsExtras& extras) const {
   writeScalar(out, "sssd_refinements_cancelled_total", "counter",
               "Refinements stopped by an update before they reached stream.still_samples.",
               u(refinementsCancelled.value()));
+  writeScalar(out, "sssd_refinement_interruptions_total", "counter",
+              "Refinement samples that gave way part-way, to other work or to an update (started again or dropped).",
+              u(backgroundInterruptions.value()));
   writeScalar(out, "sssd_render_target_bytes", "gauge",
               "Device memory held by the render targets of all clients (images and buffers).",
               u(extras.renderTargetBytes));

@@ -87,6 +87,7 @@ class Metrics {
   Counter framesRefinement;       // refined stills sent (2, 4, 8 ... samples)
   Counter refinementSamples;      // refinement steps rendered (sent or accumulated only)
   Counter refinementsCancelled;   // refinements an update stopped before they converged
+  Counter backgroundInterruptions;  // refinement samples that gave way part-way (render_service.h)
   Histogram convergedStillSamples;  // samples of each still refined to stream.still_samples
   Gauge viewers;               // open view-only viewers of shared sessions
   Counter viewerFramesSent;    // frames written to viewers

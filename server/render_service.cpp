@@ -77,6 +77,14 @@ bool RenderService::withdraw(ClientId client) {
   return dropped.has_value();  // destroyed here, outside the lock (see submit)
 }
 
+bool RenderService::interrupt(ClientId client) {
+  std::lock_guard lock(mutex_);
+  if (runningBackground_ != client) return false;
+  backgroundInterruptedByClient_ = true;
+  backgroundGivesWay_ = true;
+  return true;
+}
+
 bool RenderService::submitOneShot(RenderRequest request, RenderCallback done) {
   std::lock_guard lock(mutex_);
   if (stopping_ || oneShotPending_ >= maxQueuedOneShot_) return false;
@@ -141,6 +149,11 @@ void RenderService::renderLoop(const RendererConfig& config, std::promise<void>&
       release.swap(toRelease_);
       retired.swap(retired_);
       job = scheduler_.next(background());
+      if (job && job->second.request.background) {
+        runningBackground_ = job->first;
+        backgroundInterruptedByClient_ = false;
+        backgroundGivesWay_ = false;
+      }
       // A one-shot job stops counting as queued once its first step starts.
       if (job && oneShot_.count(job->first) && job->second.step == 1) --oneShotPending_;
       if (!job && release.empty() && stopping_ && scheduler_.idle() && encoding_.empty()) break;
@@ -165,16 +178,17 @@ void RenderService::renderLoop(const RendererConfig& config, std::promise<void>&
 }
 
 void RenderService::renderOne(ClientId key, Pending job) {
-  // However it ends, a normal render is normal work: the grace of background work runs from here.
-  struct NormalWorkMark {
+  // However it ends: a normal render is normal work (the grace of background work runs from
+  // here), and after a background one no background job is rendering.
+  struct RenderEnd {
     RenderService& service;
-    bool normal;
-    ~NormalWorkMark() {
-      if (!normal) return;
+    bool background;
+    ~RenderEnd() {
       std::lock_guard lock(service.mutex_);
-      service.lastNormalWork_ = Clock::now();
+      if (background) service.runningBackground_.reset();
+      else service.lastNormalWork_ = Clock::now();
     }
-  } mark{*this, !job.request.background};
+  } renderEnd{*this, job.request.background};
   RenderResult result;
   if (job.queueMs < 0) job.queueMs = msSince(job.submitted);
   result.queueMs = job.queueMs;
@@ -184,6 +198,7 @@ void RenderService::renderOne(ClientId key, Pending job) {
   options.samples = job.step;
   options.readback = lastStep && req.readback;
   options.interactive = req.interactive;
+  if (req.background) options.interrupted = [this] { return backgroundGivesWay_.load(); };
   Frame frame;
   try {
     if (deviceLost_) throw RendererError("the Vulkan device was lost earlier: ErrorDeviceLost");
@@ -221,6 +236,7 @@ void RenderService::renderOne(ClientId key, Pending job) {
     return;
   }
   validationMessages_ = renderer_->validationMessageCount();
+  if (frame.interrupted) return gaveWay(key, std::move(job), std::move(result));
   metrics_.framesRendered.inc();
   metrics_.renderSeconds.observe(result.renderMs / 1000.0);
   metrics_.queueSeconds.observe(result.queueMs / 1000.0);
@@ -298,6 +314,29 @@ void RenderService::finished(ClientId key) {
   cv_.notify_one();
 }
 
+void RenderService::gaveWay(ClientId key, Pending job, RenderResult result) {
+  metrics_.backgroundInterruptions.inc();
+  bool byClient = false;
+  std::optional<Pending> dropped;
+  {
+    std::lock_guard lock(mutex_);
+    byClient = std::exchange(backgroundInterruptedByClient_, false);
+    runningBackground_.reset();
+    scheduler_.finish(key);
+    // Others' work came first: the same step starts again when background work may run. (The
+    // client has no other job: a persistent client submits one at a time.) A closed client's
+    // step is dropped, as closeClient drops a pending one.
+    if (!byClient && (closed_.count(key) || stopping_)) dropped = std::move(job);
+    else if (!byClient) enqueueLocked(key, std::move(job));
+    maybeReleaseLocked(key);
+    cv_.notify_one();
+  }
+  if (!byClient) return;  // `dropped` is destroyed here, outside the lock (see submit)
+  result.error = "the refinement step was interrupted by an update";
+  result.errorCode = "interrupted";
+  job.done(std::move(result));
+}
+
 void RenderService::requeueStep(ClientId key, Pending job) {
   std::lock_guard lock(mutex_);
   ++job.step;
@@ -310,6 +349,8 @@ void RenderService::requeueStep(ClientId key, Pending job) {
 std::optional<RenderService::Pending> RenderService::enqueueLocked(ClientId key, Pending job) {
   const bool background = job.request.background;
   if (!background) lastNormalWork_ = Clock::now();
+  // Normal work does not wait for more than a part of a background sample.
+  if (!background && runningBackground_) backgroundGivesWay_ = true;
   return scheduler_.submit(key, std::move(job), background ? Priority::Background : Priority::Normal);
 }
 

@@ -19,9 +19,12 @@
 // HTTP render never holds the renderer for more than one sample. A job without readback is
 // accumulated only: no encode, its result comes back at once. Background jobs (refinement) run
 // only when no normal job is runnable, no normal frame is being encoded (that client is about to
-// ask for its next one) and no normal job was submitted or rendered for kBackgroundGrace: a
-// refinement sample cannot be interrupted, and one started in the gaps of a client dragging at
-// 60 Hz (faster than its updates come) would make each of its frames wait for it.
+// ask for its next one) and no normal job was submitted or rendered for kBackgroundGrace: one
+// started in the gaps of a client dragging at 60 Hz (faster than its updates come) would make
+// each of its frames wait for it. A background sample renders in three parts and gives way
+// between them (FrameOptions::interrupted): when a normal job arrives, it is put back in line
+// to start again later; when its own client asks (interrupt(): an update made it stale), it
+// ends with the error "interrupted". So an update waits for at most one part of a sample.
 #pragma once
 
 #include <atomic>
@@ -32,6 +35,7 @@
 #include <memory>
 #include <future>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <unordered_map>
@@ -83,6 +87,10 @@ class RenderService {
   // Drops the client's pending job if it has not started (a refinement step made stale by an
   // update); true when it was dropped: then neither of its callbacks will be called.
   bool withdraw(ClientId client);
+  // The client's background job that is rendering now stops at its next part and comes back
+  // with the error code "interrupted" (a refinement step made stale by an update: its result
+  // would be dropped anyway). False when no background job of the client is rendering.
+  bool interrupt(ClientId client);
 
   // A one-shot render (HTTP). False when maxQueuedOneShot renders are already waiting or the
   // service is stopping: the caller answers 503.
@@ -123,6 +131,8 @@ class RenderService {
   void encoded(ClientId key, std::shared_ptr<RenderTarget> target, bool background);
   // On the render thread, a one-shot job's step done: the next step goes back in line.
   void requeueStep(ClientId key, Pending job);
+  // A background step that gave way: back in line, or (its client interrupted it) answered.
+  void gaveWay(ClientId key, Pending job, RenderResult result);
   // Queues `job` for `key` at its request's priority (normal work also restarts the grace of
   // background work); returns the job it replaced. mutex_ held.
   std::optional<Pending> enqueueLocked(ClientId key, Pending job);
@@ -152,6 +162,11 @@ class RenderService {
   std::unordered_set<ClientId> awaitingEncode_;    // keys kept busy until an encode finishes
   int normalEncodes_ = 0;  // frames of normal-priority jobs being encoded (background gate)
   std::chrono::steady_clock::time_point lastNormalWork_{};  // normal job submitted or rendered
+  // The background job rendering now (its key), whether its client interrupted it, and the flag
+  // its render polls between parts (set by either of them or by a normal job's arrival).
+  std::optional<ClientId> runningBackground_;
+  bool backgroundInterruptedByClient_ = false;
+  std::atomic<bool> backgroundGivesWay_{false};
   std::vector<std::shared_ptr<RenderTarget>> retired_;  // references to drop on the render thread
   size_t oneShotPending_ = 0;
   size_t maxQueuedOneShot_ = 8;

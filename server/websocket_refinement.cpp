@@ -41,9 +41,9 @@ void WebSocketSession::cancelStaleRefinement() {
   }
   if (!refinement_.underWay()) return;
   // A step not yet started is withdrawn, so the new state renders next; one already rendering
-  // comes back stale and is dropped (takeRefinementResult).
-  if (renderInFlight_ && refinement_.stepInFlight() && ctx_.render.withdraw(client_))
-    renderInFlight_ = false;
+  // stops at its next part (RenderService::interrupt), comes back stale and is dropped
+  // (takeRefinementResult).
+  withdrawStep();
   if (refinement_.cancel()) ctx_.metrics.refinementsCancelled.inc();
 }
 
@@ -51,9 +51,14 @@ void WebSocketSession::stopRefinement() {
   // A step waiting for the renderer is at the lowest priority and may wait as long as other
   // sessions keep it busy; its job holds this session, so the session (its slot in
   // --max-sessions, its close handshake) would outlive its connection until the step ran.
-  if (renderInFlight_ && refinement_.stepInFlight() && ctx_.render.withdraw(client_))
-    renderInFlight_ = false;
+  withdrawStep();
   refinement_.cancel();
+}
+
+void WebSocketSession::withdrawStep() {
+  if (!renderInFlight_ || !refinement_.stepInFlight()) return;
+  if (ctx_.render.withdraw(client_)) renderInFlight_ = false;
+  else ctx_.render.interrupt(client_);  // a background step only: a normal frame runs on
 }
 
 bool WebSocketSession::takeRefinementResult(const RefinementStep& step, const RenderResult& result) {

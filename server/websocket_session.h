@@ -103,6 +103,7 @@ class WebSocketSession : public Closable,
   void maybe_refine();           // nothing else to render: the next sample of the still
   void cancelStaleRefinement();  // a message changed the state: stop refining the old one
   void stopRefinement();         // the session closes: withdraw a step not yet started
+  void withdrawStep();           // the step in flight: withdrawn, or interrupted if rendering
   // A refinement step came back: false when there is nothing to send (stale, or accumulated
   // only).
   bool takeRefinementResult(const RefinementStep& step, const RenderResult& result);

@@ -117,6 +117,7 @@ TEST_F(Refinement, GoesOneSampleAtATimeToStillSamplesAndStops) {
 
 TEST_F(Refinement, AnUpdateCancelsItAndTheNextFrameIsTheNewState) {
   const double cancelledBefore = metricValue(metrics(), "sssd_refinements_cancelled_total");
+  const double renderErrorsBefore = metricValue(metrics(), "sssd_render_errors_total");
   WsClient c(port());
   ASSERT_TRUE(open(c, 64, 320, 180));
   ASSERT_TRUE(c.sendJson(paramsMsg(2, {{"camera", {{"yaw", 15}}}})));
@@ -154,6 +155,8 @@ TEST_F(Refinement, AnUpdateCancelsItAndTheNextFrameIsTheNewState) {
     EXPECT_EQ(f->header.samples, 2u << i);
   }
   EXPECT_GE(metricValue(metrics(), "sssd_refinements_cancelled_total"), cancelledBefore + 1);
+  // A step the update interrupted part-way is not a failed render.
+  EXPECT_EQ(metricValue(metrics(), "sssd_render_errors_total"), renderErrorsBefore);
 }
 
 TEST_F(Refinement, StillSamplesOneRefinesNothing) {
@@ -246,6 +249,39 @@ TEST_F(Refinement, ARefiningSessionDoesNotHoldUpAnother) {
   ASSERT_FALSE(frames.empty());
   EXPECT_EQ(frames.back().samples, 64u);
   EXPECT_TRUE(frames.back().refinement());
+}
+
+TEST_F(Refinement, ASampleGivesWayToAnotherSessionAndIsRenderedAgain) {
+  // A rests and refines to 16 samples; B sends an update now and then, each when A has had
+  // time to start a sample (the 50 ms grace after B's frame), so that B's update arrives while
+  // A's sample renders: the sample gives way (sssd_refinement_interruptions_total) and is
+  // rendered again later. Interrupted samples leave no trace: A's converged frame is the JPEG
+  // a 16-sample POST /api/render of the same state gives.
+  const json params = {{"camera", {{"yaw", 25}}}};
+  auto http = postRender(port(), {{"params", params}, {"width", 320}, {"height", 180},
+                                  {"format", "jpeg"}, {"quality", 80}, {"samples", 16}});
+  ASSERT_TRUE(http.ok) << http.error;
+  ASSERT_EQ(http.status(), 200u) << http.response.body();
+  const double before = metricValue(metrics(), "sssd_refinement_interruptions_total");
+  WsClient a(port()), b(port());
+  ASSERT_TRUE(open(b, 1));
+  ASSERT_TRUE(open(a, 16, 320, 180));
+  ASSERT_TRUE(a.sendJson(paramsMsg(2, params)));
+  ASSERT_TRUE(a.readFrameWithSeq(2)) << a.error();  // A's still: its refinement starts now
+  bool interrupted = false;
+  for (uint32_t i = 0; i < 150 && !interrupted; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(70 + 10 * (i % 4)));
+    ASSERT_TRUE(b.sendJson(paramsMsg(10 + i, {{"camera", {{"yaw", -30.0 + 0.1 * i}}}})));
+    ASSERT_TRUE(b.readFrameWithSeq(10 + i, 30s)) << "B waited in vain for update " << i << ": " << b.error();
+    interrupted = metricValue(metrics(), "sssd_refinement_interruptions_total") > before;
+  }
+  EXPECT_TRUE(interrupted) << "no update of B arrived while one of A's samples rendered";
+  std::vector<uint8_t> jpeg;
+  const auto frames = readUntilSamples(a, 2, 16, &jpeg);
+  ASSERT_FALSE(frames.empty());
+  ASSERT_EQ(frames.back().samples, 16u);
+  EXPECT_EQ(std::string(jpeg.begin(), jpeg.end()), http.response.body())
+      << "A's 16-sample frame after samples gave way differs from an uninterrupted 16-sample render";
 }
 
 TEST_F(Refinement, AStarvedStepNeitherDelaysAnAnswerNorOutlivesItsSession) {

@@ -64,6 +64,38 @@ TEST_F(RenderTest, OneSampleAtATimeEqualsAllAtOnce) {
   EXPECT_TRUE(stepwise == renderSamples("{}", 4)) << "samples added one by one differ from four at once";
 }
 
+// A refinement sample that gives way part-way (FrameOptions::interrupted) leaves the target as
+// it was: the sample rendered again later gives the image an uninterrupted run gives, at each
+// of the points where it may stop.
+TEST_F(RenderTest, ASampleThatGivesWayLeavesTheTargetAsItWas) {
+  const RenderParams p = paramsFrom("{}");
+  const Image expected = renderSamples("{}", 3);
+  for (int stopAt = 1; stopAt <= 2; ++stopAt) {
+    auto target = renderer().createTarget(kRefineW, kRefineH);
+    FrameOptions o;
+    o.samples = 1;
+    (void)renderer().render(*target, p, o);  // the still (one sample, kept in the target)
+    for (uint32_t n = 2; n <= 3; ++n) {
+      int asked = 0;
+      FrameOptions giveWay;
+      giveWay.samples = n;
+      giveWay.interrupted = [&] { return ++asked == stopAt; };
+      Frame stopped = renderer().render(*target, p, giveWay);
+      EXPECT_TRUE(stopped.interrupted) << "sample " << n << ", stop at part " << stopAt;
+      EXPECT_EQ(stopped.rgba, nullptr);
+      EXPECT_EQ(asked, stopAt) << "asked between the parts until it stopped";
+      int again = 0;
+      FrameOptions resume;
+      resume.samples = n;
+      resume.interrupted = [&] { return ++again > 2; };  // asked twice, never stops
+      Frame f = renderer().render(*target, p, resume);
+      EXPECT_FALSE(f.interrupted);
+      EXPECT_EQ(again, 2) << "a sample is asked twice: after the G-buffer and after SSS";
+      if (n == 3) EXPECT_TRUE(imageOf(f) == expected) << "stop at part " << stopAt << ": differs from 3 samples at once";
+    }
+  }
+}
+
 TEST_F(RenderTest, AChangedStateRestartsTheAccumulation) {
   auto target = renderer().createTarget(kRefineW, kRefineH);
   FrameOptions o;

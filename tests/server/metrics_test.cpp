@@ -53,12 +53,13 @@ TEST(Metrics, RefinementFamilies) {
   m.framesRefinement.inc(4);
   m.refinementSamples.inc(15);
   m.refinementsCancelled.inc(2);
+  m.backgroundInterruptions.inc(3);
   m.convergedStillSamples.observe(16);
   m.convergedStillSamples.observe(4);
   const std::string t = m.prometheusText({});
   for (const char* line :
        {"sssd_frames_refinement_total 4\n", "sssd_refinement_samples_total 15\n",
-        "sssd_refinements_cancelled_total 2\n", "# TYPE sssd_converged_still_samples histogram\n",
+        "sssd_refinements_cancelled_total 2\n", "sssd_refinement_interruptions_total 3\n", "# TYPE sssd_converged_still_samples histogram\n",
         "sssd_converged_still_samples_bucket{le=\"4\"} 1\n",
         "sssd_converged_still_samples_bucket{le=\"16\"} 2\n",
         "sssd_converged_still_samples_count 2\n", "sssd_converged_still_samples_sum 20\n"})
