@@ -263,7 +263,8 @@ paths:
         sssd_encode_seconds (histogram), sssd_http_requests_total{route,status};
         refinement of resting stills: sssd_frames_refinement_total,
         sssd_refinement_samples_total, sssd_refinements_cancelled_total,
-        sssd_refinement_interruptions_total, sssd_converged_still_samples (histogram).
+        sssd_refinement_interruptions_total, sssd_converged_still_samples (histogram);
+        video: sssd_video_frames_total, sssd_video_keyframes_total, sssd_video_bytes_total.
       responses:
         "200":
           description: Text exposition format 0.0.4

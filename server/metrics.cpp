@@ -136,6 +136,11 @@ std::string Metrics::prometheusText(const MetricsExtras& extras) const {
   writeScalar(out, "sssd_scenes_reused_total", "counter",
               "Frames that reused the previous G-buffer and SSS (only post-processing changed).",
               u(scenesReused.value()));
+  writeScalar(out, "sssd_video_frames_total", "counter",
+              "Frames sent as video (a session that chose a codec), keyframes included.", u(videoFrames.value()));
+  writeScalar(out, "sssd_video_keyframes_total", "counter", "Video keyframes sent.", u(videoKeyframes.value()));
+  writeScalar(out, "sssd_video_bytes_total", "counter",
+              "Bytes of the video access units sent (payloads, without the frame headers).", u(videoBytes.value()));
   writeScalar(out, "sssd_frames_refinement_total", "counter",
               "Refined stills sent: the resting state rendered again with more samples (2, 4, 8 ...).",
               u(framesRefinement.value()));

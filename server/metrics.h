@@ -77,6 +77,9 @@ class Metrics {
   Counter rendersSkipped;     // a session's new state equalled its last frame's: no render
   Counter framesInteractive;  // reduced frames sent while the client kept updating
   Counter framesStill;        // full-size frames sent (after an interaction, or without one)
+  Counter videoFrames;        // frames sent as video access units (docs/video.md), keyframes included
+  Counter videoKeyframes;
+  Counter videoBytes;         // their payloads (the access units, without frame headers)
   Counter renderErrors;
   Counter protocolErrors;     // schema errors answered with {"type":"error"}
   Counter connectionsRejected;  // over --max-connections-per-ip

@@ -345,6 +345,9 @@ void WebSocketSession::on_frame(RenderResult result, uint32_t seq, bool interact
     if (result.videoIndex) {
       h.flags |= uint32_t(video_.codec()) << FrameHeader::kCodecShift;
       if (result.keyframe) h.flags |= FrameHeader::kKeyframe;
+      ctx_.metrics.videoFrames.inc();
+      if (result.keyframe) ctx_.metrics.videoKeyframes.inc();
+      ctx_.metrics.videoBytes.inc(result.image.size());
     }
     h.viewWidth = view.first;
     h.viewHeight = view.second;

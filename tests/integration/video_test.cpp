@@ -108,6 +108,8 @@ class VideoStream : public Video {
 }  // namespace
 
 TEST_F(VideoStream, HelloOffersVp8AndTheStreamDecodesFromAKeyframe) {
+  auto metrics = [&] { return httpGet(server_->port(), "/metrics").response.body(); };
+  const std::string before = metrics();
   VideoSession s(server_->port());
   ASSERT_TRUE(s.open());
   EXPECT_EQ(s.hello["codecs"], json::array({"vp8", "jpeg"}));
@@ -121,16 +123,24 @@ TEST_F(VideoStream, HelloOffersVp8AndTheStreamDecodesFromAKeyframe) {
   // the same session taken once the light stops.
   uint64_t previous = f1->header.frame;
   int deltas = 0, keyframes = 1;
+  size_t videoBytes = f1->jpeg.size();
   for (int i = 0; i < 8; ++i) {
     auto f = s.video(&later);
     ASSERT_TRUE(f);
     EXPECT_GT(f->header.frame, previous);
     previous = f->header.frame;
     (f->header.keyframe() ? keyframes : deltas) += 1;
+    videoBytes += f->jpeg.size();
   }
   EXPECT_GT(deltas, 4) << "a stream of an animated light should be mostly delta frames";
   // --keyframe-interval 6: 9 frames hold at least one more keyframe.
   EXPECT_GE(keyframes, 2);
+  // /metrics counts what was sent (at least what this client read: frames may be in flight).
+  const std::string after = metrics();
+  auto grew = [&](const char* name) { return metricValue(after, name) - metricValue(before, name); };
+  EXPECT_GE(grew("sssd_video_frames_total"), 9.0);
+  EXPECT_GE(grew("sssd_video_keyframes_total"), double(keyframes));
+  EXPECT_GE(grew("sssd_video_bytes_total"), double(videoBytes));
   // The light stops: the still that follows is a JPEG again (what a person studies).
   ASSERT_TRUE(s.c.sendJson(paramsMsg(4, {{"light", {{"animate", false}}}})));
   std::optional<Frame> still;

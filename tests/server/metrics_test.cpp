@@ -48,6 +48,17 @@ TEST(Histogram, BucketsAreCumulative) {
   EXPECT_NE(out.find("x_count 3\n"), std::string::npos) << out;
 }
 
+TEST(Metrics, VideoFamilies) {
+  Metrics m;
+  m.videoFrames.inc(9);
+  m.videoKeyframes.inc(2);
+  m.videoBytes.inc(12345);
+  const std::string t = m.prometheusText({});
+  for (const char* line : {"# TYPE sssd_video_frames_total counter\n", "sssd_video_frames_total 9\n",
+                           "sssd_video_keyframes_total 2\n", "sssd_video_bytes_total 12345\n"})
+    EXPECT_NE(t.find(line), std::string::npos) << line << "\n---\n" << t;
+}
+
 TEST(Metrics, RefinementFamilies) {
   Metrics m;
   m.framesRefinement.inc(4);
