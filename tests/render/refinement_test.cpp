@@ -91,7 +91,9 @@ TEST_F(RenderTest, ASampleThatGivesWayLeavesTheTargetAsItWas) {
       Frame f = renderer().render(*target, p, resume);
       EXPECT_FALSE(f.interrupted);
       EXPECT_EQ(again, 2) << "a sample is asked twice: after the G-buffer and after SSS";
-      if (n == 3) EXPECT_TRUE(imageOf(f) == expected) << "stop at part " << stopAt << ": differs from 3 samples at once";
+      if (n == 3) {
+        EXPECT_TRUE(imageOf(f) == expected) << "stop at part " << stopAt << ": differs from 3 samples at once";
+      }
     }
   }
 }
