@@ -785,8 +785,17 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
       const bool renders = k < samples;  // false: the target already holds every sample asked for
       const bool last = k + 1 >= samples;
       const auto& cmd = t.cmd;
-      cmd.reset();
-      cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
+      // A sample is one command buffer, or several when it is cut (pass profiling, giving way):
+      // what is recorded so far runs to its fence, then recording goes on in a fresh one.
+      auto beginCommands = [&] {
+        cmd.reset();
+        cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
+      };
+      auto runRecorded = [&] {
+        cmd.end();
+        r.submitAndWait(cmd, t.fence);
+      };
+      beginCommands();
       std::vector<double> passCpu;
       double cpuMark = processCpuMs();
       std::function<void(const std::string&)> afterPass;
@@ -794,11 +803,9 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
       if (r.profilePassCpu) SSS_CALLGRIND_START();
       if (r.profilePassCpu)
         afterPass = [&](const std::string& pass) {
-          cmd.end();
-          r.submitAndWait(cmd, t.fence);
+          runRecorded();
           SSS_CALLGRIND_DUMP(pass.c_str());
-          cmd.reset();
-          cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
+          beginCommands();
           const double now = processCpuMs();
           passCpu.push_back(now - cpuMark);
           cpuMark = now;
@@ -810,11 +817,9 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
       const bool mayGiveWay = renders && options.interrupted && sides.size() == 1;
       auto givesWay = [&] {
         if (!mayGiveWay) return false;
-        cmd.end();
-        r.submitAndWait(cmd, t.fence);
+        runRecorded();
         if (options.interrupted()) return true;
-        cmd.reset();
-        cmd.begin({.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
+        beginCommands();
         return false;
       };
       auto gaveWay = [&] {
