@@ -458,8 +458,8 @@ struct Renderer::Impl {
   // keys.sceneReused.
   // `shown`: a comparison's side, whose frame shows only some columns of this target (nullopt:
   // all of them); the blur then covers only what those columns read.
-  void recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k,
-                 const GpuModel* model, std::optional<ShownColumns> shown = {});
+  void recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const GeometryMask& geometry, const RenderParams& params,
+                 uint32_t k, const GpuModel* model, std::optional<ShownColumns> shown = {});
   // Bloom and composite into target.output (and its ldr copy); `columns`: a comparison's side,
   // composited in its shown columns and what FXAA reads around them.
   void recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params,
@@ -637,8 +637,9 @@ Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, Rende
   return used;
 }
 
-void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, uint32_t k,
-                               const GpuModel* model, std::optional<ShownColumns> shown) {
+void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const GeometryMask& geometry,
+                               const RenderParams& params, uint32_t k, const GpuModel* model,
+                               std::optional<ShownColumns> shown) {
   if (!params.sss.enabled || params.sss.width <= 0.0) return;
   const float aspect = float(t.extent.width) / float(t.extent.height);
   const Samplers s = samplers();
@@ -666,7 +667,7 @@ void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const 
     t.sixGaussianScratch(ctx);
     sssReference.record(rec, t, s, uvPerMm, reject, rect);
   } else if (separable) {
-    sssSeparable.record(rec, t, s, uvPerMm, params.sss.samples, reject, rect, sssTapShift(k));
+    sssSeparable.record(rec, t, geometry, s, uvPerMm, params.sss.samples, reject, rect, sssTapShift(k));
   } else {
     t.sixGaussianScratch(ctx);
     sssSixGaussian.record(rec, t, s, uvPerMm, reject, rect);
@@ -866,7 +867,9 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
             // (before A's SSS blurs its diffuse in place)
             if (i == 0 && shareGBuffer) recordSceneCopy(rec, t, *t.compareB, !writeDiffuseB);
             if (givesWay()) return gaveWay();
-            r.recordSss(rec, st, *side.params, k, model, side.keys.columns);
+            // (side B sharing A's G-buffer has no depth of its own: A's tells where geometry is)
+            const GeometryMask geometry{i == 1 && shareGBuffer ? &t.depth : &st.depth, diffuseClearValue(kBackgroundColor)};
+            r.recordSss(rec, st, geometry, *side.params, k, model, side.keys.columns);
             if (givesWay()) return gaveWay();
           }
           r.recordPost(rec, st, *side.params, side.columns);

@@ -130,7 +130,7 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
   rec.endPass("depth_prepass");
 
   using L = ColorAttachment::Load;
-  const vk::ClearColorValue background{std::array<float, 4>{bg.r, bg.g, bg.b, 0.0f}};  // depth 0: background
+  const vk::ClearColorValue background = diffuseClearValue(bg);
   const vk::ClearColorValue noSpecular{std::array<float, 4>{0, 0, 0, 1}};
   if (diffuseB) {
     beginRendering(cmd, {{&t.diffuse, L::Clear, background}, {&t.specular, L::Clear, noSpecular}, {diffuseB, L::Clear, background}},

@@ -43,7 +43,7 @@ void beginRendering(const vk::raii::CommandBuffer& cmd, std::initializer_list<Co
     depthInfo = {.imageView = *depth->view,
                  .imageLayout = vk::ImageLayout::eDepthAttachmentOptimal,
                  .loadOp = keep ? vk::AttachmentLoadOp::eLoad : vk::AttachmentLoadOp::eClear,
-                 .storeOp = vk::AttachmentStoreOp::eDontCare,
+                 .storeOp = keep ? vk::AttachmentStoreOp::eStore : vk::AttachmentStoreOp::eDontCare,
                  .clearValue = vk::ClearValue{.depthStencil = {1.0f, 0}}};
   }
   const vk::Rect2D rect = area.value_or(vk::Rect2D{{0, 0}, extent});
@@ -74,6 +74,15 @@ void readAsTextures(const vk::raii::CommandBuffer& cmd, std::initializer_list<vk
 }
 
 void drawFullscreenTriangle(const vk::raii::CommandBuffer& cmd) { cmd.draw(3, 1, 0, 0); }
+
+void drawFullscreenTriangleOnGeometry(const vk::raii::CommandBuffer& cmd, vk::Extent2D extent) {
+  cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(extent.width), float(extent.height), 1.0f, 1.0f});
+  drawFullscreenTriangle(cmd);
+}
+
+vk::ClearColorValue diffuseClearValue(glm::vec3 backgroundLinear) {
+  return vk::ClearColorValue{std::array<float, 4>{backgroundLinear.r, backgroundLinear.g, backgroundLinear.b, 0.0f}};
+}
 
 vk::DescriptorImageInfo sampled(vk::Sampler sampler, const vkx::Image& image) {
   return {.sampler = sampler, .imageView = *image.view, .imageLayout = vk::ImageLayout::eShaderReadOnlyOptimal};

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "vk/resources.h"
 
 namespace sss {
@@ -69,6 +71,23 @@ void beginDepthRendering(const vk::raii::CommandBuffer& cmd, vkx::Image& depth);
 // Moves each image to SHADER_READ_ONLY for sampling in the next pass.
 void readAsTextures(const vk::raii::CommandBuffer& cmd, std::initializer_list<vkx::Image*> images);
 void drawFullscreenTriangle(const vk::raii::CommandBuffer& cmd);
+// The full-screen triangle at depth 1 (the viewport's depth range 1..1), for a pipeline built
+// with PipelineBuilder::geometryMask inside rendering begun with the G-buffer's depth
+// (DepthLoad::Keep): only pixels the depth pre-pass drew are shaded. Why not a branch or a
+// discard: llvmpipe runs a fragment shader on 4x4 blocks and executes both sides of a branch
+// under a mask (a discard too), but it skips a block whose pixels all fail the early depth
+// test. The separable SSS blurs cost about 40 % less that way (docs/performance.md).
+void drawFullscreenTriangleOnGeometry(const vk::raii::CommandBuffer& cmd, vk::Extent2D extent);
+
+// What a pass that shades only geometry needs of the frame's G-buffer: its depth (the target's
+// own, or side A's for a comparison's side B that shares A's G-buffer) and the value the
+// diffuse target holds where there is none (the G-buffer's clear value).
+struct GeometryMask {
+  vkx::Image* depth;
+  vk::ClearColorValue diffuseClear;
+};
+// The diffuse target's clear value: the background's linear colour, depth 0 (no geometry).
+vk::ClearColorValue diffuseClearValue(glm::vec3 backgroundLinear);
 
 vk::DescriptorImageInfo sampled(vk::Sampler sampler, const vkx::Image& image);
 

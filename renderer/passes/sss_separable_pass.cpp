@@ -26,18 +26,22 @@ SssSeparablePass::SssSeparablePass(const vkx::Context& ctx)
       pipelines_[i][follow] = vkx::PipelineBuilder(ctx.device(), "fullscreen.vert", "sss_separable.frag")
                                   .fragmentSpec(spec)
                                   .colorFormats({fmt::kHdr})
+                                  .geometryMask(fmt::kDepth)
                                   .build(layout_);
     }
 }
 
 void SssSeparablePass::blur(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& src,
-                            vkx::Image& dst, const gpu::SeparablePush& push, const vk::raii::Pipeline& pipeline,
+                            vkx::Image& dst, ColorAttachment::Load dstLoad, const GeometryMask& geometry,
+                            const gpu::SeparablePush& push, const vk::raii::Pipeline& pipeline,
                             const PixelRect& rect, const char* name) const {
   const auto& cmd = rec.cmd();
   readAsTextures(cmd, {&src});
-  // Keep: outside `rect` the destination must hold what the G-buffer wrote (diffuse) or is
-  // never read (sssA).
-  beginRendering(cmd, {{&dst, ColorAttachment::Load::Keep}}, nullptr, DepthLoad::Clear,
+  // Only pixels with geometry are shaded (drawFullscreenTriangleOnGeometry). The others must
+  // hold what the G-buffer wrote there: diffuse keeps it (Keep), and sssA, which the vertical
+  // pass reads within `rect`, gets the G-buffer's clear value there (Clear). Outside `rect`
+  // diffuse is as the G-buffer wrote it and sssA is never read.
+  beginRendering(cmd, {{&dst, dstLoad, geometry.diffuseClear}}, geometry.depth, DepthLoad::Keep,
                  vk::Rect2D{{rect.x, rect.y}, {rect.width, rect.height}});
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline);
   vk::DescriptorImageInfo color = sampled(s.nearestClamp, src);
@@ -46,21 +50,24 @@ void SssSeparablePass::blur(FrameRecorder& rec, RenderTarget::Impl& t, const Sam
   cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
   cmd.pushConstants<gpu::SeparablePush>(*layout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
                                         0, push);
-  drawFullscreenTriangle(cmd);
+  drawFullscreenTriangleOnGeometry(cmd, dst.extent);
   cmd.endRendering();
   rec.endPass(name);
 }
 
-void SssSeparablePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, glm::vec2 uvPerMm, int taps,
-                              float rejectPerMetre, const PixelRect& rect, glm::vec2 tapShift) const {
+void SssSeparablePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const GeometryMask& geometry, const Samplers& s,
+                              glm::vec2 uvPerMm, int taps, float rejectPerMetre, const PixelRect& rect,
+                              glm::vec2 tapShift) const {
   size_t variant = std::find(std::begin(kTapCounts), std::end(kTapCounts), taps) - std::begin(kTapCounts);
   if (variant == std::size(kTapCounts)) throw std::invalid_argument("unsupported SSS kernel size " + std::to_string(taps));
   const auto& pipeline = pipelines_[variant][rejectPerMetre > 0.0f ? 1 : 0];
   const glm::vec2 pxPerMm = uvPerMm * glm::vec2(t.extent.width, t.extent.height);
-  blur(rec, t, s, t.diffuse, t.sssA, {{pxPerMm.x, 0.0f}, rejectPerMetre, tapShift.x}, pipeline, rect, "sss_h");
+  blur(rec, t, s, t.diffuse, t.sssA, ColorAttachment::Load::Clear, geometry, {{pxPerMm.x, 0.0f}, rejectPerMetre, tapShift.x},
+       pipeline, rect, "sss_h");
   // The vertical pass writes straight back into diffuse: no copy, and bloom and composite read
   // one image whatever the SSS mode.
-  blur(rec, t, s, t.sssA, t.diffuse, {{0.0f, pxPerMm.y}, rejectPerMetre, tapShift.y}, pipeline, rect, "sss_v");
+  blur(rec, t, s, t.sssA, t.diffuse, ColorAttachment::Load::Keep, geometry, {{0.0f, pxPerMm.y}, rejectPerMetre, tapShift.y},
+       pipeline, rect, "sss_v");
 }
 
 }  // namespace sss

@@ -81,6 +81,11 @@ PipelineBuilder& PipelineBuilder::vertexInput(std::vector<vk::VertexInputBinding
 }
 PipelineBuilder& PipelineBuilder::cullBackFaces() { cull_ = vk::CullModeFlagBits::eBack; return *this; }
 PipelineBuilder& PipelineBuilder::depthEqualNoWrite() { depthEqual_ = true; return *this; }
+PipelineBuilder& PipelineBuilder::geometryMask(vk::Format depthFormat) {
+  depthFormat_ = depthFormat;
+  geometryMask_ = true;
+  return *this;
+}
 PipelineBuilder& PipelineBuilder::depthBias(float constantFactor, float slopeFactor) {
   depthBias_ = true;
   biasConstant_ = constantFactor;
@@ -112,8 +117,12 @@ vk::raii::Pipeline PipelineBuilder::build(const vk::raii::PipelineLayout& layout
                                                   .lineWidth = 1.0f};
   vk::PipelineMultisampleStateCreateInfo multisample{.rasterizationSamples = vk::SampleCountFlagBits::e1};
   bool depth = depthFormat_ != vk::Format::eUndefined;
-  vk::PipelineDepthStencilStateCreateInfo depthState{.depthTestEnable = depth, .depthWriteEnable = depth && !depthEqual_,
-                                                     .depthCompareOp = depthEqual_ ? vk::CompareOp::eEqual : vk::CompareOp::eLess};
+  const vk::CompareOp compare = depthEqual_     ? vk::CompareOp::eEqual
+                                : geometryMask_ ? vk::CompareOp::eGreater
+                                                : vk::CompareOp::eLess;
+  vk::PipelineDepthStencilStateCreateInfo depthState{.depthTestEnable = depth,
+                                                     .depthWriteEnable = depth && !depthEqual_ && !geometryMask_,
+                                                     .depthCompareOp = compare};
   std::vector<vk::PipelineColorBlendAttachmentState> blends;
   using CC = vk::ColorComponentFlagBits;
   bool blendConstants = false;

@@ -56,6 +56,9 @@ class PipelineBuilder {
                                std::vector<vk::VertexInputAttributeDescription> attributes);
   // Depth test EQUAL without writes: shading after a depth pre-pass (one fragment per pixel).
   PipelineBuilder& depthEqualNoWrite();
+  // Depth test GREATER without writes, for a full-screen triangle drawn at depth 1
+  // (drawFullscreenTriangleOnGeometry): it passes only where the depth pre-pass drew geometry.
+  PipelineBuilder& geometryMask(vk::Format depthFormat);
   PipelineBuilder& cullBackFaces();
   PipelineBuilder& depthBias(float constantFactor, float slopeFactor);
   // Attachment `index` adds the shader's output to what is there (ONE, ONE).
@@ -80,6 +83,7 @@ class PipelineBuilder {
   vk::CullModeFlags cull_ = vk::CullModeFlagBits::eNone;
   bool depthBias_ = false;
   bool depthEqual_ = false;
+  bool geometryMask_ = false;
   float biasConstant_ = 0.0f, biasSlope_ = 0.0f;
 };
 
