@@ -395,7 +395,19 @@ struct Renderer::Impl {
         bloom(ctx),
         composite(ctx),
         accumulation(ctx),
-        fxaa(ctx) {}
+        fxaa(ctx) {
+    // The default view's G-buffer pipelines (a still's and an interactive frame's), so that a
+    // session's first frame does not wait for their compile. The default lights and BRDF do not
+    // depend on the aspect or the jitter.
+    const gpu::FrameUniforms defaults = makeFrameUniforms(RenderParams{}, 16.0f / 9.0f, glm::vec2(0.0f), 1.0f);
+    for (bool interactive : {false, true})
+      gbuffer.prepare(GBufferVariant::of(defaults, headConstants(), interactive, false));
+  }
+
+  // The built-in head's draw: skin, its specular map in the normal map's alpha.
+  gpu::ObjectConstants headConstants() const {
+    return {headModel, glm::vec4(1.0f), glm::vec4(1.0f), glm::vec4(1.0f, -1.0f, 0.0f, 0.0f)};
+  }
 
   bool profilePassCpu = false;
 
@@ -594,8 +606,7 @@ Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, Rende
     }
   } else {
     // The built-in head: skin, its specular map in the normal map's alpha.
-    draws.push_back({&head, {headModel, glm::vec4(1.0f), glm::vec4(1.0f), glm::vec4(1.0f, -1.0f, 0.0f, 0.0f)},
-                     &albedo, &normalMap});
+    draws.push_back({&head, headConstants(), &albedo, &normalMap});
     casters.push_back({&head, headModel});
   }
   // Beside the model (as beside the head): their places follow its width.
@@ -633,7 +644,7 @@ Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, Rende
     shadows.record(rec, *used.maps[i], key.viewProj, casters, "shadow_" + std::to_string(i), *textureSampler);
     ++keys.shadowMapsRendered;
   }
-  gbuffer.record(rec, t, samplers(), draws, kBackgroundColor, used.maps, interactive, diffuseB);
+  gbuffer.record(rec, t, samplers(), draws, uniforms, kBackgroundColor, used.maps, interactive, diffuseB);
   return used;
 }
 

@@ -28,6 +28,29 @@ layout(set = 0, binding = 11) uniform sampler2D occlusionTex;
 // 1: the interactive quality tier (frames shown while the view moves; the still that follows
 // has the full quality): one bilinear shadow comparison (2x2 texels) instead of four.
 layout(constant_id = 0) const int INTERACTIVE = 0;
+// What the frame's uniforms and the draw's constants hold, as specialisation constants
+// (gbuffer_pass.cpp: GBufferVariant): llvmpipe runs both sides of a branch on a uniform under a
+// mask, so every BRDF, each light that is off, the glTF material paths and the shadow filter
+// of an unshadowed light cost as much as the one taken; a pipeline per variant runs only its
+// own (the G-buffer about 25 % less, docs/performance.md). The uniforms keep the values too.
+layout(constant_id = 1) const int SKIN_BRDF = 1;  // frame.skin.y: 0 Blinn-Phong, 1 GGX, 2 Kelemen
+// Per light (frame.lights[i]): 0 off, 1 on, 2 on with a shadow map.
+layout(constant_id = 2) const int LIGHT0 = 2;
+layout(constant_id = 3) const int LIGHT1 = 1;
+layout(constant_id = 4) const int LIGHT2 = 2;
+layout(constant_id = 5) const int TRANSMIT = 1;  // transmittance on (frame.transmit.x, or .z for side B)
+// The draw's material (object.*), bits: 1 own GGX (surface.y >= 0), 2 metallic-roughness map
+// (textures.y), 4 occlusion map (textures.x > 0), 8 the file's tangents (textures.z), 16 skin
+// shading (material.y), 32 normal map (material.w), 64 specular map (material.z).
+layout(constant_id = 6) const int MATERIAL = 0;
+const bool kOwnBrdf = (MATERIAL & 1) != 0;
+const bool kMetalRoughMap = (MATERIAL & 2) != 0;
+const bool kOcclusionMap = (MATERIAL & 4) != 0;
+const bool kFileTangents = (MATERIAL & 8) != 0;
+const bool kSkin = (MATERIAL & 16) != 0;
+const bool kNormalMap = (MATERIAL & 32) != 0;
+const bool kSpecularMap = (MATERIAL & 64) != 0;
+int lightState(int i) { return i == 0 ? LIGHT0 : i == 1 ? LIGHT1 : LIGHT2; }
 
 layout(location = 0) in vec3 inWorld;
 layout(location = 1) in vec3 inNormal;
@@ -145,10 +168,10 @@ mat3 cotangentFrame(vec3 N, vec3 p, vec2 uv) {
 void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool skin, vec3 N, vec3 geomN,
                 float normalScale, vec3 V, vec3 albedo, float ownRoughness, float metallic, inout vec3 diffuse,
                 inout vec3 diffuseB, inout vec3 specular) {
-  if (frame.lights[i].position.w < 0.5) return;
+  if (lightState(i) == 0) return;
   vec3 L = normalize(frame.lights[i].position.xyz - inWorld);
   vec3 light = frame.lights[i].color.rgb;
-  bool shadowed = frame.lights[i].color.w > 0.5;
+  bool shadowed = lightState(i) == 2;
   float visibility = shadowed ? shadowVisibility(i, compareMap, normalScale) : 1.0;
   vec3 lambert = albedo * light * (max(dot(N, L), 0.0) * visibility);
   diffuse += lambert;
@@ -158,7 +181,7 @@ void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool skin
 #else
   bool anyTransmit = frame.transmit.x > 0.5;
 #endif
-  if (skin && shadowed && anyTransmit) {
+  if (TRANSMIT == 1 && skin && shadowed && anyTransmit) {
     vec2 path = transmissionPath(i, depthMap, normalScale, geomN, L);
     if (frame.transmit.x > 0.5) diffuse += albedo * light * transmitted(path, frame.transmit.y);
 #ifdef SIDE_B_DIFFUSE
@@ -168,13 +191,13 @@ void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool skin
   // A non-skin glTF material (surface.y >= 0): GGX with its own roughness, f0 0.04 for a
   // dielectric rising to 1 for a metal (its colour is applied to the sum in main).
   float spec;
-  if (ownRoughness >= 0.0) {
+  if (kOwnBrdf) {
     spec = specularGgx(N, V, L, ownRoughness, mix(0.04, 1.0, metallic));
   } else {
     float roughness = frame.skin.x, f0 = frame.skin.z;
-    spec = frame.skin.y > 1.5   ? specularKelemen(N, V, L, roughness, f0)
-           : frame.skin.y > 0.5 ? specularGgx(N, V, L, roughness, f0)
-                                : specularBlinnPhong(N, V, L, roughness, f0);
+    spec = SKIN_BRDF == 2   ? specularKelemen(N, V, L, roughness, f0)
+           : SKIN_BRDF == 1 ? specularGgx(N, V, L, roughness, f0)
+                            : specularBlinnPhong(N, V, L, roughness, f0);
   }
   specular += light * (spec * visibility);
 }
@@ -182,15 +205,15 @@ void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool skin
 void main() {
   float normalScale = (gl_FrontFacing ? 1.0 : -1.0) * inversesqrt(dot(inNormal, inNormal));
   vec3 geomN = inNormal * normalScale;  // flipped on back faces: the head scan is open at the neck
-  bool skin = object.material.y > 0.5;
-  bool normalMap = object.material.w > 0.5 && frame.maps.x > 0.0;
-  bool specularMap = object.material.z > 0.5 && frame.maps.y > 0.5;
+  bool skin = kSkin;
+  bool normalMap = kNormalMap && frame.maps.x > 0.0;
+  bool specularMap = kSpecularMap && frame.maps.y > 0.5;
   vec3 N = geomN;
   // Normal (rgb) and specular (a) maps in one fetch; uniform control flow (per draw / frame).
   vec4 maps = normalMap || specularMap ? texture(normalTex, inUv) : vec4(0.5, 0.5, 1.0, 1.0);
   if (normalMap) {
     mat3 tbn;
-    if (object.textures.z > 0.5) {
+    if (kFileTangents) {
       // The file's tangents (glTF: B = cross(N, T) * w), Gram-Schmidt against the shading normal.
       vec3 T = normalize(inTangent.xyz - geomN * dot(geomN, inTangent.xyz));
       tbn = mat3(T, cross(geomN, T) * inTangent.w, geomN);
@@ -207,19 +230,19 @@ void main() {
   vec4 base = texture(albedoTex, inUv) * object.color;
   float metallic = object.surface.w;
   float ownRoughness = object.surface.y;
-  if (object.textures.y > 0.5 && ownRoughness >= 0.0) {
+  if (kMetalRoughMap && kOwnBrdf) {
     vec4 mr = texture(metalRoughTex, inUv);
     ownRoughness = max(ownRoughness * mr.g, 0.02);
     metallic *= mr.b;
   }
   vec3 albedo = base.rgb * tint * (1.0 - metallic);
   // Non-skin glTF materials: specular at full intensity, coloured by the base colour as metal.
-  bool ownSpecular = object.surface.y >= 0.0;
+  bool ownSpecular = kOwnBrdf;
   float specularScale = ownSpecular ? 1.0 : frame.skin.w;
   vec3 specularTint = ownSpecular ? mix(vec3(1.0), base.rgb, metallic) : vec3(1.0);
   float ambientOcclusion = 1.0;
   // glTF occlusion: ambient light only, as the spec says (1 + strength * (texel - 1)).
-  if (object.textures.x > 0.0) ambientOcclusion = 1.0 + object.textures.x * (texture(occlusionTex, inUv).r - 1.0);
+  if (kOcclusionMap) ambientOcclusion = 1.0 + object.textures.x * (texture(occlusionTex, inUv).r - 1.0);
   if (specularMap) {
     // One grey channel: normalised to mean 1 it redistributes specular over the face; where it
     // is dark (creases, eyelids) it also occludes some of the ambient light.

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <optional>
 
 #include "scene/mesh.h"
 #include "vk/pipelines.h"
@@ -56,11 +57,15 @@ vk::raii::Pipeline makeMaskDepthPipeline(const vk::raii::Device& device, const v
 // `interactive`: the quality tier of frames shown while the view moves (gbuffer.frag's
 // INTERACTIVE), cheaper shadow filtering; the still that follows restores the full one.
 // `sideB`: gbuffer_compare.frag, a third target with a comparison's side-B diffuse.
-vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout, bool interactive,
-                                bool sideB = false) {
+vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout,
+                                const GBufferVariant& v) {
   vkx::SpecConstants vertex, fragment;
   vertex.add(int32_t(0));
-  fragment.add(int32_t(interactive ? 1 : 0));
+  // In gbuffer_shading.glsl's constant_id order.
+  fragment.add(int32_t(v.interactive ? 1 : 0)).add(int32_t(v.skinBrdf));
+  for (int light : v.lights) fragment.add(int32_t(light));
+  fragment.add(int32_t(v.transmit ? 1 : 0)).add(int32_t(v.material));
+  const bool sideB = v.sideB;
   return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", sideB ? "gbuffer_compare.frag" : "gbuffer.frag"))
       .vertexSpec(vertex)
       .fragmentSpec(fragment)
@@ -72,22 +77,51 @@ vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::
 
 }  // namespace
 
+GBufferVariant GBufferVariant::of(const gpu::FrameUniforms& frame, const gpu::ObjectConstants& object, bool interactive,
+                                  bool sideB) {
+  // The same tests as the shader made on the uniforms before they were constants.
+  GBufferVariant v;
+  v.skinBrdf = frame.skin.y > 1.5f ? 2 : frame.skin.y > 0.5f ? 1 : 0;
+  for (int i = 0; i < gpu::kMaxLights; ++i)
+    v.lights[size_t(i)] = frame.lights[i].position.w < 0.5f ? 0 : frame.lights[i].color.w > 0.5f ? 2 : 1;
+  v.transmit = frame.transmit.x > 0.5f || (sideB && frame.transmit.z > 0.5f);
+  v.material = (object.surface.y >= 0.0f ? 1u : 0u) | (object.textures.y > 0.5f ? 2u : 0u) |
+               (object.textures.x > 0.0f ? 4u : 0u) | (object.textures.z > 0.5f ? 8u : 0u) |
+               (object.material.y > 0.5f ? 16u : 0u) | (object.material.w > 0.5f ? 32u : 0u) |
+               (object.material.z > 0.5f ? 64u : 0u);
+  v.interactive = interactive;
+  v.sideB = sideB;
+  return v;
+}
+
+uint32_t GBufferVariant::key() const {
+  uint32_t k = material;                                          // bits 0-6
+  k |= uint32_t(skinBrdf) << 7;                                   // bits 7-8
+  for (size_t i = 0; i < lights.size(); ++i) k |= uint32_t(lights[i]) << (9 + 2 * i);  // bits 9-14
+  k |= (transmit ? 1u : 0u) << 15 | (interactive ? 1u : 0u) << 16 | (sideB ? 1u : 0u) << 17;
+  return k;
+}
+
 GBufferPass::GBufferPass(const vkx::Context& ctx)
     : device_(ctx.device()),
       setLayout_(vkx::makePushDescriptorLayout(ctx.device(), kBindings)),
       layout_(vkx::makePipelineLayout(ctx.device(), setLayout_, sizeof(gpu::ObjectConstants))),
-      depthPipeline_(makeDepthPipeline(ctx.device(), layout_)),
-      pipeline_(makePipeline(ctx.device(), layout_, false)),
-      interactivePipeline_(makePipeline(ctx.device(), layout_, true)) {}
+      depthPipeline_(makeDepthPipeline(ctx.device(), layout_)) {}
+
+const vk::raii::Pipeline& GBufferPass::pipelineFor(const GBufferVariant& variant) {
+  const uint32_t key = variant.key();
+  auto it = pipelines_.find(key);
+  if (it == pipelines_.end()) it = pipelines_.emplace(key, makePipeline(device_, layout_, variant)).first;
+  return it->second;
+}
+
+void GBufferPass::prepare(const GBufferVariant& variant) { (void)pipelineFor(variant); }
 
 void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& samplers,
-                         std::span<const Draw> draws, glm::vec3 bg,
+                         std::span<const Draw> draws, const gpu::FrameUniforms& frame, glm::vec3 bg,
                          std::span<vkx::Image* const, gpu::kMaxLights> shadowMaps, bool interactive,
                          vkx::Image* diffuseB) {
   const auto& cmd = rec.cmd();
-  // Side B's pipelines are made on first use: most sessions never compare.
-  vk::raii::Pipeline& sideBPipeline = interactive ? interactiveSideBPipeline_ : sideBPipeline_;
-  if (diffuseB && !*sideBPipeline) sideBPipeline = makePipeline(device_, layout_, interactive, true);
   std::array<vk::DescriptorImageInfo, gpu::kMaxLights> compare, raw;
   for (int i = 0; i < gpu::kMaxLights; ++i) {
     readAsTextures(cmd, {shadowMaps[i]});
@@ -135,12 +169,16 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
   if (diffuseB) {
     beginRendering(cmd, {{&t.diffuse, L::Clear, background}, {&t.specular, L::Clear, noSpecular}, {diffuseB, L::Clear, background}},
                    &t.depth, DepthLoad::Keep);
-    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *sideBPipeline);
   } else {
     beginRendering(cmd, {{&t.diffuse, L::Clear, background}, {&t.specular, L::Clear, noSpecular}}, &t.depth, DepthLoad::Keep);
-    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, interactive ? *interactivePipeline_ : *pipeline_);
   }
+  std::optional<uint32_t> bound;
   for (const auto& draw : draws) {
+    const GBufferVariant variant = GBufferVariant::of(frame, draw.constants, interactive, diffuseB != nullptr);
+    if (bound != variant.key()) {
+      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipelineFor(variant));
+      bound = variant.key();
+    }
     vk::DescriptorImageInfo albedo = sampled(samplers.texture, *draw.albedo),
                             normal = sampled(samplers.texture, *draw.normalMap),
                             metalRough = sampled(samplers.texture, draw.metalRough ? *draw.metalRough : *draw.albedo),

@@ -4,7 +4,10 @@
 // pixel is shaded once.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <span>
+#include <unordered_map>
 
 #include <glm/glm.hpp>
 
@@ -13,6 +16,22 @@
 #include "render_target.h"
 
 namespace sss {
+
+// The G-buffer shader's specialisation (gbuffer_shading.glsl: SKIN_BRDF, LIGHT0..2, TRANSMIT,
+// MATERIAL, INTERACTIVE) for one frame's uniforms and one draw's constants, packed in a key.
+struct GBufferVariant {
+  int skinBrdf = 1;                              // 0 Blinn-Phong, 1 GGX, 2 Kelemen
+  std::array<int, gpu::kMaxLights> lights{};     // 0 off, 1 on, 2 on with a shadow map
+  bool transmit = false;                         // some side's transmittance on
+  uint32_t material = 0;                         // gbuffer_shading.glsl's MATERIAL bits
+  bool interactive = false;
+  bool sideB = false;                            // gbuffer_compare.frag
+
+  // `sideB`: the uniforms of a comparison whose A pass also writes B's diffuse (transmit.zw).
+  static GBufferVariant of(const gpu::FrameUniforms& frame, const gpu::ObjectConstants& object, bool interactive,
+                           bool sideB);
+  uint32_t key() const;
+};
 
 class GBufferPass {
  public:
@@ -32,21 +51,25 @@ class GBufferPass {
   // shadow comparison instead of four; see gbuffer_shading.glsl). `diffuseB`: also write an A/B
   // comparison's side-B diffuse there, with the transmittance in the uniforms' transmit.zw
   // (gbuffer_compare.frag).
+  // `frame`: what target.frameUniforms holds (it picks the pipeline variant with each draw).
   void record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers,
-              std::span<const Draw> draws, glm::vec3 backgroundLinear,
+              std::span<const Draw> draws, const gpu::FrameUniforms& frame, glm::vec3 backgroundLinear,
               std::span<vkx::Image* const, gpu::kMaxLights> shadowMaps, bool interactive = false,
               vkx::Image* diffuseB = nullptr);
+  // Makes the variant's pipeline now instead of at its first draw (the default frame's, at
+  // start-up: a pipeline takes lavapipe some 100 ms to compile).
+  void prepare(const GBufferVariant& variant);
 
  private:
   const vk::raii::Device& device_;
   vk::raii::DescriptorSetLayout setLayout_;
   vk::raii::PipelineLayout layout_;
   vk::raii::Pipeline depthPipeline_;
-  vk::raii::Pipeline pipeline_;
-  vk::raii::Pipeline interactivePipeline_;
   vk::raii::Pipeline maskDepthPipeline_{nullptr};
-  vk::raii::Pipeline sideBPipeline_{nullptr};
-  vk::raii::Pipeline interactiveSideBPipeline_{nullptr};
+  // By GBufferVariant::key, made on first use; a session that changes the BRDF or turns a light
+  // off pays one compile, and the pipeline stays for the next time.
+  std::unordered_map<uint32_t, vk::raii::Pipeline> pipelines_;
+  const vk::raii::Pipeline& pipelineFor(const GBufferVariant& variant);
 };
 
 }  // namespace sss

@@ -96,6 +96,13 @@ TEST_F(RenderTest, CompareSharesTheGBufferWhenBDiffersOnlyAfterIt) {
     EXPECT_TRUE(sameColumns(h.both, h.a, 0, kCompareW / 2));
     EXPECT_TRUE(sameColumns(h.both, h.b, kCompareW / 2, kCompareW));
   }
+  // The other way round: A without transmittance, B with it. The G-buffer pipeline A draws
+  // with must then keep the transmittance path that only B's diffuse takes.
+  const Halves h = renderHalves(comparison(R"({"sss":{"transmittance":false})", 0.5, R"({"sss":{"transmittance":true}})"));
+  EXPECT_TRUE(h.frame.gbufferShared);
+  EXPECT_NE(h.a, h.b);
+  EXPECT_TRUE(sameColumns(h.both, h.a, 0, kCompareW / 2));
+  EXPECT_TRUE(sameColumns(h.both, h.b, kCompareW / 2, kCompareW));
 }
 
 TEST_F(RenderTest, CompareRendersBsOwnGBufferWhenItDiffersButSharesTheShadowMaps) {

@@ -4,14 +4,58 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <set>
 #include <string>
 
+#include "passes/gbuffer_pass.h"
 #include "render_fixture.h"
 
 namespace sss::test {
 namespace {
 
 using Pipeline = RenderTest;
+
+// The G-buffer's pipelines are cached by GBufferVariant::key: two variants with one key would
+// draw with the other's shader.
+TEST(GBufferVariantTest, EveryVariantHasItsOwnKey) {
+  std::set<uint32_t> keys;
+  size_t variants = 0;
+  GBufferVariant v;
+  for (v.skinBrdf = 0; v.skinBrdf < 3; ++v.skinBrdf)
+    for (int lights = 0; lights < 27; ++lights) {
+      v.lights = {lights % 3, lights / 3 % 3, lights / 9};
+      for (int flags = 0; flags < 8; ++flags) {
+        v.transmit = flags & 1;
+        v.interactive = flags & 2;
+        v.sideB = flags & 4;
+        for (v.material = 0; v.material < 128; ++v.material, ++variants) keys.insert(v.key());
+      }
+    }
+  EXPECT_EQ(keys.size(), variants);
+}
+
+// The variant follows what the uniforms and constants hold, as the shader's branches did.
+TEST(GBufferVariantTest, FollowsTheUniformsAndConstants) {
+  gpu::FrameUniforms frame{};
+  frame.skin.y = 2.0f;                                  // Kelemen
+  frame.lights[0].position.w = 1.0f;                    // on, shadowed
+  frame.lights[0].color.w = 1.0f;
+  frame.lights[2].position.w = 1.0f;                    // on, no shadow; light 1 off
+  frame.transmit = glm::vec4(0.0f, 1.0f, 1.0f, 1.0f);  // A without transmittance, B with
+  gpu::ObjectConstants object{};
+  object.material = glm::vec4(1.0f, 1.0f, 0.0f, 1.0f);  // skin with a normal map
+  object.textures.z = 1.0f;                             // the file's tangents
+  const GBufferVariant a = GBufferVariant::of(frame, object, false, false);
+  EXPECT_EQ(a.skinBrdf, 2);
+  EXPECT_EQ(a.lights, (std::array<int, gpu::kMaxLights>{2, 0, 1}));
+  EXPECT_FALSE(a.transmit);
+  EXPECT_EQ(a.material, 8u | 16u | 32u);
+  const GBufferVariant b = GBufferVariant::of(frame, object, true, true);
+  EXPECT_TRUE(b.transmit) << "side B's diffuse needs the transmittance path";
+  EXPECT_TRUE(b.interactive);
+  object.surface.y = 0.5f;  // a glTF material's own roughness
+  EXPECT_EQ(GBufferVariant::of(frame, object, false, false).material, 1u | 8u | 16u | 32u);
+}
 
 TEST_F(Pipeline, EveryModeAndDebugViewRendersWithoutValidationMessages) {
   const char* modes[] = {R"("sss":{"enabled":false})", R"("sss":{"mode":"separable"})",
