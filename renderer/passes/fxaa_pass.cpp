@@ -32,8 +32,12 @@ constexpr float kEdgeThresholdMin = 0.0833f;
 FxaaPass::FxaaPass(const vkx::Context& ctx)
     : setLayout_(vkx::makePushDescriptorLayout(ctx.device(), kBindings)),
       layout_(vkx::makePipelineLayout(ctx.device(), setLayout_, sizeof(FxaaPush))),
+      edgesPipeline_(vkx::PipelineBuilder(ctx.device(), "fullscreen.vert", "fxaa_edges.frag")
+                         .depthFormat(fmt::kDepth)
+                         .build(layout_)),
       pipeline_(vkx::PipelineBuilder(ctx.device(), "fullscreen.vert", "fxaa.frag")
                     .colorFormats({fmt::kOutput})
+                    .geometryMask(fmt::kDepth)
                     .build(layout_)) {}
 
 void FxaaPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, const PixelRect& rect) const {
@@ -45,17 +49,29 @@ void FxaaPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers&
   const auto& cmd = rec.cmd();
   vkx::Image& source = t.antiAliasingSource();
   readAsTextures(cmd, {&source});
-  // Keep: outside the rectangle the output holds the composite's pixels.
-  beginRendering(cmd, {{&t.output, ColorAttachment::Load::Keep}}, nullptr, DepthLoad::Clear,
-                 vk::Rect2D{{x0, y0}, {uint32_t(x1 - x0), uint32_t(y1 - y0)}});
-  cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline_);
+  const vk::Rect2D area{{x0, y0}, {uint32_t(x1 - x0), uint32_t(y1 - y0)}};
   vk::DescriptorImageInfo ldr = sampled(s.linearClamp, source);
   vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, ldr)};
-  cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
-  cmd.pushConstants<FxaaPush>(*layout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0,
-                              FxaaPush{glm::vec2(1.0f / float(w), 1.0f / float(h)), kSubpix, kEdgeThreshold,
-                                       kEdgeThresholdMin});
+  const FxaaPush push{glm::vec2(1.0f / float(w), 1.0f / float(h)), kSubpix, kEdgeThreshold, kEdgeThresholdMin};
+  auto bind = [&](const vk::raii::Pipeline& pipeline) {
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline);
+    cmd.pushDescriptorSetKHR(vk::PipelineBindPoint::eGraphics, *layout_, 0, writes);
+    cmd.pushConstants<FxaaPush>(*layout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0, push);
+  };
+  // The mask, in the G-buffer's depth image (nothing reads that depth after the SSS blurs:
+  // see fxaa_pass.h): cleared to 1 everywhere (the FXAA pass reads it only inside `area`),
+  // depth 0 (the full-screen triangle's) where FXAA will change the pixel.
+  beginDepthRendering(cmd, t.depth);
+  cmd.setScissor(0, area);
+  bind(edgesPipeline_);
   drawFullscreenTriangle(cmd);
+  cmd.endRendering();
+  rec.endPass("fxaa_edges");
+  // Keep: outside the rectangle, and where the mask has no edge, the output holds the
+  // composite's pixels.
+  beginRendering(cmd, {{&t.output, ColorAttachment::Load::Keep}}, &t.depth, DepthLoad::Keep, area);
+  bind(pipeline_);
+  drawFullscreenTriangleOnGeometry(cmd, t.extent);
   cmd.endRendering();
   rec.endPass("fxaa");
 }

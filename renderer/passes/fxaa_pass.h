@@ -4,6 +4,13 @@
 // wrote those pixels of the output. Run on frames that hold one sample and show the final view,
 // after the accumulation has taken the composite's output (refinement averages samples before
 // anti-aliasing: the jitter is its anti-aliasing).
+// Two steps: fxaa_edges.frag marks the pixels FXAA changes (its early-exit test) in a depth mask,
+// then fxaa.frag runs with an early depth test against it, so that llvmpipe skips the 4x4 blocks
+// with no edge (most of the rectangle; FXAA's own discard does not skip them): 13-17 ms of wall
+// time at 720p became 5-6 + 1.3-1.8. The mask is written into target.depth: the G-buffer's depth
+// is read by the SSS blurs only, FXAA runs at the end of the frame after every side's blurs
+// (renderer.cpp; a comparison's side B blurs with A's depth), and every frame that blurs draws
+// its G-buffer first.
 #pragma once
 
 #include "passes/pass_common.h"
@@ -27,7 +34,8 @@ class FxaaPass {
  private:
   vk::raii::DescriptorSetLayout setLayout_;
   vk::raii::PipelineLayout layout_;
-  vk::raii::Pipeline pipeline_;
+  vk::raii::Pipeline edgesPipeline_;  // fxaa_edges.frag: the mask of the pixels FXAA changes
+  vk::raii::Pipeline pipeline_;       // fxaa.frag, only where the mask has an edge
 };
 
 }  // namespace sss

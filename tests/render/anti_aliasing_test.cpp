@@ -4,6 +4,7 @@
 // stills (they accumulate the image before FXAA) or the debug views.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "frame_masks.h"
@@ -84,6 +85,36 @@ TEST_F(RenderTest, FxaaChangesOnlyPixelsNextToEdges) {
 
 // The measure in small: the edge band (2 px each side of the outline) against the same
 // view at 4x the size box-filtered in linear light, as sss-converge computes it.
+// FXAA runs only where a mask of its own early-exit test says so (fxaa_edges.frag, so that
+// llvmpipe skips the blocks without an edge): pixels whose contrast is just over FXAA's
+// threshold must still be reached. Their share that FXAA changes, against the strong edges'.
+TEST_F(RenderTest, FxaaReachesTheEdgesJustOverItsThreshold) {
+  const Image none = render(kAaNone, kW, kH);
+  const Image fxaa = render(kAaFxaa, kW, kH);
+  size_t weak = 0, weakChanged = 0, strong = 0, strongChanged = 0;
+  for (uint32_t y = 1; y + 1 < kH; ++y)
+    for (uint32_t x = 1; x + 1 < kW; ++x) {
+      double lo = 255, hi = 0;
+      for (auto [dx, dy] : {std::pair{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        double l = fxaaLuma(none.px(x + dx, y + dy));
+        lo = std::min(lo, l), hi = std::max(hi, l);
+      }
+      // fxaa.frag's early exit, in 8-bit levels: range < max(0.0833, 0.166 * max) of 255.
+      const double threshold = std::max(0.0833 * 255.0, 0.166 * hi);
+      const double contrast = (hi - lo) / threshold;
+      const bool changed = !samePixel(none, fxaa, size_t(y) * kW + x);
+      // (a margin over 1: the CPU's luma of the 8-bit colour is within a level of the shader's)
+      if (contrast >= 1.15 && contrast < 2.0) ++weak, weakChanged += changed;
+      if (contrast >= 2.0) ++strong, strongChanged += changed;
+    }
+  std::printf("FXAA changed %zu of %zu pixels at 1.15-2x its threshold, %zu of %zu above\n", weakChanged, weak,
+              strongChanged, strong);
+  ASSERT_GT(weak, 20u) << "the view has too few weak edges to test";
+  // (149 of 408 here; a mask that missed them, e.g. at twice the threshold, changed 1)
+  EXPECT_GT(double(weakChanged), 0.2 * double(weak)) << "FXAA skipped the edges just over its threshold";
+  EXPECT_GT(double(strongChanged), 0.5 * double(strong));
+}
+
 TEST_F(RenderTest, FxaaBringsTheOutlineCloserToASupersampledRender) {
   const bench::RgbaImage reference = bench::boxDownsampleLinear(asRgba(render(kAaNone, kW * 4, kH * 4)), 4);
   const bench::FrameMasks masks =
