@@ -57,7 +57,7 @@ class GBufferPass {
               std::span<vkx::Image* const, gpu::kMaxLights> shadowMaps, bool interactive = false,
               vkx::Image* diffuseB = nullptr);
   // Makes the variant's pipeline now instead of at its first draw (the default frame's, at
-  // start-up: a pipeline takes lavapipe some 100 ms to compile).
+  // start-up: creating one took lavapipe 12-14 ms here).
   void prepare(const GBufferVariant& variant);
 
  private:
