@@ -3,7 +3,7 @@
 //
 //   sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]
 //             [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features]
-//             [--cold] [--cpu-passes] [--model FILE.glb]
+//             [--cold] [--cpu-passes] [--interactive] [--model FILE.glb]
 //
 // --model draws an uploaded-style glTF model instead of the built-in head (scene.* applies);
 // every run reports `coverage`, the fraction of the frame's pixels that show geometry, so two
@@ -16,6 +16,9 @@
 // work whose inputs did not change, so repeating identical frames would time only the
 // post-processing. Shadow maps then come from the first frame (no light moves); --cold moves
 // the key light a little every frame too, so they are re-rendered each time.
+//
+// --interactive renders interactive frames (the quality tier shown while the view moves,
+// docs/pipeline.md) instead of first stills.
 //
 // --cpu-passes submits and waits after every pass and reports each pass's process CPU time
 // (median) beside its GPU time: on lavapipe that is what a pass costs even while other work
@@ -81,7 +84,7 @@ bool parseInt(const std::string& text, long lo, long hi, long& out) {
 
 int main(int argc, char** argv) {
   long width = 1280, height = 720, frames = 20, quality = 80;
-  bool json = false, withFeatures = true, cold = false, cpuPasses = false;
+  bool json = false, withFeatures = true, cold = false, cpuPasses = false, interactive = false;
   std::string device, modelFile;
   std::vector<std::string> sets;
   std::string modeList = "off,separable,six_gaussian";
@@ -99,11 +102,12 @@ int main(int argc, char** argv) {
     else if (a == "--no-features") withFeatures = false;
     else if (a == "--cold") cold = true;
     else if (a == "--cpu-passes") cpuPasses = true;
+    else if (a == "--interactive") interactive = true;
     else if (a == "--model") modelFile = next();
     else if (a == "-h" || a == "--help") {
       std::cout << "usage: sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]\n"
                    "                 [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features] [--cold]\n"
-                   "                 [--cpu-passes] [--model FILE.glb]\n";
+                   "                 [--cpu-passes] [--interactive] [--model FILE.glb]\n";
       return 0;
     } else return fail("unknown argument \"" + a + "\"");
   }
@@ -121,6 +125,7 @@ int main(int argc, char** argv) {
   };
 
   sss::FrameOptions options;
+  options.interactive = interactive;
   if (!modelFile.empty()) {
     std::ifstream in(modelFile, std::ios::binary);
     if (!in) return fail("--model: cannot read " + modelFile);
