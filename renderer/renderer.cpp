@@ -470,7 +470,7 @@ struct Renderer::Impl {
   // keys.sceneReused.
   // `shown`: a comparison's side, whose frame shows only some columns of this target (nullopt:
   // all of them); the blur then covers only what those columns read.
-  void recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const GeometryMask& geometry, const RenderParams& params,
+  void recordSss(FrameRecorder& rec, RenderTarget::Impl& t, vkx::Image& geometryDepth, const RenderParams& params,
                  uint32_t k, const GpuModel* model, std::optional<ShownColumns> shown = {});
   // Bloom and composite into target.output (and its ldr copy); `columns`: a comparison's side,
   // composited in its shown columns and what FXAA reads around them.
@@ -648,7 +648,7 @@ Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, Rende
   return used;
 }
 
-void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const GeometryMask& geometry,
+void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, vkx::Image& geometryDepth,
                                const RenderParams& params, uint32_t k, const GpuModel* model,
                                std::optional<ShownColumns> shown) {
   if (!params.sss.enabled || params.sss.width <= 0.0) return;
@@ -678,7 +678,7 @@ void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, const 
     t.sixGaussianScratch(ctx);
     sssReference.record(rec, t, s, uvPerMm, reject, rect);
   } else if (separable) {
-    sssSeparable.record(rec, t, geometry, s, uvPerMm, params.sss.samples, reject, rect, sssTapShift(k));
+    sssSeparable.record(rec, t, geometryDepth, s, uvPerMm, params.sss.samples, reject, rect, sssTapShift(k));
   } else {
     t.sixGaussianScratch(ctx);
     sssSixGaussian.record(rec, t, s, uvPerMm, reject, rect);
@@ -879,8 +879,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
             if (i == 0 && shareGBuffer) recordSceneCopy(rec, t, *t.compareB, !writeDiffuseB);
             if (givesWay()) return gaveWay();
             // (side B sharing A's G-buffer has no depth of its own: A's tells where geometry is)
-            const GeometryMask geometry{i == 1 && shareGBuffer ? &t.depth : &st.depth, diffuseClearValue(kBackgroundColor)};
-            r.recordSss(rec, st, geometry, *side.params, k, model, side.keys.columns);
+            r.recordSss(rec, st, i == 1 && shareGBuffer ? t.depth : st.depth, *side.params, k, model, side.keys.columns);
             if (givesWay()) return gaveWay();
           }
           r.recordPost(rec, st, *side.params, side.columns);

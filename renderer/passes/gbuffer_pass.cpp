@@ -65,11 +65,10 @@ vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::
   fragment.add(int32_t(v.interactive ? 1 : 0)).add(int32_t(v.skinBrdf));
   for (int light : v.lights) fragment.add(int32_t(light));
   fragment.add(int32_t(v.transmit ? 1 : 0)).add(int32_t(v.material));
-  const bool sideB = v.sideB;
-  return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", sideB ? "gbuffer_compare.frag" : "gbuffer.frag"))
+  return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", v.sideB ? "gbuffer_compare.frag" : "gbuffer.frag"))
       .vertexSpec(vertex)
       .fragmentSpec(fragment)
-      .colorFormats(sideB ? std::vector<vk::Format>{fmt::kHdr, fmt::kHdr, fmt::kHdr} : std::vector<vk::Format>{fmt::kHdr, fmt::kHdr})
+      .colorFormats(v.sideB ? std::vector<vk::Format>{fmt::kHdr, fmt::kHdr, fmt::kHdr} : std::vector<vk::Format>{fmt::kHdr, fmt::kHdr})
       .depthFormat(fmt::kDepth)
       .depthEqualNoWrite()
       .build(layout);

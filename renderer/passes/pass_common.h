@@ -79,13 +79,6 @@ void drawFullscreenTriangle(const vk::raii::CommandBuffer& cmd);
 // test. The separable SSS blurs cost about 40 % less that way (docs/performance.md).
 void drawFullscreenTriangleOnGeometry(const vk::raii::CommandBuffer& cmd, vk::Extent2D extent);
 
-// What a pass that shades only geometry needs of the frame's G-buffer: its depth (the target's
-// own, or side A's for a comparison's side B that shares A's G-buffer) and the value the
-// diffuse target holds where there is none (the G-buffer's clear value).
-struct GeometryMask {
-  vkx::Image* depth;
-  vk::ClearColorValue diffuseClear;
-};
 // The diffuse target's clear value: the background's linear colour, depth 0 (no geometry).
 vk::ClearColorValue diffuseClearValue(glm::vec3 backgroundLinear);
 

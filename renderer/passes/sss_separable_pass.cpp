@@ -32,7 +32,7 @@ SssSeparablePass::SssSeparablePass(const vkx::Context& ctx)
 }
 
 void SssSeparablePass::blur(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& src,
-                            vkx::Image& dst, ColorAttachment::Load dstLoad, const GeometryMask& geometry,
+                            vkx::Image& dst, ColorAttachment::Load dstLoad, vkx::Image& geometryDepth,
                             const gpu::SeparablePush& push, const vk::raii::Pipeline& pipeline,
                             const PixelRect& rect, const char* name) const {
   const auto& cmd = rec.cmd();
@@ -41,7 +41,7 @@ void SssSeparablePass::blur(FrameRecorder& rec, RenderTarget::Impl& t, const Sam
   // hold what the G-buffer wrote there: diffuse keeps it (Keep), and sssA, which the vertical
   // pass reads within `rect`, gets the G-buffer's clear value there (Clear). Outside `rect`
   // diffuse is as the G-buffer wrote it and sssA is never read.
-  beginRendering(cmd, {{&dst, dstLoad, geometry.diffuseClear}}, geometry.depth, DepthLoad::Keep,
+  beginRendering(cmd, {{&dst, dstLoad, diffuseClearValue(kBackgroundColor)}}, &geometryDepth, DepthLoad::Keep,
                  vk::Rect2D{{rect.x, rect.y}, {rect.width, rect.height}});
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipeline);
   vk::DescriptorImageInfo color = sampled(s.nearestClamp, src);
@@ -55,18 +55,18 @@ void SssSeparablePass::blur(FrameRecorder& rec, RenderTarget::Impl& t, const Sam
   rec.endPass(name);
 }
 
-void SssSeparablePass::record(FrameRecorder& rec, RenderTarget::Impl& t, const GeometryMask& geometry, const Samplers& s,
+void SssSeparablePass::record(FrameRecorder& rec, RenderTarget::Impl& t, vkx::Image& geometryDepth, const Samplers& s,
                               glm::vec2 uvPerMm, int taps, float rejectPerMetre, const PixelRect& rect,
                               glm::vec2 tapShift) const {
   size_t variant = std::find(std::begin(kTapCounts), std::end(kTapCounts), taps) - std::begin(kTapCounts);
   if (variant == std::size(kTapCounts)) throw std::invalid_argument("unsupported SSS kernel size " + std::to_string(taps));
   const auto& pipeline = pipelines_[variant][rejectPerMetre > 0.0f ? 1 : 0];
   const glm::vec2 pxPerMm = uvPerMm * glm::vec2(t.extent.width, t.extent.height);
-  blur(rec, t, s, t.diffuse, t.sssA, ColorAttachment::Load::Clear, geometry, {{pxPerMm.x, 0.0f}, rejectPerMetre, tapShift.x},
+  blur(rec, t, s, t.diffuse, t.sssA, ColorAttachment::Load::Clear, geometryDepth, {{pxPerMm.x, 0.0f}, rejectPerMetre, tapShift.x},
        pipeline, rect, "sss_h");
   // The vertical pass writes straight back into diffuse: no copy, and bloom and composite read
   // one image whatever the SSS mode.
-  blur(rec, t, s, t.sssA, t.diffuse, ColorAttachment::Load::Keep, geometry, {{0.0f, pxPerMm.y}, rejectPerMetre, tapShift.y},
+  blur(rec, t, s, t.sssA, t.diffuse, ColorAttachment::Load::Keep, geometryDepth, {{0.0f, pxPerMm.y}, rejectPerMetre, tapShift.y},
        pipeline, rect, "sss_v");
 }
 

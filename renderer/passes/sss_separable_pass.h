@@ -27,13 +27,14 @@ class SssSeparablePass {
   // follows the surface. Pixels outside `rect` are not skin and keep their G-buffer value.
   // `tapShift` (per pass, in [0, 1)) is added to each tap's pixel offset before it is floored:
   // 0.5 rounds to the nearest pixel (sss_separable.frag).
-  // Only pixels with geometry (`geometry`, pass_common.h) are shaded.
-  void record(FrameRecorder& rec, RenderTarget::Impl& target, const GeometryMask& geometry, const Samplers& samplers,
+  // Only pixels with geometry are shaded: `geometryDepth` is the depth the frame's G-buffer was
+  // drawn with (target.depth, or side A's for a comparison's side B that shares A's G-buffer).
+  void record(FrameRecorder& rec, RenderTarget::Impl& target, vkx::Image& geometryDepth, const Samplers& samplers,
               glm::vec2 uvPerMm, int taps, float rejectPerMetre, const PixelRect& rect, glm::vec2 tapShift) const;
 
  private:
   void blur(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& src, vkx::Image& dst,
-            ColorAttachment::Load dstLoad, const GeometryMask& geometry, const gpu::SeparablePush& push, const vk::raii::Pipeline& pipeline, const PixelRect& rect,
+            ColorAttachment::Load dstLoad, vkx::Image& geometryDepth, const gpu::SeparablePush& push, const vk::raii::Pipeline& pipeline, const PixelRect& rect,
             const char* name) const;
   vk::raii::DescriptorSetLayout setLayout_;
   vk::raii::PipelineLayout layout_;
