@@ -6,6 +6,9 @@ find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 # VP8 for the interactive video stream (libvpx-dev: BSD licence, royalty-free; docs/video.md).
 pkg_check_modules(VPX REQUIRED IMPORTED_TARGET GLOBAL vpx)
+# RGBA to I420 for the VP8 encoder (libyuv-dev, BSD; ships no pkg-config file).
+find_path(LIBYUV_INCLUDE_DIR libyuv.h REQUIRED)
+find_library(LIBYUV_LIBRARY yuv REQUIRED)
 
 # Fault injection (server/fault_injection.h): ON by default and in CI; with nothing armed in
 # SSS_FAULTS each call site is one relaxed atomic load. OFF compiles the call sites away.
@@ -44,7 +47,7 @@ add_library(sss_server_core STATIC
   websocket_refinement.cpp
   websocket_session.cpp
   ws_setup.h)
-target_include_directories(sss_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(sss_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${LIBYUV_INCLUDE_DIR})
 target_compile_definitions(sss_server_core
   PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW BOOST_ASIO_NO_DEPRECATED
          SSS_FAULT_INJECTION=$<BOOL:${SSS_FAULT_INJECTION}>
@@ -53,7 +56,7 @@ target_compile_definitions(sss_server_core
 target_link_libraries(sss_server_core
   PUBLIC Boost::boost Threads::Threads sss_proto sss_renderer nlohmann_json::nlohmann_json
          OpenSSL::SSL PkgConfig::VPX
-  PRIVATE OpenSSL::Crypto)  # share_hub.cpp: RAND_bytes and SHA-256 for watch tokens
+  PRIVATE OpenSSL::Crypto ${LIBYUV_LIBRARY})  # share_hub.cpp: RAND_bytes and SHA-256 for watch tokens
 # Under a sanitizer (CMakePresets.json: asan, tsan) the two transports build without
 # optimisation: Beast's WebSocket and HTTP templates over a TLS stream, instrumented, took 2-3
 # minutes of one core each at -O1, and a sanitizer run does not measure how fast they move

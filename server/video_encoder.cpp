@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include <libyuv/convert.h>
 #include <vpx/vp8cx.h>
 #include <vpx/vpx_encoder.h>
 
@@ -40,30 +41,11 @@ VideoCodec VideoEncoder::fromName(const std::string& name) {
 
 void rgbaToI420(const uint8_t* rgba, uint32_t width, uint32_t height, uint8_t* yPlane,
                 uint8_t* uPlane, uint8_t* vPlane) {
-  // Fixed point (8 fractional bits) BT.601 limited range: Y 16..235, Cb/Cr 16..240.
-  for (uint32_t row = 0; row < height; ++row) {
-    const uint8_t* p = rgba + size_t(row) * width * 4;
-    uint8_t* y = yPlane + size_t(row) * width;
-    for (uint32_t x = 0; x < width; ++x, p += 4)
-      y[x] = uint8_t((66 * p[0] + 129 * p[1] + 25 * p[2] + 128 + (16 << 8)) >> 8);
-  }
-  const uint32_t cw = (width + 1) / 2, ch = (height + 1) / 2;
-  for (uint32_t row = 0; row < ch; ++row) {
-    const uint32_t r0 = 2 * row, r1 = std::min(r0 + 1, height - 1);
-    const uint8_t* a = rgba + size_t(r0) * width * 4;
-    const uint8_t* b = rgba + size_t(r1) * width * 4;
-    uint8_t* u = uPlane + size_t(row) * cw;
-    uint8_t* v = vPlane + size_t(row) * cw;
-    for (uint32_t x = 0; x < cw; ++x) {
-      const uint32_t c0 = 2 * x * 4, c1 = std::min(2 * x + 1, width - 1) * 4;
-      // The 2x2 block's average colour.
-      const int r = a[c0] + a[c1] + b[c0] + b[c1];
-      const int g = a[c0 + 1] + a[c1 + 1] + b[c0 + 1] + b[c1 + 1];
-      const int bl = a[c0 + 2] + a[c1 + 2] + b[c0 + 2] + b[c1 + 2];
-      u[x] = uint8_t((-38 * r - 74 * g + 112 * bl + 512 + (128 << 10)) >> 10);
-      v[x] = uint8_t((112 * r - 94 * g - 18 * bl + 512 + (128 << 10)) >> 10);
-    }
-  }
+  // libyuv's "ABGR" is R, G, B, A in memory. Its BT.601 limited-range coefficients are the ones
+  // Chromium assumes for VP8 without colour information; with SIMD it is 12x faster than a
+  // scalar loop (0.11 against 1.34 ms at 720p), and the conversion is on every frame's path.
+  const int w = int(width), h = int(height), cw = (w + 1) / 2;
+  libyuv::ABGRToI420(rgba, w * 4, yPlane, w, uPlane, cw, vPlane, cw, w, h);
 }
 
 VideoEncoder::VideoEncoder(uint32_t width, uint32_t height, const VideoSettings& settings)
@@ -99,8 +81,10 @@ VideoEncoder::VideoEncoder(uint32_t width, uint32_t height, const VideoSettings&
   }
   if (vpx_codec_enc_init(codec_.get(), vpx_codec_vp8_cx(), &cfg, 0) != VPX_CODEC_OK)
     throw vpxError("encoder initialisation failed", codec_.get());
-  // Realtime speed 10 of 16: under 8 ms per 720p frame on one core here (docs/video.md).
-  vpx_codec_control(codec_.get(), VP8E_SET_CPUUSED, 10);
+  // Realtime speed 15 of 16: at 15 libvpx drops the costlier motion-vector search, 35 % less
+  // CPU than 10-14 for the frame-to-frame motion of a drag at 13 fps, with 12 % more bytes;
+  // 16 saves a little more but codes 70 % more bytes (docs/video.md).
+  vpx_codec_control(codec_.get(), VP8E_SET_CPUUSED, 15);
   vpx_codec_control(codec_.get(), VP8E_SET_NOISE_SENSITIVITY, 0u);
   vpx_codec_control(codec_.get(), VP8E_SET_STATIC_THRESHOLD, 0u);
   vpx_codec_control(codec_.get(), VP8E_SET_TOKEN_PARTITIONS, 0);

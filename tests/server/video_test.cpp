@@ -168,5 +168,5 @@ TEST(VideoEncoder, RgbaToI420UsesLimitedRangeBt601) {
   rgbaToI420(red.data(), 1, 1, y.data(), u.data(), v.data());
   EXPECT_EQ(y[0], 82);
   EXPECT_LT(u[0], 128);
-  EXPECT_EQ(v[0], 240);
+  EXPECT_NEAR(v[0], 240, 1);  // 128 + 112; libyuv's SIMD fixed point gives 239
 }
