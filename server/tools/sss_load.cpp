@@ -161,6 +161,11 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
     beast::get_lowest_layer(ws_).async_connect(
         endpoints, [self = shared_from_this()](beast::error_code ec, const tcp::endpoint&) {
           if (ec) return self->fail("connect", ec);
+          // As browsers do for WebSockets: without it Nagle holds an update back while an
+          // earlier one is unacknowledged, which adds ~18 ms when the frames coming back are
+          // small (a 448x252 VP8 delta is under 1 KB) and the ACK waits for them.
+          beast::error_code nodelayEc;
+          beast::get_lowest_layer(self->ws_).socket().set_option(tcp::no_delay(true), nodelayEc);
           self->ws_.async_handshake(self->opts_.host + ":" + self->opts_.port, self->opts_.path,
                                     [self](beast::error_code ec2) {
                                       if (ec2) return self->fail("handshake", ec2);
