@@ -83,7 +83,7 @@ VideoEncoder::VideoEncoder(uint32_t width, uint32_t height, const VideoSettings&
     throw vpxError("encoder initialisation failed", codec_.get());
   // Realtime speed 15 of 16: at 15 libvpx drops the costlier motion-vector search, 35 % less
   // CPU than 10-14 for the frame-to-frame motion of a drag at 13 fps, with 12 % more bytes;
-  // 16 saves a little more but codes 70 % more bytes (docs/video.md).
+  // 16 saves a little more but codes 55-75 % more bytes (docs/video.md).
   vpx_codec_control(codec_.get(), VP8E_SET_CPUUSED, 15);
   vpx_codec_control(codec_.get(), VP8E_SET_NOISE_SENSITIVITY, 0u);
   vpx_codec_control(codec_.get(), VP8E_SET_STATIC_THRESHOLD, 0u);
