@@ -410,6 +410,7 @@ struct Renderer::Impl {
   }
 
   bool profilePassCpu = false;
+  bool restrictPost = true;  // RendererConfig::postFullFrame off
 
   Samplers samplers() const { return {*linearClamp, *nearestClamp, *textureSampler, *shadowSampler}; }
 
@@ -472,10 +473,15 @@ struct Renderer::Impl {
   // all of them); the blur then covers only what those columns read.
   void recordSss(FrameRecorder& rec, RenderTarget::Impl& t, vkx::Image& geometryDepth, const RenderParams& params,
                  uint32_t k, const GpuModel* model, std::optional<ShownColumns> shown = {});
+  // The rectangle recordSss blurs (empty: none).
+  PixelRect sssRect(const RenderTarget::Impl& t, const RenderParams& params, const GpuModel* model,
+                    std::optional<ShownColumns> shown) const;
   // Bloom and composite into target.output (and its ldr copy); `columns`: a comparison's side,
-  // composited in its shown columns and what FXAA reads around them.
-  void recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params,
-                  const std::optional<ShownColumns>& columns = {});
+  // composited in its shown columns and what FXAA reads around them. Both shade only the
+  // PostRects of the frame's content (`model`: null for the built-in head) unless restrictPost
+  // is off. Returns the pixels the composite shaded.
+  uint64_t recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, const GpuModel* model,
+                      const std::optional<ShownColumns>& columns = {});
   // The shadow maps the target holds from earlier frames, with what each holds: what a
   // comparison's side B may take when side A's scene is reused.
   ShadowMaps heldShadowMaps(RenderTarget::Impl& t) {
@@ -518,6 +524,7 @@ std::unique_ptr<Renderer> Renderer::create(const RendererConfig& config) {
   try {
     auto impl = std::make_unique<Impl>(config, headMesh, albedo, normal, specular);
     impl->profilePassCpu = config.profilePassCpu;
+    impl->restrictPost = !config.postFullFrame;
     return std::unique_ptr<Renderer>(new Renderer(std::move(impl)));
   } catch (const vk::SystemError& e) {
     throw RendererError(std::string("Vulkan initialisation failed: ") + e.what());
@@ -648,15 +655,9 @@ Renderer::Impl::ShadowMaps Renderer::Impl::recordScene(FrameRecorder& rec, Rende
   return used;
 }
 
-void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, vkx::Image& geometryDepth,
-                               const RenderParams& params, uint32_t k, const GpuModel* model,
-                               std::optional<ShownColumns> shown) {
-  if (!params.sss.enabled || params.sss.width <= 0.0) return;
-  const float aspect = float(t.extent.width) / float(t.extent.height);
-  const Samplers s = samplers();
-  glm::vec2 uvPerMm = sssUvPerMm(params, aspect);
-  float reject = params.sss.followSurface ? followSurfaceRejectPerMetre(params.sss) : 0.0f;
-  // Reference quality replaces the mode's kernel (sss.mode and sss.samples are ignored).
+PixelRect Renderer::Impl::sssRect(const RenderTarget::Impl& t, const RenderParams& params, const GpuModel* model,
+                                  std::optional<ShownColumns> shown) const {
+  if (!params.sss.enabled || params.sss.width <= 0.0) return {};
   const bool reference = params.sss.quality == SssQuality::Reference;
   const bool separable = !reference && params.sss.mode == SssMode::Separable;
   const float reachMm = reference   ? SssReferencePass::passReachMm()
@@ -673,11 +674,23 @@ void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, vkx::I
   // (reachPx: reachMm at the nearest skin, plus 2 pixels)
   if (shown && !reference)
     rect = restrictToShownColumns(rect, *shown, t, separable, reachMm > 0.0f ? (reachPx.x - 2.0f) / reachMm : 0.0f);
+  return rect;
+}
+
+void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, vkx::Image& geometryDepth,
+                               const RenderParams& params, uint32_t k, const GpuModel* model,
+                               std::optional<ShownColumns> shown) {
+  const PixelRect rect = sssRect(t, params, model, shown);
   if (rect.empty()) return;
-  if (reference) {
+  const float aspect = float(t.extent.width) / float(t.extent.height);
+  const Samplers s = samplers();
+  glm::vec2 uvPerMm = sssUvPerMm(params, aspect);
+  float reject = params.sss.followSurface ? followSurfaceRejectPerMetre(params.sss) : 0.0f;
+  // Reference quality replaces the mode's kernel (sss.mode and sss.samples are ignored).
+  if (params.sss.quality == SssQuality::Reference) {
     t.sixGaussianScratch(ctx);
     sssReference.record(rec, t, s, uvPerMm, reject, rect);
-  } else if (separable) {
+  } else if (params.sss.mode == SssMode::Separable) {
     sssSeparable.record(rec, t, geometryDepth, s, uvPerMm, params.sss.samples, reject, rect, sssTapShift(k));
   } else {
     t.sixGaussianScratch(ctx);
@@ -685,16 +698,29 @@ void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, vkx::I
   }
 }
 
-void Renderer::Impl::recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params,
-                                const std::optional<ShownColumns>& columns) {
+uint64_t Renderer::Impl::recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params,
+                                    const GpuModel* model, const std::optional<ShownColumns>& columns) {
   const Samplers s = samplers();
   float sigmaPixels = float(params.bloom.radius) * float(t.extent.height) / 720.0f;
-  vkx::Image& bloomImage = params.bloom.enabled
-                               ? bloom.record(rec, t, s, t.diffuse, float(params.bloom.threshold), sigmaPixels)
-                               : bloom.recordCleared(rec, t);
-  composite.record(rec, t, s, t.diffuse, bloomImage, params.debug.view,
-                   params.bloom.enabled ? float(params.bloom.intensity) : 0.0f, params.post,
-                   columns ? std::optional(compositeArea(*columns, t.extent)) : std::nullopt);
+  // Outside the geometry and what SSS wrote the frame is the background (postRects); that
+  // holds only while the background's bright pass gives 0.
+  const bool bloomOn = params.bloom.enabled;
+  const float backgroundLuminance = glm::dot(kBackgroundColor, glm::vec3(0.2126f, 0.7152f, 0.0722f));
+  const bool backgroundDark = !bloomOn || backgroundLuminance < 0.99f * float(params.bloom.threshold);
+  std::optional<PostRects> rects;
+  if (restrictPost && backgroundDark) {
+    const PixelRect content = unitedRect(antiAliasingRect(params, t, model), sssRect(t, params, model, columns));
+    rects = postRects(content, t.extent.width, t.extent.height, t.bloomExtent.width, t.bloomExtent.height, bloomOn,
+                      sigmaPixels);
+  }
+  auto vkRect = [](PixelRect r) { return vk::Rect2D{{r.x, r.y}, {r.width, r.height}}; };
+  vkx::Image& bloomImage = bloomOn ? bloom.record(rec, t, s, t.diffuse, float(params.bloom.threshold), sigmaPixels,
+                                                  rects ? std::optional(vkRect(rects->bloom)) : std::nullopt)
+                                   : bloom.recordCleared(rec, t);
+  const std::optional<vk::Rect2D> area = columns ? std::optional(compositeArea(*columns, t.extent)) : std::nullopt;
+  const std::optional<vk::Rect2D> shaded = rects ? std::optional(vkRect(rects->composite)) : std::nullopt;
+  return composite.record(rec, t, s, t.diffuse, bloomImage, params.debug.view,
+                          bloomOn ? float(params.bloom.intensity) : 0.0f, params.post, area, shaded, kBackgroundColor);
 }
 
 Frame Renderer::render(RenderTarget& target, const RenderParams& params, const FrameOptions& options) {
@@ -864,6 +890,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
         }
         frame.gbufferShared = frame.gbufferShared || shareGBuffer;
         Impl::ShadowMaps mapsA = r.heldShadowMaps(t);
+        frame.compositePixels = 0;
         for (size_t i = 0; i < sides.size(); ++i) {
           Side& side = sides[i];
           RenderTarget::Impl& st = *side.t;
@@ -882,7 +909,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
             r.recordSss(rec, st, i == 1 && shareGBuffer ? t.depth : st.depth, *side.params, k, model, side.keys.columns);
             if (givesWay()) return gaveWay();
           }
-          r.recordPost(rec, st, *side.params, side.columns);
+          frame.compositePixels += r.recordPost(rec, st, *side.params, model, side.columns);
           if (accumulate && !deferFirst) r.accumulation.accumulate(rec, st, r.samplers(), k + 1);
           frame.sceneReused = frame.sceneReused && side.keys.sceneReused;
           frame.shadowMapsRendered += side.keys.shadowMapsRendered;

@@ -42,6 +42,10 @@ struct RendererConfig {
   // Submit and wait after every pass to measure each one's process CPU time (sss-bench
   // --cpu-passes): on a CPU device that is its cost whatever else the machine runs. Slower.
   bool profilePassCpu = false;
+  // Bloom and the composite over the whole frame instead of the rectangles where it is not the
+  // background (view_setup.h: postRects): the same image, slower; for tests and sss-bench's
+  // side-by-side figure.
+  bool postFullFrame = false;
 };
 
 struct PassTiming {
@@ -104,6 +108,9 @@ struct Frame {
   bool gbufferShared = false;
   // FrameOptions::interrupted said so: nothing was read back or accumulated.
   bool interrupted = false;
+  // Pixels the composite shaded in the last sample rendered (both sides of a comparison); the
+  // rest it cleared to the background's colour (view_setup.h: postRects).
+  uint64_t compositePixels = 0;
   size_t sizeBytes() const { return size_t(width) * height * 4; }
 };
 

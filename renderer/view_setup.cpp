@@ -158,6 +158,48 @@ bool clippedBounds(std::array<glm::vec2, 3> triangle, glm::vec2 size, glm::vec2&
 
 }  // namespace
 
+PixelRect grownRect(PixelRect r, int32_t by, uint32_t width, uint32_t height) {
+  if (r.empty()) return r;
+  const int64_t x0 = std::max<int64_t>(0, int64_t(r.x) - by), y0 = std::max<int64_t>(0, int64_t(r.y) - by);
+  const int64_t x1 = std::min<int64_t>(width, int64_t(r.x) + r.width + by);
+  const int64_t y1 = std::min<int64_t>(height, int64_t(r.y) + r.height + by);
+  if (x1 <= x0 || y1 <= y0) return {};
+  return {int32_t(x0), int32_t(y0), uint32_t(x1 - x0), uint32_t(y1 - y0)};
+}
+
+PixelRect unitedRect(PixelRect a, PixelRect b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  const int32_t x0 = std::min(a.x, b.x), y0 = std::min(a.y, b.y);
+  const int32_t x1 = std::max(a.x + int32_t(a.width), b.x + int32_t(b.width));
+  const int32_t y1 = std::max(a.y + int32_t(a.height), b.y + int32_t(b.height));
+  return {x0, y0, uint32_t(x1 - x0), uint32_t(y1 - y0)};
+}
+
+PostRects postRects(PixelRect content, uint32_t width, uint32_t height, uint32_t bloomWidth, uint32_t bloomHeight,
+                    bool bloom, float sigmaPixels) {
+  if (!bloom || content.empty()) return {content, {}};
+  // Full-resolution pixels per bloom texel (4, or a little less where the size is not a
+  // multiple of 4: the bloom target rounds up).
+  const float sx = float(width) / float(bloomWidth), sy = float(height) / float(bloomHeight);
+  // The bloom texels whose bright pass reads content (two texels of margin for its bilinear
+  // taps and the rounding of the scale), grown by the blur's 3 sigma and its bilinear tap.
+  const float sigmaLow = sigmaPixels * float(bloomHeight) / float(height);
+  const int32_t reach = int32_t(std::ceil(3.0f * sigmaLow)) + 2;
+  const int32_t bx0 = int32_t(std::floor(float(content.x) / sx)) - 2 - reach;
+  const int32_t by0 = int32_t(std::floor(float(content.y) / sy)) - 2 - reach;
+  const int32_t bx1 = int32_t(std::ceil(float(content.x + int32_t(content.width)) / sx)) + 2 + reach;
+  const int32_t by1 = int32_t(std::ceil(float(content.y + int32_t(content.height)) / sy)) + 2 + reach;
+  const PixelRect low = grownRect({bx0, by0, uint32_t(bx1 - bx0), uint32_t(by1 - by0)}, 0, bloomWidth, bloomHeight);
+  // A full-resolution pixel's bilinear bloom tap reads the two texels about its centre: every
+  // pixel within one texel of `low` (rounded outwards) may read a texel that is not 0.
+  const int32_t x0 = int32_t(std::floor(float(low.x - 1) * sx)), y0 = int32_t(std::floor(float(low.y - 1) * sy));
+  const int32_t x1 = int32_t(std::ceil(float(low.x + int32_t(low.width) + 1) * sx));
+  const int32_t y1 = int32_t(std::ceil(float(low.y + int32_t(low.height) + 1) * sy));
+  const PixelRect full = grownRect({x0, y0, uint32_t(x1 - x0), uint32_t(y1 - y0)}, 0, width, height);
+  return {unitedRect(full, content), low};
+}
+
 PixelRect sssPixelRect(const RenderParams& p, uint32_t width, uint32_t height, std::span<const glm::vec3> positions,
                        std::span<const uint32_t> triangles, float passReachMm, glm::vec2* reachPixels) {
   const PixelRect full{0, 0, width, height};

@@ -88,6 +88,27 @@ PixelRect sssPixelRect(const RenderParams& params, uint32_t width, uint32_t heig
                        std::span<const glm::vec3> skinPositions, std::span<const uint32_t> skinTriangles,
                        float passReachMm, glm::vec2* reachPixels = nullptr);
 
+// `r` grown by `by` pixels each way, clamped to width x height (empty stays empty).
+PixelRect grownRect(PixelRect r, int32_t by, uint32_t width, uint32_t height);
+// The smallest rectangle holding both (an empty one adds nothing).
+PixelRect unitedRect(PixelRect a, PixelRect b);
+
+// Where bloom and the composite must run. Outside `content` (every pixel the G-buffer and SSS
+// may have made other than the background) the G-buffer holds the background, whose bright
+// pass gives 0 when its luminance is under the threshold, so the bloom there is 0 and the
+// composite the background's one colour: the passes clear those pixels and shade only these
+// rectangles (a CPU device pays a full-screen pass per pixel; the head covers ~40 % of a 720p
+// frame). `bloom`: the bloom's rectangle at its resolution, the content's texels grown by the
+// blur's reach (3 sigma each way, `sigmaPixels` in full-resolution pixels, plus bilinear
+// taps); `composite`: full resolution, the content and every pixel whose bilinear bloom tap
+// reads into `bloom`. Without bloom, `composite` is the content.
+struct PostRects {
+  PixelRect composite;
+  PixelRect bloom;
+};
+PostRects postRects(PixelRect content, uint32_t width, uint32_t height, uint32_t bloomWidth, uint32_t bloomHeight,
+                    bool bloom, float sigmaPixels);
+
 // Model matrices of the scene objects (the head's centre at the origin, facing +Z).
 glm::mat4 headModelMatrix(glm::vec3 meshBoundsMin, glm::vec3 meshBoundsMax);
 glm::mat4 sphereModelMatrix();

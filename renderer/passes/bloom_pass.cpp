@@ -27,10 +27,16 @@ BloomPass::BloomPass(const vkx::Context& ctx)
                 .build(blurLayout_)) {}
 
 vkx::Image& BloomPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& diffuse,
-                              float threshold, float sigmaPixels) const {
+                              float threshold, float sigmaPixels, std::optional<vk::Rect2D> shaded) const {
   const auto& cmd = rec.cmd();
+  // Every step's target: cleared to 0 and shaded in `shaded` only, or all shaded.
+  auto begin = [&](vkx::Image& dst) {
+    if (!shaded) return beginRendering(cmd, {{&dst}});
+    beginRendering(cmd, {{&dst, ColorAttachment::Load::Clear, {std::array<float, 4>{0, 0, 0, 1}}}});
+    cmd.setScissor(0, *shaded);
+  };
   readAsTextures(cmd, {&diffuse, &t.specular});
-  beginRendering(cmd, {{&t.bloomA}});
+  begin(t.bloomA);
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *bright_);
   {
     vk::DescriptorImageInfo d = sampled(s.linearClamp, diffuse), sp = sampled(s.linearClamp, t.specular);
@@ -48,7 +54,7 @@ vkx::Image& BloomPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const S
   float sigmaLow = sigmaPixels * float(t.bloomExtent.height) / float(t.extent.height);
   auto blur = [&](vkx::Image& src, vkx::Image& dst, glm::vec2 uvPerSigma, const char* name) {
     readAsTextures(cmd, {&src});
-    beginRendering(cmd, {{&dst}});
+    begin(dst);
     cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *blur_);
     vk::DescriptorImageInfo info = sampled(s.linearClamp, src);
     vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, info)};

@@ -2,6 +2,8 @@
 // of the requested radius, in linear HDR before tone mapping.
 #pragma once
 
+#include <optional>
+
 #include "passes/pass_common.h"
 #include "render_target.h"
 
@@ -12,9 +14,12 @@ class BloomPass {
   explicit BloomPass(const vkx::Context& ctx);
 
   // Reads `diffuse` (after SSS) and target.specular; returns target.bloomA. `sigmaPixels` is
-  // the Gaussian's standard deviation in full-resolution pixels.
+  // the Gaussian's standard deviation in full-resolution pixels. `shaded` (PostRects::bloom,
+  // at the bloom's resolution): each step runs only there and clears the rest to 0, what it
+  // would write where the bright pass reads nothing over the threshold; nullopt: everywhere.
   vkx::Image& record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers,
-                     vkx::Image& diffuse, float threshold, float sigmaPixels) const;
+                     vkx::Image& diffuse, float threshold, float sigmaPixels,
+                     std::optional<vk::Rect2D> shaded = {}) const;
   // Bloom off: clears target.bloomA to black so that the composite adds nothing.
   vkx::Image& recordCleared(FrameRecorder& rec, RenderTarget::Impl& target) const;
 

@@ -5,6 +5,8 @@
 
 #include <array>
 
+#include <glm/glm.hpp>
+
 #include "params.h"
 #include "passes/pass_common.h"
 #include "render_target.h"
@@ -15,11 +17,23 @@ class CompositePass {
  public:
   explicit CompositePass(const vkx::Context& ctx);
 
+  // What composite.frag writes for a pixel whose G-buffer holds the background (diffuse
+  // `backgroundLinear` as the half floats store it, no specular) and whose bloom is 0: the
+  // output's and the anti-aliasing source's values, each rounded to its 8-bit code.
+  struct Background {
+    std::array<float, 4> output, ldr;
+  };
+  static Background background(DebugView view, const PostParams& post, glm::vec3 backgroundLinear);
+
   // `area`: only these pixels (a comparison's side: the columns it shows and FXAA reads);
-  // the rest of the output keeps what it held.
-  void record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers, vkx::Image& diffuse,
-              vkx::Image& bloom, DebugView view, float bloomIntensity, const PostParams& post,
-              std::optional<vk::Rect2D> area = {}) const;
+  // the rest of the output keeps what it held. `shaded` (PostRects::composite): the shader
+  // runs only there and the rest of `area` is cleared to background(view, post, background),
+  // what it would have written where the bloom is 0; nullopt: it runs on all of `area`.
+  // Returns the pixels shaded.
+  uint64_t record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers, vkx::Image& diffuse,
+                  vkx::Image& bloom, DebugView view, float bloomIntensity, const PostParams& post,
+                  std::optional<vk::Rect2D> area = {}, std::optional<vk::Rect2D> shaded = {},
+                  glm::vec3 backgroundLinear = glm::vec3(0.0f)) const;
 
  private:
   vk::raii::DescriptorSetLayout setLayout_;

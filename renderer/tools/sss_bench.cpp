@@ -3,7 +3,7 @@
 //
 //   sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]
 //             [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features]
-//             [--cold] [--cpu-passes] [--interactive] [--model FILE.glb]
+//             [--cold] [--cpu-passes] [--interactive] [--model FILE.glb] [--post-full-frame]
 //
 // --model draws an uploaded-style glTF model instead of the built-in head (scene.* applies);
 // every run reports `coverage`, the fraction of the frame's pixels that show geometry, so two
@@ -23,6 +23,10 @@
 // --cpu-passes submits and waits after every pass and reports each pass's process CPU time
 // (median) beside its GPU time: on lavapipe that is what a pass costs even while other work
 // loads the machine, which GPU (wall) time is not.
+//
+// --post-full-frame runs bloom and the composite over the whole frame, as before they were
+// limited to the pixels that are not background (RendererConfig::postFullFrame): the same
+// image, for a side-by-side figure.
 #include <time.h>
 
 #include <algorithm>
@@ -84,7 +88,8 @@ bool parseInt(const std::string& text, long lo, long hi, long& out) {
 
 int main(int argc, char** argv) {
   long width = 1280, height = 720, frames = 20, quality = 80;
-  bool json = false, withFeatures = true, cold = false, cpuPasses = false, interactive = false;
+  bool json = false, withFeatures = true, cold = false, cpuPasses = false, interactive = false,
+       postFullFrame = false;
   std::string device, modelFile;
   std::vector<std::string> sets;
   std::string modeList = "off,separable,six_gaussian";
@@ -103,11 +108,12 @@ int main(int argc, char** argv) {
     else if (a == "--cold") cold = true;
     else if (a == "--cpu-passes") cpuPasses = true;
     else if (a == "--interactive") interactive = true;
+    else if (a == "--post-full-frame") postFullFrame = true;
     else if (a == "--model") modelFile = next();
     else if (a == "-h" || a == "--help") {
       std::cout << "usage: sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--json]\n"
                    "                 [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features] [--cold]\n"
-                   "                 [--cpu-passes] [--interactive] [--model FILE.glb]\n";
+                   "                 [--cpu-passes] [--interactive] [--model FILE.glb] [--post-full-frame]\n";
       return 0;
     } else return fail("unknown argument \"" + a + "\"");
   }
@@ -141,6 +147,7 @@ int main(int argc, char** argv) {
     sss::RendererConfig config;
     config.device = device;
     config.profilePassCpu = cpuPasses;
+    config.postFullFrame = postFullFrame;
     auto renderer = sss::Renderer::create(config);
     auto target = renderer->createTarget(uint32_t(width), uint32_t(height));
     nlohmann::json out = nlohmann::json::object();

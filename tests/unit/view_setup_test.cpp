@@ -1,5 +1,7 @@
 // sssPixelRect: where the SSS passes run. A rectangle too small would leave skin unblurred (the
 // golden-image tests would show it); one too large only costs time. These pin the geometry.
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "params.h"
@@ -74,6 +76,59 @@ TEST(SceneObjects, SphereAndTeapotFollowTheModelsWidth) {
   EXPECT_NEAR(sphereModelMatrix(wide)[3][0], -(wide + 0.065f), 1e-6f);
   EXPECT_NEAR(teapotModelMatrix(wide)[3][0], wide + 0.075f, 1e-6f);
   EXPECT_EQ(sphereModelMatrix(wide)[3][1], sphereModelMatrix()[3][1]);
+}
+
+// postRects: where bloom and the composite shade. The bloom rectangle must hold every texel a
+// 3-sigma blur of the content's bright texels reaches, and the composite every pixel that reads
+// such a texel; both stay on the screen.
+TEST(PostRects, CoverTheBloomsReachAroundTheContentAndStayOnScreen) {
+  const PixelRect content{400, 100, 480, 500};
+  const float sigma = 8.0f;  // full-resolution pixels
+  const PostRects r = postRects(content, 1280, 720, 320, 180, true, sigma);
+  // 3 sigma at the bloom's resolution is 6 texels: the content's texels 100..220 grown by that.
+  EXPECT_LE(r.bloom.x, 100 - 6);
+  EXPECT_GE(r.bloom.x + int32_t(r.bloom.width), 220 + 6);
+  EXPECT_LE(r.bloom.y, 25 - 6);
+  EXPECT_GE(r.bloom.y + int32_t(r.bloom.height), 150 + 6);
+  // ... but not much more (the point is to shade less than the frame).
+  EXPECT_GT(r.bloom.x, 100 - 16);
+  EXPECT_LT(r.bloom.x + int32_t(r.bloom.width), 220 + 16);
+  // The composite holds the content and a texel's worth (4 pixels) around the bloom's rectangle.
+  EXPECT_LE(r.composite.x, std::min(content.x, 4 * r.bloom.x - 4));
+  EXPECT_GE(r.composite.x + int32_t(r.composite.width), 4 * (r.bloom.x + int32_t(r.bloom.width)) + 4);
+  EXPECT_LE(r.composite.y, 4 * r.bloom.y - 4);
+  EXPECT_LT(r.composite.width, 1280u);
+  // Near the screen's edge both are clamped to it.
+  const PostRects edge = postRects({0, 0, 100, 720}, 1280, 720, 320, 180, true, sigma);
+  EXPECT_EQ(edge.bloom.x, 0);
+  EXPECT_EQ(edge.bloom.y, 0);
+  EXPECT_EQ(edge.bloom.height, 180u);
+  EXPECT_EQ(edge.composite.x, 0);
+  EXPECT_EQ(edge.composite.height, 720u);
+  // A width that is not a multiple of 4 (the bloom target rounds up: 113 texels for 450 pixels).
+  const PostRects odd = postRects({440, 10, 10, 10}, 450, 253, 113, 64, true, sigma);
+  EXPECT_EQ(odd.bloom.x + int32_t(odd.bloom.width), 113);
+  EXPECT_EQ(odd.composite.x + int32_t(odd.composite.width), 450);
+  // Without bloom, the content alone; without content, nothing.
+  const PostRects noBloom = postRects(content, 1280, 720, 320, 180, false, sigma);
+  EXPECT_EQ(noBloom.composite.x, content.x);
+  EXPECT_EQ(noBloom.composite.width, content.width);
+  EXPECT_TRUE(postRects({}, 1280, 720, 320, 180, true, sigma).composite.empty());
+}
+
+TEST(PostRects, GrownAndUnitedRectangles) {
+  EXPECT_TRUE(grownRect({}, 5, 100, 100).empty());
+  const PixelRect g = grownRect({10, 90, 20, 5}, 15, 100, 100);
+  EXPECT_EQ(g.x, 0);
+  EXPECT_EQ(g.y, 75);
+  EXPECT_EQ(g.width, 45u);
+  EXPECT_EQ(g.height, 25u);
+  const PixelRect u = unitedRect({10, 10, 5, 5}, {20, 0, 10, 3});
+  EXPECT_EQ(u.x, 10);
+  EXPECT_EQ(u.y, 0);
+  EXPECT_EQ(u.width, 20u);
+  EXPECT_EQ(u.height, 15u);
+  EXPECT_EQ(unitedRect({}, {1, 2, 3, 4}).width, 3u);
 }
 
 }  // namespace
