@@ -685,7 +685,7 @@ TEST_F(Sssd, DragStreamsReducedFramesThenOneFullSizeStill) {
   WsClient c(port());
   ASSERT_TRUE(open(c, 320, 180, nullptr, /*interactive=*/true));
   std::this_thread::sleep_for(400ms);  // a lone update, not part of an interaction
-  ASSERT_TRUE(c.sendJson(paramsMsg(2, {{"stream", {{"interactive_scale", 0.5}, {"interactive_quality", 40},
+  ASSERT_TRUE(c.sendJson(paramsMsg(2, {{"stream", {{"interactive_scale", 0.25}, {"interactive_quality", 40},
                                                    {"still_after_ms", 300}}}})));
   // How frames are streamed does not change what they show: no frame for it.
   auto unchanged = c.readType("unchanged");
@@ -709,11 +709,11 @@ TEST_F(Sssd, DragStreamsReducedFramesThenOneFullSizeStill) {
     EXPECT_EQ(f->header.viewHeight, 180u);
     if (f->header.interactive()) {
       ++interactive;
-      EXPECT_EQ(f->header.width, 160u);
-      EXPECT_EQ(f->header.height, 90u);
+      EXPECT_EQ(f->header.width, 80u);
+      EXPECT_EQ(f->header.height, 45u);
       auto size = jpegSize(f->jpeg.data(), f->jpeg.size());
       ASSERT_TRUE(size);
-      EXPECT_EQ(*size, std::pair(160, 90));
+      EXPECT_EQ(*size, std::pair(80, 45));
     } else {
       still = f;
     }

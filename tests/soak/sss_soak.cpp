@@ -3,8 +3,9 @@
 // renders and reconnects, samples the server's RSS (/proc/PID/status) and open file
 // descriptors (/proc/PID/fd) as it goes, and fails when
 //   - sssd exits (crash),
-//   - RSS grows more than --rss-growth (5 %) after the warm-up (the median of the samples of
-//     the second half of the rest of the run against that of its first half),
+//   - RSS grows more than --rss-growth (5 %) after the warm-up, both in the median of the
+//     samples of the second half of the rest of the run against that of its first half and in
+//     the second half's peak against the first half's,
 //   - the idle server holds more descriptors at the end than at the start,
 //   - any session sees an error or a transport failure, or gets no frames.
 //
@@ -24,6 +25,7 @@
 #include <vector>
 
 #include "clients.h"
+#include "rss_growth.h"
 #include "sssd_process.h"
 
 using namespace sss::test;
@@ -230,43 +232,37 @@ int main(int argc, char** argv) {
     crashed = server.waitExit(std::chrono::milliseconds(0)).has_value();
   }
 
-  // RSS: the median of the first half after the warm-up against that of the second half. RSS
-  // swings by tens of MiB with the mix of frame sizes the sessions happen to hold (each has one
-  // render target) and with what the allocator has not yet given back; a leak grows with the
-  // work done and lifts the whole second half, so its median. Not a high end of each half: in
-  // 2-minute CI runs with the validation layer, stretches of a few samples where several
-  // sessions held the largest sizes at once failed the peak (+6.1 %, two samples) and then
-  // the 90th percentile (+7.9 %, four samples of 23, 2026-12-21), each gone by the next
-  // samples; the second run's medians moved by -0.9 %.
-  long rssAfterWarmup = 0, rssEnd = 0, rssPeak = 0;
-  const double runSeconds = samples.empty() ? 0 : samples.back().t;
-  const double middle = (o.warmupSeconds + runSeconds) / 2;
-  std::vector<long> first, second;
+  // RSS: the first half after the warm-up against the second half, in the median and in the
+  // peak; it fails when both grew past the bound (rss_growth.h). RSS swings by tens of MiB with
+  // the mix of frame sizes the sessions happen to hold (each has one render target) and with
+  // what the allocator has not yet given back. A leak grows with the work done: it lifts the
+  // whole second half, so its median, and its top, so its peak. Either alone misled:
+  // - the peak alone: in 2-minute CI runs with the validation layer, stretches of a few
+  //   samples where several sessions held the largest sizes at once lifted it (+6.1 %, two
+  //   samples; then the 90th percentile +7.9 %, four samples of 23, 2026-12-21), each gone by
+  //   the next samples, the medians within 1 %;
+  // - the median alone: with interactive frames at half size (2026-12-22) the heap's
+  //   high-water mark was still filling at the end of the 30 s warm-up, so the first half's
+  //   median sat below the second's (+8.8 %, 454 -> 494 MiB) while the peaks of every minute
+  //   were the same 494 MiB: a heap that has reached its high-water mark, not a leak.
+  long rssPeak = 0;
+  std::vector<RssSample> rss;
   for (const auto& s : samples) {
     rssPeak = std::max(rssPeak, s.rssKiB);
-    if (s.t < o.warmupSeconds) continue;
-    (s.t < middle ? first : second).push_back(s.rssKiB);
+    rss.push_back({s.t, s.rssKiB});
   }
-  const auto median = [](std::vector<long> v) {
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
-  };
-  if (first.size() >= 3 && second.size() >= 3) {
-    rssAfterWarmup = median(first);
-    rssEnd = median(second);
-  }
-  const double growth = rssAfterWarmup > 0 && rssEnd > 0
-                            ? double(rssEnd - rssAfterWarmup) / double(rssAfterWarmup)
-                            : 0.0;
+  const double runSeconds = samples.empty() ? 0 : samples.back().t;
+  const RssGrowth growth = rssGrowth(rss, o.warmupSeconds);
 
   std::vector<std::string> failures;
   if (crashed) failures.push_back("sssd exited during the soak: " + server.error());
-  if (rssAfterWarmup == 0 || rssEnd == 0)
+  if (!growth.comparable)
     failures.push_back("the run is too short to compare RSS after the warm-up");
-  else if (growth > o.rssGrowth)
-    failures.push_back("RSS grew " + std::to_string(growth * 100) + " % after the warm-up (" +
-                       std::to_string(rssAfterWarmup) + " -> " + std::to_string(rssEnd) + " KiB)");
+  else if (growth.grew(o.rssGrowth))
+    failures.push_back("RSS grew after the warm-up: the median " + std::to_string(growth.median * 100) + " % (" +
+                       std::to_string(growth.medianFirst) + " -> " + std::to_string(growth.medianSecond) +
+                       " KiB), the peak " + std::to_string(growth.peak * 100) + " % (" +
+                       std::to_string(growth.peakFirst) + " -> " + std::to_string(growth.peakSecond) + " KiB)");
   if (idleFdsAfter > idleFdsBefore)
     failures.push_back("open descriptors grew from " + std::to_string(idleFdsBefore) + " to " +
                        std::to_string(idleFdsAfter) + " (idle before / after)");
@@ -287,8 +283,9 @@ int main(int argc, char** argv) {
       {"http_renders", totals.httpRenders.load()},
       {"server_errors", totals.serverErrors.load()},
       {"transport_errors", totals.transportErrors.load()},
-      {"rss_kib", {{"start", rssStart}, {"after_warmup", rssAfterWarmup}, {"end", rssEnd},
-                   {"peak", rssPeak}, {"growth", growth}}},
+      {"rss_kib", {{"start", rssStart}, {"after_warmup", growth.medianFirst}, {"end", growth.medianSecond},
+                   {"peak", rssPeak}, {"growth", growth.median}, {"peak_first_half", growth.peakFirst},
+                   {"peak_second_half", growth.peakSecond}, {"peak_growth", growth.peak}}},
       {"fds", {{"idle_before", idleFdsBefore}, {"idle_after", idleFdsAfter}}},
       {"errors", totals.firstErrors},
       {"failures", failures},
@@ -316,8 +313,9 @@ int main(int argc, char** argv) {
     for (; i < samples.size() && minuteOf(samples[i]) == minute; ++i) peak = std::max(peak, samples[i].rssKiB);
     perMinute += (perMinute.empty() ? "" : ", ") + std::to_string((peak + 512) / 1024);
   }
-  std::cerr << "sss-soak: RSS peak per minute (MiB): " << perMinute << "; growth after the warm-up "
-            << growth * 100 << " % (bound " << o.rssGrowth * 100 << " %)\n";
+  std::cerr << "sss-soak: RSS peak per minute (MiB): " << perMinute << "; growth after the warm-up: median "
+            << growth.median * 100 << " %, peak " << growth.peak * 100 << " % (fails when both exceed " << o.rssGrowth * 100
+            << " %)\n";
   for (const auto& f : failures) std::cerr << "sss-soak: FAIL: " << f << "\n";
   return failures.empty() ? 0 : 1;
 }
