@@ -121,7 +121,7 @@ struct PostParams {
 // WebSocket streaming (not used by the renderer): reduced frames while the user interacts,
 // then one full-size still, refined while the view rests until it holds stillSamples samples.
 struct StreamParams {
-  double interactiveScale = 0.35;
+  double interactiveScale = 0.5;  // 640x360 frames of a 1280x720 view: >= 30 fps here (docs/performance.md)
   int interactiveQuality = 50;
   int stillAfterMs = 150;
   int stillSamples = 16;  // 1..64 (Renderer::kMaxSamples); 1 = no refinement
