@@ -130,6 +130,17 @@ namespace {
 // the four edges); false when nothing is inside. A triangle crossing the screen's edge would
 // otherwise count with its off-screen extent.
 bool clippedBounds(std::array<glm::vec2, 3> triangle, glm::vec2 size, glm::vec2& lo, glm::vec2& hi) {
+  // Most triangles lie wholly inside or wholly beyond one edge: what the clipping below would
+  // give, without its allocations (the head's 17.7k triangles took over a millisecond per
+  // rectangle that way, and a frame asks for several).
+  const glm::vec2 tlo = glm::min(glm::min(triangle[0], triangle[1]), triangle[2]);
+  const glm::vec2 thi = glm::max(glm::max(triangle[0], triangle[1]), triangle[2]);
+  if (tlo.x >= 0.0f && tlo.y >= 0.0f && thi.x <= size.x && thi.y <= size.y) {
+    lo = tlo;
+    hi = thi;
+    return true;
+  }
+  if (thi.x < 0.0f || thi.y < 0.0f || tlo.x > size.x || tlo.y > size.y) return false;
   std::vector<glm::vec2> poly(triangle.begin(), triangle.end()), next;
   for (int edge = 0; edge < 4 && !poly.empty(); ++edge) {
     const int axis = edge & 1;
