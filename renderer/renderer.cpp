@@ -714,8 +714,10 @@ uint64_t Renderer::Impl::recordPost(FrameRecorder& rec, RenderTarget::Impl& t, c
                       sigmaPixels);
   }
   auto vkRect = [](PixelRect r) { return vk::Rect2D{{r.x, r.y}, {r.width, r.height}}; };
+  std::optional<BloomPass::Area> bloomArea;
+  if (rects) bloomArea = BloomPass::Area{vkRect(rects->bright), vkRect(rects->bloom)};
   vkx::Image& bloomImage = bloomOn ? bloom.record(rec, t, s, t.diffuse, float(params.bloom.threshold), sigmaPixels,
-                                                  rects ? std::optional(vkRect(rects->bloom)) : std::nullopt)
+                                                  bloomArea)
                                    : bloom.recordCleared(rec, t);
   const std::optional<vk::Rect2D> area = columns ? std::optional(compositeArea(*columns, t.extent)) : std::nullopt;
   const std::optional<vk::Rect2D> shaded = rects ? std::optional(vkRect(rects->composite)) : std::nullopt;

@@ -189,7 +189,7 @@ PixelRect unitedRect(PixelRect a, PixelRect b) {
 
 PostRects postRects(PixelRect content, uint32_t width, uint32_t height, uint32_t bloomWidth, uint32_t bloomHeight,
                     bool bloom, float sigmaPixels) {
-  if (!bloom || content.empty()) return {content, {}};
+  if (!bloom || content.empty()) return {content, {}, {}};
   // Full-resolution pixels per bloom texel (4, or a little less where the size is not a
   // multiple of 4: the bloom target rounds up).
   const float sx = float(width) / float(bloomWidth), sy = float(height) / float(bloomHeight);
@@ -197,18 +197,20 @@ PostRects postRects(PixelRect content, uint32_t width, uint32_t height, uint32_t
   // taps and the rounding of the scale), grown by the blur's 3 sigma and its bilinear tap.
   const float sigmaLow = sigmaPixels * float(bloomHeight) / float(height);
   const int32_t reach = int32_t(std::ceil(3.0f * sigmaLow)) + 2;
-  const int32_t bx0 = int32_t(std::floor(float(content.x) / sx)) - 2 - reach;
-  const int32_t by0 = int32_t(std::floor(float(content.y) / sy)) - 2 - reach;
-  const int32_t bx1 = int32_t(std::ceil(float(content.x + int32_t(content.width)) / sx)) + 2 + reach;
-  const int32_t by1 = int32_t(std::ceil(float(content.y + int32_t(content.height)) / sy)) + 2 + reach;
-  const PixelRect low = grownRect({bx0, by0, uint32_t(bx1 - bx0), uint32_t(by1 - by0)}, 0, bloomWidth, bloomHeight);
+  const int32_t bx0 = int32_t(std::floor(float(content.x) / sx)) - 2;
+  const int32_t by0 = int32_t(std::floor(float(content.y) / sy)) - 2;
+  const int32_t bx1 = int32_t(std::ceil(float(content.x + int32_t(content.width)) / sx)) + 2;
+  const int32_t by1 = int32_t(std::ceil(float(content.y + int32_t(content.height)) / sy)) + 2;
+  const PixelRect bright = grownRect({bx0, by0, uint32_t(bx1 - bx0), uint32_t(by1 - by0)}, 0, bloomWidth, bloomHeight);
+  const PixelRect low =
+      grownRect({bx0, by0, uint32_t(bx1 - bx0), uint32_t(by1 - by0)}, reach, bloomWidth, bloomHeight);
   // A full-resolution pixel's bilinear bloom tap reads the two texels about its centre: every
   // pixel within one texel of `low` (rounded outwards) may read a texel that is not 0.
   const int32_t x0 = int32_t(std::floor(float(low.x - 1) * sx)), y0 = int32_t(std::floor(float(low.y - 1) * sy));
   const int32_t x1 = int32_t(std::ceil(float(low.x + int32_t(low.width) + 1) * sx));
   const int32_t y1 = int32_t(std::ceil(float(low.y + int32_t(low.height) + 1) * sy));
   const PixelRect full = grownRect({x0, y0, uint32_t(x1 - x0), uint32_t(y1 - y0)}, 0, width, height);
-  return {unitedRect(full, content), low};
+  return {unitedRect(full, content), low, bright};
 }
 
 PixelRect sssPixelRect(const RenderParams& p, uint32_t width, uint32_t height, std::span<const glm::vec3> positions,

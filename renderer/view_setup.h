@@ -101,10 +101,12 @@ PixelRect unitedRect(PixelRect a, PixelRect b);
 // frame). `bloom`: the bloom's rectangle at its resolution, the content's texels grown by the
 // blur's reach (3 sigma each way, `sigmaPixels` in full-resolution pixels, plus bilinear
 // taps); `composite`: full resolution, the content and every pixel whose bilinear bloom tap
-// reads into `bloom`. Without bloom, `composite` is the content.
+// reads into `bloom`. `bright`: the bloom's texels whose bright pass reads content (the rest
+// of `bloom` only receives the blur). Without bloom, `composite` is the content.
 struct PostRects {
   PixelRect composite;
   PixelRect bloom;
+  PixelRect bright;
 };
 PostRects postRects(PixelRect content, uint32_t width, uint32_t height, uint32_t bloomWidth, uint32_t bloomHeight,
                     bool bloom, float sigmaPixels);

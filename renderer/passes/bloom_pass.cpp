@@ -27,16 +27,16 @@ BloomPass::BloomPass(const vkx::Context& ctx)
                 .build(blurLayout_)) {}
 
 vkx::Image& BloomPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Samplers& s, vkx::Image& diffuse,
-                              float threshold, float sigmaPixels, std::optional<vk::Rect2D> shaded) const {
+                              float threshold, float sigmaPixels, std::optional<Area> shaded) const {
   const auto& cmd = rec.cmd();
-  // Every step's target: cleared to 0 and shaded in `shaded` only, or all shaded.
-  auto begin = [&](vkx::Image& dst) {
+  // Every step's target: cleared to 0 and shaded in its part of `shaded` only, or all shaded.
+  auto begin = [&](vkx::Image& dst, bool bright) {
     if (!shaded) return beginRendering(cmd, {{&dst}});
     beginRendering(cmd, {{&dst, ColorAttachment::Load::Clear, {std::array<float, 4>{0, 0, 0, 1}}}});
-    cmd.setScissor(0, *shaded);
+    cmd.setScissor(0, bright ? shaded->bright : shaded->blur);
   };
   readAsTextures(cmd, {&diffuse, &t.specular});
-  begin(t.bloomA);
+  begin(t.bloomA, true);
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *bright_);
   {
     vk::DescriptorImageInfo d = sampled(s.linearClamp, diffuse), sp = sampled(s.linearClamp, t.specular);
@@ -54,7 +54,7 @@ vkx::Image& BloomPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const S
   float sigmaLow = sigmaPixels * float(t.bloomExtent.height) / float(t.extent.height);
   auto blur = [&](vkx::Image& src, vkx::Image& dst, glm::vec2 uvPerSigma, const char* name) {
     readAsTextures(cmd, {&src});
-    begin(dst);
+    begin(dst, false);
     cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *blur_);
     vk::DescriptorImageInfo info = sampled(s.linearClamp, src);
     vk::WriteDescriptorSet writes[] = {vkx::sampledImageWrite(0, info)};

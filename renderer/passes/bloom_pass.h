@@ -14,12 +14,16 @@ class BloomPass {
   explicit BloomPass(const vkx::Context& ctx);
 
   // Reads `diffuse` (after SSS) and target.specular; returns target.bloomA. `sigmaPixels` is
-  // the Gaussian's standard deviation in full-resolution pixels. `shaded` (PostRects::bloom,
-  // at the bloom's resolution): each step runs only there and clears the rest to 0, what it
-  // would write where the bright pass reads nothing over the threshold; nullopt: everywhere.
+  // the Gaussian's standard deviation in full-resolution pixels. `shaded` (PostRects, at the
+  // bloom's resolution): the bright pass runs only in `bright` and the blurs only in `blur`,
+  // each clearing the rest of its target to 0, what it would write where the bright pass
+  // reads nothing over the threshold; nullopt: everywhere.
+  struct Area {
+    vk::Rect2D bright, blur;
+  };
   vkx::Image& record(FrameRecorder& rec, RenderTarget::Impl& target, const Samplers& samplers,
                      vkx::Image& diffuse, float threshold, float sigmaPixels,
-                     std::optional<vk::Rect2D> shaded = {}) const;
+                     std::optional<Area> shaded = {}) const;
   // Bloom off: clears target.bloomA to black so that the composite adds nothing.
   vkx::Image& recordCleared(FrameRecorder& rec, RenderTarget::Impl& target) const;
 

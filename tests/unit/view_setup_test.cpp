@@ -90,6 +90,14 @@ TEST(PostRects, CoverTheBloomsReachAroundTheContentAndStayOnScreen) {
   EXPECT_GE(r.bloom.x + int32_t(r.bloom.width), 220 + 6);
   EXPECT_LE(r.bloom.y, 25 - 6);
   EXPECT_GE(r.bloom.y + int32_t(r.bloom.height), 150 + 6);
+  // The bright pass covers the content's texels (100..220 x 25..150) with a margin, inside the
+  // blur's rectangle.
+  EXPECT_LE(r.bright.x, 100);
+  EXPECT_GE(r.bright.x + int32_t(r.bright.width), 220);
+  EXPECT_LE(r.bright.y, 25);
+  EXPECT_GE(r.bright.y + int32_t(r.bright.height), 150);
+  EXPECT_GT(r.bright.x, r.bloom.x);
+  EXPECT_LT(r.bright.x + r.bright.width, r.bloom.x + r.bloom.width);
   // ... but not much more (the point is to shade less than the frame).
   EXPECT_GT(r.bloom.x, 100 - 16);
   EXPECT_LT(r.bloom.x + int32_t(r.bloom.width), 220 + 16);
