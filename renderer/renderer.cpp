@@ -709,7 +709,11 @@ uint64_t Renderer::Impl::recordPost(FrameRecorder& rec, RenderTarget::Impl& t, c
   const bool backgroundDark = !bloomOn || backgroundLuminance < 0.99f * float(params.bloom.threshold);
   std::optional<PostRects> rects;
   if (restrictPost && backgroundDark) {
-    const PixelRect content = unitedRect(antiAliasingRect(params, t, model), sssRect(t, params, model, columns));
+    // The separable blurs write only pixels with geometry (drawFullscreenTriangleOnGeometry);
+    // the six-Gaussian and reference passes write all of their rectangle.
+    const bool sssOnGeometry = params.sss.quality != SssQuality::Reference && params.sss.mode == SssMode::Separable;
+    const PixelRect geometry = antiAliasingRect(params, t, model);
+    const PixelRect content = sssOnGeometry ? geometry : unitedRect(geometry, sssRect(t, params, model, columns));
     rects = postRects(content, t.extent.width, t.extent.height, t.bloomExtent.width, t.bloomExtent.height, bloomOn,
                       sigmaPixels);
   }
