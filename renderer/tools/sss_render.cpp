@@ -1,8 +1,8 @@
 // sss-render: renders one frame of the head offline (headless Vulkan) to PNG or JPEG.
 //
 //   sss-render [--params FILE|-] [--set KEY=VALUE]... [--width W] [--height H] [--quality Q]
-//              [--samples N] [--model FILE.glb] [--device D] [--assets DIR] [--print-params]
-//              -o out.png|out.jpg
+//              [--samples N] [--interactive] [--model FILE.glb] [--device D] [--assets DIR]
+//              [--print-params] -o out.png|out.jpg
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -26,12 +26,14 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: sss-render [--params FILE|-] [--set KEY=VALUE]... [--width W] [--height H]\n"
-    "                  [--quality Q] [--samples N] [--model FILE] [--device INDEX|NAME]\n"
-    "                  [--assets DIR] [--print-params] -o OUT.png|OUT.jpg\n"
+    "                  [--quality Q] [--samples N] [--interactive] [--model FILE]\n"
+    "                  [--device INDEX|NAME] [--assets DIR] [--print-params] -o OUT.png|OUT.jpg\n"
     "  --params FILE  JSON parameter patch (- reads standard input)\n"
     "  --set K=V      dotted parameter path, e.g. --set sss.mode=six_gaussian --set light.position=[0,1,2]\n"
     "  --width/--height  16..4096 (default 1280x720); --quality  JPEG quality 1..100 (default 90)\n"
     "  --samples N    accumulate N jittered samples, 1..64 (default 1: one anti-aliased frame)\n"
+    "  --interactive  the interactive quality tier, what sssd streams while the view moves (one\n"
+    "                 sample; render at stream.interactive_scale of the view's size to see its frames)\n"
     "  --model FILE   draw this .glb (or self-contained .gltf) instead of the built-in head, checked\n"
     "                 and limited as sssd checks an upload (docs/models.md); scene.* applies to it\n"
     "  --print-params print the effective parameters as JSON and exit\n";
@@ -69,7 +71,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   int width = 1280, height = 720, quality = 90;
   uint32_t samples = 1;
-  bool printParams = false;
+  bool printParams = false, interactive = false;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&](const char* flag) -> const std::string* {
@@ -83,6 +85,8 @@ int main(int argc, char** argv) {
       return 0;
     } else if (a == "--print-params") {
       printParams = true;
+    } else if (a == "--interactive") {
+      interactive = true;
     } else if (a == "--params" || a == "--set" || a == "--width" || a == "--height" || a == "--quality" ||
                a == "--samples" || a == "--device" || a == "--assets" || a == "--model" || a == "-o" ||
                a == "--output") {
@@ -140,6 +144,7 @@ int main(int argc, char** argv) {
     std::cout << sss::toJson(params).dump(2) << "\n";
     return 0;
   }
+  if (interactive && samples > 1) return fail("--interactive renders one sample: it cannot take --samples " + std::to_string(samples));
   if (output.empty()) return fail("no output file: give -o OUT.png or -o OUT.jpg\n" + std::string(kUsage));
   bool png = endsWith(output, ".png");
   if (!png && !endsWith(output, ".jpg") && !endsWith(output, ".jpeg"))
@@ -178,6 +183,7 @@ int main(int argc, char** argv) {
     auto target = renderer->createTarget(width, height);
     sss::FrameOptions options;
     options.samples = samples;
+    options.interactive = interactive;
     options.model = model;
     sss::Frame frame = renderer->render(*target, params, options);
     auto bytes = png ? sss::encodePng(frame.rgba, frame.width, frame.height)

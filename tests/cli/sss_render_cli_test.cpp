@@ -140,6 +140,23 @@ TEST(SssRenderCli, SamplesAccumulateDeterministically) {
   for (const auto& p : {a, b, one}) std::filesystem::remove(p);
 }
 
+TEST(SssRenderCli, InteractiveRendersTheInteractiveTier) {
+  // The interactive tier filters shadows with one comparison instead of four: another image of
+  // the same view, the same one each time; it is one sample, so --samples is refused.
+  auto still = tempFile("still.png"), moving = tempFile("moving.png"), again = tempFile("moving2.png");
+  const std::string common = "--width 128 --height 72 ";
+  ASSERT_EQ(run(common + "-o " + still.string()).exitCode, 0);
+  CommandResult r = run(common + "--interactive -o " + moving.string());
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  ASSERT_EQ(run(common + "--interactive -o " + again.string()).exitCode, 0);
+  EXPECT_NE(readFile(still), readFile(moving)) << "--interactive rendered the still's image";
+  EXPECT_EQ(readFile(moving), readFile(again));
+  CommandResult bad = run(common + "--interactive --samples 4 -o " + moving.string());
+  EXPECT_EQ(bad.exitCode, 2);
+  EXPECT_NE(bad.output.find("--interactive renders one sample"), std::string::npos) << bad.output;
+  for (const auto& p : {still, moving, again}) std::filesystem::remove(p);
+}
+
 TEST(SssRenderCli, CompareRendersBothSidesInOneImage) {
   // Split at the right edge the image is A's, byte for byte; at the left edge B's; in between
   // neither.
