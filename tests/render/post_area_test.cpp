@@ -25,6 +25,12 @@ class PostAreaTest : public RenderTest {
     config.postFullFrame = true;
     fullFrame_ = Renderer::create(config);
   }
+  // Destroyed here, before the process exits: a second renderer destroyed among the static
+  // destructors (after the validation layer's own globals) crashed the exit.
+  static void TearDownTestSuite() {
+    fullFrame_.reset();
+    RenderTest::TearDownTestSuite();
+  }
   void TearDown() override {
     RenderTest::TearDown();
     EXPECT_EQ(fullFrame_->validationMessageCount(), 0u) << "Vulkan validation reported messages";
