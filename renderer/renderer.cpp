@@ -480,8 +480,9 @@ struct Renderer::Impl {
   // composited in its shown columns and what FXAA reads around them. Both shade only the
   // PostRects of the frame's content (`model`: null for the built-in head) unless restrictPost
   // is off. Returns the pixels the composite shaded.
+  // `geometry`: antiAliasingRect(params, t, model), computed once per frame by the caller.
   uint64_t recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params, const GpuModel* model,
-                      const std::optional<ShownColumns>& columns = {});
+                      PixelRect geometry, const std::optional<ShownColumns>& columns = {});
   // The shadow maps the target holds from earlier frames, with what each holds: what a
   // comparison's side B may take when side A's scene is reused.
   ShadowMaps heldShadowMaps(RenderTarget::Impl& t) {
@@ -699,7 +700,8 @@ void Renderer::Impl::recordSss(FrameRecorder& rec, RenderTarget::Impl& t, vkx::I
 }
 
 uint64_t Renderer::Impl::recordPost(FrameRecorder& rec, RenderTarget::Impl& t, const RenderParams& params,
-                                    const GpuModel* model, const std::optional<ShownColumns>& columns) {
+                                    const GpuModel* model, PixelRect geometry,
+                                    const std::optional<ShownColumns>& columns) {
   const Samplers s = samplers();
   float sigmaPixels = float(params.bloom.radius) * float(t.extent.height) / 720.0f;
   // Outside the geometry and what SSS wrote the frame is the background (postRects); that
@@ -712,7 +714,6 @@ uint64_t Renderer::Impl::recordPost(FrameRecorder& rec, RenderTarget::Impl& t, c
     // The separable blurs write only pixels with geometry (drawFullscreenTriangleOnGeometry);
     // the six-Gaussian and reference passes write all of their rectangle.
     const bool sssOnGeometry = params.sss.quality != SssQuality::Reference && params.sss.mode == SssMode::Separable;
-    const PixelRect geometry = antiAliasingRect(params, t, model);
     const PixelRect content = sssOnGeometry ? geometry : unitedRect(geometry, sssRect(t, params, model, columns));
     rects = postRects(content, t.extent.width, t.extent.height, t.bloomExtent.width, t.bloomExtent.height, bloomOn,
                       sigmaPixels);
@@ -757,6 +758,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
       uint32_t first = 0; // the samples its target already holds of this state
       Impl::SampleKeys keys;
       std::optional<ShownColumns> columns;  // a comparison's side: the columns its SSS covers
+      PixelRect geometry;  // antiAliasingRect: the same for every sample (no jitter in it)
     };
     std::vector<Side> sides{{&t, &params, "", withModel(accumulationKeyOf(params), model)}};
     if (compare) {
@@ -781,6 +783,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
     }
     for (Side& side : sides) {
       const RenderTarget::Impl& st = *side.t;
+      side.geometry = r.antiAliasingRect(*side.params, st, model);
       if (accumulate && samples > 1 && st.accumKey && *st.accumKey == side.key && st.accumSamples <= samples &&
           st.accumColumns == side.columns)
         side.first = st.accumSamples;
@@ -915,7 +918,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
             r.recordSss(rec, st, i == 1 && shareGBuffer ? t.depth : st.depth, *side.params, k, model, side.keys.columns);
             if (givesWay()) return gaveWay();
           }
-          frame.compositePixels += r.recordPost(rec, st, *side.params, model, side.columns);
+          frame.compositePixels += r.recordPost(rec, st, *side.params, model, side.geometry, side.columns);
           if (accumulate && !deferFirst) r.accumulation.accumulate(rec, st, r.samplers(), k + 1);
           frame.sceneReused = frame.sceneReused && side.keys.sceneReused;
           frame.shadowMapsRendered += side.keys.shadowMapsRendered;
@@ -928,7 +931,7 @@ Frame Renderer::render(RenderTarget& target, const RenderParams& params, const F
           const RenderParams& sp = *side.params;
           if (samples > 1) r.accumulation.resolve(rec, *side.t, r.samplers());
           else if (sp.post.aa == AntiAliasing::Fxaa && sp.debug.view == DebugView::Final) {
-            const PixelRect rect = shownPart(r.antiAliasingRect(sp, *side.t, model), side.columns);
+            const PixelRect rect = shownPart(side.geometry, side.columns);
             if (!side.columns || !rect.empty()) r.fxaa.record(rec, *side.t, r.samplers(), rect);
           }
         }
