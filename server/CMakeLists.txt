@@ -93,7 +93,12 @@ add_executable(sssd app/main.cpp)
 target_link_libraries(sssd PRIVATE sssd_app sss_server)
 
 # The load generator speaks only the wire protocol: it needs Beast, not the renderer.
+# sss-load --fidelity decodes what it receives (TurboJPEG, libvpx) and the stills (stb); the VP8
+# decoder is also what the video tests and benchmark check the stream with.
+add_library(sss_motion_fidelity STATIC tools/motion_fidelity.cpp tools/vp8_decoder.cpp)
+target_include_directories(sss_motion_fidelity PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+target_link_libraries(sss_motion_fidelity PUBLIC PkgConfig::VPX PRIVATE PkgConfig::TURBOJPEG PkgConfig::STB)
 add_executable(sss-load tools/sss_load.cpp tools/rest_cycle.cpp stream/frame_header.cpp)
 target_include_directories(sss-load PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sss-load PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
-target_link_libraries(sss-load PRIVATE sss_cli Boost::boost Threads::Threads nlohmann_json::nlohmann_json)
+target_link_libraries(sss-load PRIVATE sss_cli sss_motion_fidelity Boost::boost Threads::Threads nlohmann_json::nlohmann_json)

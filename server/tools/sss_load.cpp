@@ -4,7 +4,7 @@
 //
 //   sss-load --url ws://127.0.0.1:8080/ws --sessions 4 --seconds 10 [--width W --height H]
 //            [--interactive-scale S] [--still-samples N] [--codec jpeg|vp8] [--video-quality Q]
-//            [--viewers N] [--models ID,ID,...] [--converge | --mixed] [--json]
+//            [--viewers N] [--models ID,ID,...] [--converge | --mixed] [--fidelity N] [--json]
 //
 // Scenarios (converged stills: rest_cycle.h says what is measured):
 // - default: every session drags (an update each 1/60 s);
@@ -23,6 +23,9 @@
 // --models A,B,... gives session i the model list[i % n] (scene.model: an id or name of
 // GET /api/models; "lee-perry-smith" is the built-in head): the per-session frame rates and
 // render times show how sessions with different models share the renderer (docs/models.md).
+// --fidelity N (dragging only) keeps N of session 0's frames, spread over the run,
+// and after it compares each, as the client shows it, with the still of the same pose that
+// POST /api/render makes (motion_fidelity.h): the picture in motion as a PSNR figure.
 //
 // A benchmark, not a test: it never fails on slow numbers. It only connects to loopback
 // addresses, and it always ends: after --seconds it closes every session (and gives up on
@@ -44,15 +47,18 @@
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 #include <nlohmann/json.hpp>
 
 #include "command_line.h"
+#include "motion_fidelity.h"
 #include "rest_cycle.h"
 #include "stream/frame_header.h"
 
 namespace beast = boost::beast;
 namespace net = boost::asio;
+namespace http = beast::http;
 namespace websocket = beast::websocket;
 using tcp = net::ip::tcp;
 using Clock = std::chrono::steady_clock;
@@ -73,7 +79,15 @@ struct Options {
   int viewers = 0;  // per session
   std::vector<std::string> models;  // session i shows models[i % size]; empty: the default
   std::string environment;          // environment.id of every session; empty: the server's
+  int fidelity = 0;                 // session 0's frames compared with stills of their pose
+  int fidelitySamples = 16;         // the stills' samples
   bool json = false;
+};
+
+// One of session 0's frames while dragging (--fidelity), decoded, and the camera it shows.
+struct FidelityFrame {
+  json camera;
+  sss::load::RgbImage image;
 };
 
 struct Stats {
@@ -85,6 +99,7 @@ struct Stats {
   bool connected = false;
   std::string error;
   std::optional<sss::load::RestFigures> rest;  // resting sessions only
+  std::vector<FidelityFrame> fidelity;          // session 0 with --fidelity
 };
 
 using RestMode = sss::load::RestCycle::Mode;
@@ -252,7 +267,9 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
         rest_->sent(what, seq_, Clock::now());
       }
     } else if (!writing_) {
-      send(cameraUpdate(++seq_, t));
+      const json update = cameraUpdate(++seq_, t);
+      if (keepsFidelityFrames()) poses_[seq_] = update["params"]["camera"];
+      send(update);
     }
     next_ += std::chrono::microseconds(16667);
     ticker_.expires_at(next_);
@@ -309,6 +326,7 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
           }
           stats_.renderMs.push_back(h->renderMs);
           stats_.encodeMs.push_back(h->encodeMs);
+          if (keepsFidelityFrames()) keepFidelityFrame(*h, bytes.subspan(bytes.size() - h->payloadBytes), now);
           if (h->seq > lastMeasuredSeq_) {
             // The first frame showing update `seq`: its latency is what the user feels.
             auto it = sent_.find(h->seq);
@@ -322,6 +340,8 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
         // Forget sends that can no longer be matched (bounded memory for long runs).
         for (auto it = sent_.begin(); it != sent_.end();)
           it = it->first <= h->seq ? sent_.erase(it) : std::next(it);
+        for (auto it = poses_.begin(); it != poses_.end();)
+          it = it->first < h->seq ? poses_.erase(it) : std::next(it);
       }
     } else if (restMode_ && !rest_) {
       // The hello: the still_samples the resting viewer waits for (ours, or the server's).
@@ -350,6 +370,27 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
     buffer_.consume(buffer_.size());
   }
 
+  bool keepsFidelityFrames() const { return opts_.fidelity > 0 && index_ == 0 && !restMode_; }
+
+  // Decodes every video frame (a delta needs the ones before it) and keeps the first frame
+  // after each of --fidelity instants spread over the run whose pose is known: an interactive
+  // frame, or at interactive_scale 1 a first still (never a refinement of a resting view).
+  void keepFidelityFrame(const sss::server::FrameHeader& h, std::span<const uint8_t> payload, Clock::time_point now) {
+    std::optional<sss::load::RgbImage> decoded;
+    if (h.codec() == sss::server::FrameHeader::kCodecVp8) {
+      if (!vp8_) vp8_ = std::make_unique<sss::bench::Vp8Decoder>();
+      decoded = sss::load::decodeVp8(*vp8_, payload);
+    }
+    const auto& kept = stats_.fidelity;
+    const double span = std::chrono::duration<double>(end_ - start_).count();
+    const auto due = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                                  span * (double(kept.size()) + 0.5) / double(opts_.fidelity)));
+    auto pose = poses_.find(h.seq);
+    if (int(kept.size()) >= opts_.fidelity || now < due || h.refinement() || pose == poses_.end()) return;
+    if (!h.video()) decoded = sss::load::decodeJpeg(payload);
+    if (decoded) stats_.fidelity.push_back({pose->second, std::move(*decoded)});
+  }
+
   const Options& opts_;
   const int index_;
   const std::optional<RestMode> restMode_;
@@ -364,6 +405,8 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
   bool writing_ = false, stopping_ = false, closing_ = false;
   uint32_t seq_ = 0, lastMeasuredSeq_ = 0;
   std::unordered_map<uint32_t, Clock::time_point> sent_;
+  std::unordered_map<uint32_t, json> poses_;  // --fidelity: the camera each update sent
+  std::unique_ptr<sss::bench::Vp8Decoder> vp8_;  // --fidelity with --codec vp8
   std::deque<json> control_;  // the --codec message, the --interactive-scale patch and the share, after the resize
   std::vector<std::shared_ptr<ViewerLoad>> viewers_;
   Clock::time_point start_ = Clock::now(), next_ = Clock::now(), end_;
@@ -432,6 +475,10 @@ std::optional<int> parseOptions(int argc, char** argv, Options& o) {
                "the scenario: every session drags, then rests (--converge); draggers without and with a resting "
                "session (--mixed)")
       .byDefault("every session drags");
+  cli.number("--fidelity", o.fidelity, 0, 200,
+             "compare this many of session 0's frames, spread over the run, with the still of their "
+             "pose (POST /api/render): PSNR on the model's pixels (dragging only; 0: off)");
+  cli.number("--fidelity-samples", o.fidelitySamples, 1, 64, "samples of those stills");
   cli.flag("--json", o.json, "print the figures as JSON");
   if (auto exitCode = cli.parseOrExit(argc, argv)) return exitCode;
 
@@ -442,6 +489,8 @@ std::optional<int> parseOptions(int argc, char** argv, Options& o) {
                : scenario == "mixed"  ? Options::Scenario::Mixed
                                       : Options::Scenario::Drag;
   if (url.empty()) return fail("--url must be ws://HOST:PORT/PATH (see --help)");
+  if (o.fidelity > 0 && o.scenario != Options::Scenario::Drag)
+    return fail("--fidelity measures dragging sessions: not with --converge or --mixed");
   if (o.scenario == Options::Scenario::Mixed && o.sessions < 2)
     return fail("--mixed needs --sessions 2 or more: the draggers and one resting session");
   std::string rest = url.substr(5);
@@ -497,6 +546,68 @@ Run runSessions(const Options& o, const tcp::resolver::results_type& endpoints,
   return run;
 }
 
+// POST /api/render of `params` at the view's size as a PNG; nullopt with `error` set otherwise.
+std::optional<sss::load::RgbImage> renderStill(const Options& o, const json& params, int samples, std::string& error) {
+  net::io_context ioc;
+  tcp::resolver resolver(ioc);
+  beast::tcp_stream stream(ioc);
+  beast::error_code ec;
+  stream.expires_after(std::chrono::seconds(120));
+  stream.connect(resolver.resolve(o.host, o.port, ec), ec);
+  if (ec) return error = "render: connect: " + ec.message(), std::nullopt;
+  http::request<http::string_body> req{http::verb::post, "/api/render", 11};
+  req.set(http::field::host, o.host + ":" + o.port);
+  req.set(http::field::content_type, "application/json");
+  req.body() = json{{"params", params}, {"width", o.width}, {"height", o.height}, {"format", "png"}, {"samples", samples}}
+                   .dump();
+  req.prepare_payload();
+  http::write(stream, req, ec);
+  beast::flat_buffer buffer;
+  http::response_parser<http::string_body> parser;
+  parser.body_limit(256u << 20);
+  if (!ec) http::read(stream, buffer, parser, ec);
+  if (ec) return error = "render: " + ec.message(), std::nullopt;
+  const auto& res = parser.get();
+  if (res.result() != http::status::ok)
+    return error = "render: HTTP " + std::to_string(res.result_int()) + " " + res.body().substr(0, 300), std::nullopt;
+  auto image = sss::load::decodePng(std::span(reinterpret_cast<const uint8_t*>(res.body().data()), res.body().size()));
+  if (!image) error = "render: the answer is not a PNG";
+  return image;
+}
+
+// --fidelity: each kept frame, scaled to the view as the client shows it, against the still of
+// its pose over the model's pixels. PSNR in dB, one per frame; errors are appended.
+std::vector<double> measureFidelity(const Options& o, const std::string& model, const std::vector<FidelityFrame>& frames,
+                                    std::vector<std::string>& errors) {
+  std::vector<double> psnr;
+  for (const auto& f : frames) {
+    json params = {{"camera", f.camera}};
+    if (!o.environment.empty()) params["environment"] = {{"id", o.environment}};
+    if (!model.empty()) params["scene"] = {{"model", model}};
+    std::string error;
+    auto still = renderStill(o, params, o.fidelitySamples, error);
+    json maskParams = params;
+    maskParams["debug"] = {{"view", "depth"}};
+    maskParams["post"] = {{"aa", "none"}};
+    auto depth = still ? renderStill(o, maskParams, 1, error) : std::nullopt;
+    if (!depth) {
+      errors.push_back("fidelity: " + error);
+      return psnr;
+    }
+    try {
+      psnr.push_back(sss::load::psnrOverMask(sss::load::scaleBilinear(f.image, o.width, o.height), *still,
+                                             sss::load::geometryMask(*depth)));
+    } catch (const std::invalid_argument& e) {
+      errors.push_back(std::string("fidelity: ") + e.what());
+      return psnr;
+    }
+  }
+  if (int(frames.size()) < o.fidelity)
+    errors.push_back("fidelity: only " + std::to_string(frames.size()) + " of " + std::to_string(o.fidelity) +
+                     " frames kept (too few frames in the run)");
+  return psnr;
+}
+
 // The default scenario's report (every session drags).
 int reportDrag(const Options& o, const std::vector<std::shared_ptr<LoadSession>>& sessions) {
   std::vector<double> fps, latency, render, encode, viewerFps, sessionRender;
@@ -540,6 +651,11 @@ int reportDrag(const Options& o, const std::vector<std::shared_ptr<LoadSession>>
   }
   const double p50 = percentile(latency, 50), p95 = percentile(latency, 95),
                p99 = percentile(latency, 99);
+  const auto& kept = sessions.front()->stats().fidelity;
+  const std::vector<double> psnr =
+      o.fidelity > 0 ? measureFidelity(o, sessions.front()->model(), kept, errors) : std::vector<double>{};
+  const std::string frameSize =
+      kept.empty() ? "" : std::to_string(kept[0].image.width) + "x" + std::to_string(kept[0].image.height);
   if (o.json) {
     json j = {{"sessions", o.sessions},
               {"seconds", o.seconds},
@@ -561,6 +677,11 @@ int reportDrag(const Options& o, const std::vector<std::shared_ptr<LoadSession>>
               {"viewers_per_session", o.viewers},
               {"viewer_fps", {{"min", percentile(viewerFps, 0)}, {"p50", percentile(viewerFps, 50)}}},
               {"errors", errors}};
+    if (o.fidelity > 0)
+      j["fidelity"] = {{"frames", psnr.size()},
+                       {"frame_size", frameSize},
+                       {"still_samples", o.fidelitySamples},
+                       {"psnr_db", {{"p50", percentile(psnr, 50)}, {"p10", percentile(psnr, 10)}, {"min", percentile(psnr, 0)}}}};
     std::cout << j.dump() << "\n";
   } else {
     std::printf("sessions %d, %.1f s, %ux%u\n", o.sessions, o.seconds, o.width, o.height);
@@ -584,6 +705,11 @@ int reportDrag(const Options& o, const std::vector<std::shared_ptr<LoadSession>>
     if (o.viewers > 0)
       std::printf("viewers: %d per session, %zu in all; viewer fps p50 %.1f, min %.1f\n", o.viewers,
                   viewerFps.size(), percentile(viewerFps, 50), percentile(viewerFps, 0));
+    if (o.fidelity > 0)
+      std::printf("fidelity: %zu frames of session 0 (%s, shown at %ux%u) against the %d-sample still of their "
+                  "pose: PSNR on the model's pixels p50 %.1f dB, p10 %.1f dB, min %.1f dB\n",
+                  psnr.size(), frameSize.c_str(), o.width, o.height, o.fidelitySamples, percentile(psnr, 50),
+                  percentile(psnr, 10), percentile(psnr, 0));
     for (auto& e : errors) std::printf("  error: %s\n", e.c_str());
   }
   return errors.empty() ? 0 : 1;

@@ -18,17 +18,15 @@ target_link_libraries(sss_test_clients PUBLIC Boost::boost Threads::Threads
                       nlohmann_json::nlohmann_json GTest::gtest)
 add_dependencies(sss_test_clients sssd)
 
-add_executable(integration_tests ${SSS_INTEGRATION_TESTS} images.cpp model_client.cpp
-               ${CMAKE_SOURCE_DIR}/tests/bench/vp8_decoder.cpp)
-target_include_directories(integration_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/bench)
-target_compile_definitions(integration_tests PRIVATE SSSD_PATH="$<TARGET_FILE:sssd>"
+add_executable(integration_tests ${SSS_INTEGRATION_TESTS} images.cpp model_client.cpp)
+target_compile_definitions(integration_tests PRIVATE SSSD_PATH="$<TARGET_FILE:sssd>" SSS_LOAD_PATH="$<TARGET_FILE:sss-load>"
                            SSS_FAULT_INJECTION=$<BOOL:${SSS_FAULT_INJECTION}>)
-target_link_libraries(integration_tests PRIVATE sss_test_clients GTest::gtest_main
+target_link_libraries(integration_tests PRIVATE sss_test_clients sss_motion_fidelity GTest::gtest_main
                       PkgConfig::TURBOJPEG PkgConfig::STB
                       PkgConfig::VPX OpenSSL::SSL sss_test_glb sss_test_hdr OpenSSL::Crypto)
 # Unity batches of three (sss_add_gtests, tests/CMakeLists.txt): these files are the largest.
 set_target_properties(integration_tests PROPERTIES UNITY_BUILD_BATCH_SIZE 3)
-add_dependencies(integration_tests sssd)
+add_dependencies(integration_tests sssd sss-load)
 # RECORD_CONTRACT: every message and response the suite receives or sends is checked against
 # proto/ after it (contract_integration_tests_messages; tests/contract/).
 sss_add_gtests(integration_tests integration 120 RECORD_CONTRACT)

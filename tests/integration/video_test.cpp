@@ -1,5 +1,5 @@
 // The interactive frames as VP8 video (docs/video.md). The stream sssd sends is decoded here with
-// libvpx (tests/bench/vp8_decoder.h), as a browser's WebCodecs would: every access unit must
+// libvpx (server/tools/vp8_decoder.h), as a browser's WebCodecs would: every access unit must
 // decode, keyframes come where the protocol says, and a delta frame never follows a skipped one.
 #include <gtest/gtest.h>
 

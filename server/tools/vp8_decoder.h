@@ -1,5 +1,5 @@
-// A VP8 decoder (libvpx) for the tests and the video benchmark: they check the stream sssd
-// sends by decoding it themselves, as the browser's WebCodecs would.
+// A VP8 decoder (libvpx) for sss-load --fidelity, the tests and the video benchmark: they see the
+// stream sssd sends by decoding it themselves, as the browser's WebCodecs would.
 #pragma once
 
 #include <cstdint>

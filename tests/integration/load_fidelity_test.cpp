@@ -1,0 +1,62 @@
+// sss-load --fidelity against the real sssd: the frames it keeps while dragging come back as a
+// PSNR against the still of their pose, for JPEG and VP8. The figure must be that of a similar
+// picture (the interactive frame is the still's pose at a reduced scale, not its pixels: a frame
+// matched with another pose of the orbit, or decoded wrong, falls far below the bound), and it
+// must rise with the interactive scale.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "sssd_process.h"
+
+using nlohmann::json;
+using sss::test::SssdProcess;
+using sss::test::sssdArgs;
+
+namespace {
+
+json runLoad(unsigned short port, const std::string& args) {
+  const std::string cmd = std::string(SSS_LOAD_PATH) + " --url ws://127.0.0.1:" + std::to_string(port) +
+                          "/ws --width 320 --height 180 --seconds 3 --json " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return json();
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  json j = json::parse(out, nullptr, false);
+  if (j.is_discarded()) return json{{"output", out}};
+  j["exit_code"] = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return j;
+}
+
+}  // namespace
+
+TEST(LoadFidelity, KeptFramesAreComparedWithTheStillOfTheirPose) {
+  SssdProcess s(sssdArgs("warn"));
+  ASSERT_TRUE(s.ok()) << s.error();
+  for (const char* codec : {"jpeg", "vp8"}) {
+    SCOPED_TRACE(codec);
+    const json j = runLoad(s.port(), std::string("--fidelity 3 --fidelity-samples 4 --codec ") + codec);
+    ASSERT_TRUE(j.contains("fidelity")) << j.dump();
+    EXPECT_EQ(j["exit_code"], 0) << j.dump();
+    const json& f = j["fidelity"];
+    EXPECT_EQ(f["frames"], 3);
+    EXPECT_EQ(f["frame_size"], "160x90") << "the default interactive_scale 0.5";
+    const double p50 = f["psnr_db"]["p50"].get<double>(), worst = f["psnr_db"]["min"].get<double>();
+    EXPECT_GT(worst, 27.0) << "a frame compared with a still of another pose, or not decoded right";
+    EXPECT_LT(p50, 60.0) << "a frame at half the size cannot equal the still";
+  }
+  // Full-size interactive frames are closer to the still than half-size ones: the figure sees
+  // the picture, not only the pose.
+  const json half = runLoad(s.port(), "--fidelity 3 --fidelity-samples 4 --interactive-scale 0.35");
+  const json full = runLoad(s.port(), "--fidelity 3 --fidelity-samples 4 --interactive-scale 1");
+  ASSERT_TRUE(half.contains("fidelity") && full.contains("fidelity")) << half.dump() << full.dump();
+  EXPECT_GT(full["fidelity"]["psnr_db"]["p50"].get<double>(), half["fidelity"]["psnr_db"]["p50"].get<double>() + 1.0);
+}
