@@ -326,7 +326,6 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
           }
           stats_.renderMs.push_back(h->renderMs);
           stats_.encodeMs.push_back(h->encodeMs);
-          if (keepsFidelityFrames()) keepFidelityFrame(*h, bytes.subspan(bytes.size() - h->payloadBytes), now);
           if (h->seq > lastMeasuredSeq_) {
             // The first frame showing update `seq`: its latency is what the user feels.
             auto it = sent_.find(h->seq);
@@ -336,6 +335,8 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
             lastMeasuredSeq_ = h->seq;
           }
         }
+        if (keepsFidelityFrames())
+          keepFidelityFrame(*h, bytes.subspan(bytes.size() - h->payloadBytes), now < end_ && !h->environmentPending());
         if (rest_ && now < end_) rest_->onFrame(*h, now);
         // Forget sends that can no longer be matched (bounded memory for long runs).
         for (auto it = sent_.begin(); it != sent_.end();)
@@ -372,10 +373,11 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
 
   bool keepsFidelityFrames() const { return opts_.fidelity > 0 && index_ == 0 && !restMode_; }
 
-  // Decodes every video frame (a delta needs the ones before it) and keeps the first frame
-  // after each of --fidelity instants spread over the run whose pose is known: an interactive
-  // frame, or at interactive_scale 1 a first still (never a refinement of a resting view).
-  void keepFidelityFrame(const sss::server::FrameHeader& h, std::span<const uint8_t> payload, Clock::time_point now) {
+  // Decodes every video frame (a delta needs the ones before it, measured or not) and keeps the
+  // first `measured` frame after each of --fidelity instants spread over the run whose pose is
+  // known: an interactive frame, or at interactive_scale 1 a first still (never a refinement).
+  void keepFidelityFrame(const sss::server::FrameHeader& h, std::span<const uint8_t> payload, bool measured) {
+    const auto now = Clock::now();
     std::optional<sss::load::RgbImage> decoded;
     if (h.codec() == sss::server::FrameHeader::kCodecVp8) {
       if (!vp8_) vp8_ = std::make_unique<sss::bench::Vp8Decoder>();
@@ -386,7 +388,7 @@ class LoadSession : public std::enable_shared_from_this<LoadSession> {
     const auto due = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
                                   span * (double(kept.size()) + 0.5) / double(opts_.fidelity)));
     auto pose = poses_.find(h.seq);
-    if (int(kept.size()) >= opts_.fidelity || now < due || h.refinement() || pose == poses_.end()) return;
+    if (!measured || int(kept.size()) >= opts_.fidelity || now < due || h.refinement() || pose == poses_.end()) return;
     if (!h.video()) decoded = sss::load::decodeJpeg(payload);
     if (decoded) stats_.fidelity.push_back({pose->second, std::move(*decoded)});
   }
