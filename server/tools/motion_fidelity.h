@@ -2,8 +2,9 @@
 // same pose. A frame streamed during the orbit (JPEG, or VP8 decoded from the stream's start as a
 // browser does) is scaled up to the view's size as the web client's canvas does (bilinear,
 // pixel centres aligned), then compared with the still that POST /api/render makes of that pose
-// (lossless PNG, stream.still_samples samples), over the model's pixels only (the depth debug
-// view's non-zero pixels): PSNR on the 8-bit sRGB values, 10 log10(255^2 / MSE).
+// (lossless PNG, --fidelity-samples samples: 16, as stream.still_samples' default), over the
+// model's pixels only (the depth debug view's non-zero pixels): PSNR on the 8-bit sRGB values,
+// 10 log10(255^2 / MSE).
 // No sockets here: the load session hands frames in and sss_load.cpp does the HTTP.
 #pragma once
 
