@@ -41,22 +41,22 @@ json runLoad(unsigned short port, const std::string& args) {
 TEST(LoadFidelity, KeptFramesAreComparedWithTheStillOfTheirPose) {
   SssdProcess s(sssdArgs("warn"));
   ASSERT_TRUE(s.ok()) << s.error();
-  for (const char* codec : {"jpeg", "vp8"}) {
-    SCOPED_TRACE(codec);
-    const json j = runLoad(s.port(), std::string("--fidelity 3 --fidelity-samples 4 --codec ") + codec);
-    ASSERT_TRUE(j.contains("fidelity")) << j.dump();
-    EXPECT_EQ(j["exit_code"], 0) << j.dump();
-    const json& f = j["fidelity"];
-    EXPECT_EQ(f["frames"], 3);
-    EXPECT_EQ(f["frame_size"], "160x90") << "the default interactive_scale 0.5";
+  // Two runs cover both codecs and both kinds of frame: reduced JPEG interactive frames, and
+  // full-size VP8 frames (at interactive_scale 1 every frame is a first still).
+  const json reduced = runLoad(s.port(), "--fidelity 2 --fidelity-samples 4 --codec jpeg --interactive-scale 0.35");
+  const json full = runLoad(s.port(), "--fidelity 2 --fidelity-samples 4 --codec vp8 --interactive-scale 1");
+  for (const json* j : {&reduced, &full}) {
+    ASSERT_TRUE(j->contains("fidelity")) << j->dump();
+    EXPECT_EQ((*j)["exit_code"], 0) << j->dump();
+    const json& f = (*j)["fidelity"];
+    EXPECT_EQ(f["frames"], 2);
     const double p50 = f["psnr_db"]["p50"].get<double>(), worst = f["psnr_db"]["min"].get<double>();
-    EXPECT_GT(worst, 27.0) << "a frame compared with a still of another pose, or not decoded right";
-    EXPECT_LT(p50, 60.0) << "a frame at half the size cannot equal the still";
+    EXPECT_GT(worst, 27.0) << "a frame compared with a still of another pose, or not decoded right: " << j->dump();
+    EXPECT_LT(p50, 60.0) << "a frame of the drag cannot equal the refined still: " << j->dump();
   }
-  // Full-size interactive frames are closer to the still than half-size ones: the figure sees
-  // the picture, not only the pose.
-  const json half = runLoad(s.port(), "--fidelity 3 --fidelity-samples 4 --interactive-scale 0.35");
-  const json full = runLoad(s.port(), "--fidelity 3 --fidelity-samples 4 --interactive-scale 1");
-  ASSERT_TRUE(half.contains("fidelity") && full.contains("fidelity")) << half.dump() << full.dump();
-  EXPECT_GT(full["fidelity"]["psnr_db"]["p50"].get<double>(), half["fidelity"]["psnr_db"]["p50"].get<double>() + 1.0);
+  EXPECT_EQ(reduced["fidelity"]["frame_size"], "112x63");
+  EXPECT_EQ(full["fidelity"]["frame_size"], "320x180");
+  // Full-size frames are closer to the still than reduced ones: the figure sees the picture,
+  // not only the pose.
+  EXPECT_GT(full["fidelity"]["psnr_db"]["p50"].get<double>(), reduced["fidelity"]["psnr_db"]["p50"].get<double>() + 1.0);
 }
