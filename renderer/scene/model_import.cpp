@@ -175,8 +175,10 @@ glm::dmat4 localTransform(const ImportContext& ctx, const tinygltf::Node& node, 
 }
 
 // Triangle lists from strips and fans (glTF 2.0, 3.7.2.1), over explicit or implicit indices.
+// A strip or fan of fewer than three vertices has no triangle: empty (refused by the caller).
 std::vector<uint32_t> triangulate(int mode, std::vector<uint32_t> in) {
-  if (mode == TINYGLTF_MODE_TRIANGLES || in.size() < 3) return in;
+  if (mode == TINYGLTF_MODE_TRIANGLES) return in;
+  if (in.size() < 3) return {};
   std::vector<uint32_t> out;
   out.reserve((in.size() - 2) * 3);
   for (size_t i = 0; i + 2 < in.size(); ++i) {

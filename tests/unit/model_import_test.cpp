@@ -239,6 +239,22 @@ TEST(ModelImport, TriangleStripsAndFans) {
   EXPECT_EQ(m.triangleCount, 4u);
 }
 
+TEST(ModelImport, StripsAndFansOfFewerThanThreeVerticesAreRefused) {
+  // Found by fuzz_gltf: a fan of two indices passed as a "triangle list" of two.
+  for (const int mode : {5, 6}) {
+    for (const std::vector<uint32_t>& indices : {std::vector<uint32_t>{0, 1}, std::vector<uint32_t>{2}}) {
+      GltfBuilder b;
+      MeshArrays q = card(1, 1);
+      q.indices = indices;
+      json prim = b.primitive(q);
+      prim["mode"] = mode;
+      b.addRootNode({{"mesh", b.addMesh(json::array({prim}))}});
+      expectRefusal(b.glb(), ModelImportError::Kind::Invalid, {"primitive 0", "no triangles"});
+      EXPECT_THROW(sss::loadGltfMeshFromMemory(b.glb(), "short.glb"), sss::AssetError);
+    }
+  }
+}
+
 TEST(ModelImport, GltfWithDataUrisEqualsGlb) {
   const GltfBuilder b = testScene();
   // Images as data: URIs too, not buffer views.
