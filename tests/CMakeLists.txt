@@ -68,6 +68,9 @@ endfunction()
 
 # support/: the test glTF writer (models are generated in code), shared by unit, integration
 # and fuzz-seed code.
+# Running a command line and capturing what it prints (the command-line tools' tests).
+add_library(sss_test_command STATIC support/run_command.cpp)
+target_include_directories(sss_test_command PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_library(sss_test_glb STATIC support/glb_writer.cpp)
 target_include_directories(sss_test_glb PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(sss_test_glb PUBLIC nlohmann_json::nlohmann_json PRIVATE sss_codec draco::draco)
@@ -113,7 +116,7 @@ endif()
 
 # cli/: the command-line tools as a user runs them, and the parser they share (cli/).
 add_executable(cli_tests cli/sss_render_cli_test.cpp cli/command_line_test.cpp)
-target_link_libraries(cli_tests PRIVATE sss_cli sss_proto sss_test_glb sss_test_hdr GTest::gtest_main nlohmann_json::nlohmann_json
+target_link_libraries(cli_tests PRIVATE sss_cli sss_proto sss_test_command sss_test_glb sss_test_hdr GTest::gtest_main nlohmann_json::nlohmann_json
                       PkgConfig::TURBOJPEG)
 target_compile_definitions(cli_tests PRIVATE SSS_RENDER_BIN="$<TARGET_FILE:sss-render>")
 add_dependencies(cli_tests sss-render)

@@ -17,25 +17,14 @@
 #include "glb_writer.h"
 #include "hdr_writer.h"
 #include "params.h"
+#include "run_command.h"
 
 namespace {
 
-struct CommandResult {
-  int exitCode;
-  std::string output;  // stdout and stderr together
-};
+using sss::test::CommandResult;
 
-CommandResult run(const std::string& args) {
-  std::string cmd = std::string(SSS_RENDER_BIN) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+// stdout and stderr together in `out`.
+CommandResult run(const std::string& args) { return sss::test::runCommand(std::string(SSS_RENDER_BIN) + " " + args, true); }
 
 std::string readFile(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -48,8 +37,8 @@ std::filesystem::path tempFile(const std::string& name) {
 
 TEST(SssRenderCli, PrintParamsAppliesSetsInOrder) {
   CommandResult r = run("--set sss.mode=six_gaussian --set camera.fovy=40 --set light.position=[0.1,0.2,0.3] --print-params");
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  auto j = nlohmann::json::parse(r.output);
+  ASSERT_EQ(r.exitCode, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["sss"]["mode"], "six_gaussian");
   EXPECT_EQ(j["camera"]["fovy"], 40);
   EXPECT_EQ(j["light"]["position"], nlohmann::json::parse("[0.1,0.2,0.3]"));
@@ -61,8 +50,8 @@ TEST(SssRenderCli, ParamsFileIsAPatch) {
   std::ofstream(file) << R"({"skin":{"fitzpatrick":5,"brdf":"blinn_phong"}})";
   CommandResult r = run("--params " + file.string() + " --print-params");
   std::filesystem::remove(file);
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  auto j = nlohmann::json::parse(r.output);
+  ASSERT_EQ(r.exitCode, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["skin"]["fitzpatrick"], 5);
   EXPECT_EQ(j["skin"]["brdf"], "blinn_phong");
 }
@@ -90,14 +79,14 @@ TEST(SssRenderCli, BadInputNamesTheFieldAndFails) {
   for (const auto& c : cases) {
     CommandResult r = run(c.args);
     EXPECT_NE(r.exitCode, 0) << c.args;
-    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << " printed: " << r.output;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << " printed: " << r.out;
   }
 }
 
 TEST(SssRenderCli, WritesAPngAndAJpegOfTheRequestedSize) {
   auto png = tempFile("head.png"), jpg = tempFile("head.jpg");
   CommandResult a = run("--width 96 --height 64 -o " + png.string());
-  ASSERT_EQ(a.exitCode, 0) << a.output;
+  ASSERT_EQ(a.exitCode, 0) << a.out;
   std::string pngBytes = readFile(png);
   ASSERT_GT(pngBytes.size(), 33u);
   EXPECT_EQ(pngBytes.substr(1, 3), "PNG");
@@ -109,7 +98,7 @@ TEST(SssRenderCli, WritesAPngAndAJpegOfTheRequestedSize) {
   EXPECT_EQ(be32(20), 64u);  // IHDR height
 
   CommandResult b = run("--width 80 --height 48 --quality 70 --set debug.view=diffuse -o " + jpg.string());
-  ASSERT_EQ(b.exitCode, 0) << b.output;
+  ASSERT_EQ(b.exitCode, 0) << b.out;
   std::string jpgBytes = readFile(jpg);
   tjhandle tj = tjInitDecompress();
   int w = 0, h = 0, sub = 0, cs = 0;
@@ -128,12 +117,12 @@ TEST(SssRenderCli, SamplesAccumulateDeterministically) {
   auto a = tempFile("s4a.png"), b = tempFile("s4b.png"), one = tempFile("s1.png");
   const std::string common = "--width 96 --height 64 --set camera.yaw=30 ";
   CommandResult ra = run(common + "--samples 4 -o " + a.string());
-  ASSERT_EQ(ra.exitCode, 0) << ra.output;
-  EXPECT_NE(ra.output.find("4 samples"), std::string::npos) << ra.output;
+  ASSERT_EQ(ra.exitCode, 0) << ra.out;
+  EXPECT_NE(ra.out.find("4 samples"), std::string::npos) << ra.out;
   CommandResult rb = run(common + "--samples 4 -o " + b.string());
-  ASSERT_EQ(rb.exitCode, 0) << rb.output;
+  ASSERT_EQ(rb.exitCode, 0) << rb.out;
   CommandResult r1 = run(common + "--samples 1 -o " + one.string());
-  ASSERT_EQ(r1.exitCode, 0) << r1.output;
+  ASSERT_EQ(r1.exitCode, 0) << r1.out;
   const std::string bytesA = readFile(a), bytesB = readFile(b), bytes1 = readFile(one);
   EXPECT_FALSE(bytesA.empty());
   EXPECT_EQ(bytesA, bytesB) << "--samples 4 twice gave different images";
@@ -148,13 +137,13 @@ TEST(SssRenderCli, InteractiveRendersTheInteractiveTier) {
   const std::string common = "--width 128 --height 72 ";
   ASSERT_EQ(run(common + "-o " + still.string()).exitCode, 0);
   CommandResult r = run(common + "--interactive -o " + moving.string());
-  ASSERT_EQ(r.exitCode, 0) << r.output;
+  ASSERT_EQ(r.exitCode, 0) << r.out;
   ASSERT_EQ(run(common + "--interactive -o " + again.string()).exitCode, 0);
   EXPECT_NE(readFile(still), readFile(moving)) << "--interactive rendered the still's image";
   EXPECT_EQ(readFile(moving), readFile(again));
   CommandResult bad = run(common + "--interactive --samples 4 -o " + moving.string());
   EXPECT_EQ(bad.exitCode, 2);
-  EXPECT_NE(bad.output.find("--interactive renders one sample"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.out.find("--interactive renders one sample"), std::string::npos) << bad.out;
   for (const auto& p : {still, moving, again}) std::filesystem::remove(p);
 }
 
@@ -170,7 +159,7 @@ TEST(SssRenderCli, CompareRendersBothSidesInOneImage) {
                                    std::pair{std::string("--width 96 --height 64"), a},
                                    std::pair{std::string("--width 96 --height 64 --set debug.view=matte"), b}}) {
     CommandResult r = run(args + " -o " + file.string());
-    ASSERT_EQ(r.exitCode, 0) << args << "\n" << r.output;
+    ASSERT_EQ(r.exitCode, 0) << args << "\n" << r.out;
   }
   EXPECT_EQ(readFile(atOne), readFile(a)) << "split 1: not A";
   EXPECT_EQ(readFile(atZero), readFile(b)) << "split 0: not B";
@@ -193,16 +182,16 @@ TEST(SssRenderCli, ModelFileIsDrawnInsteadOfTheHead) {
   }
   CommandResult head = run("--width 64 --height 48 -o " + headPng.string());
   CommandResult model = run("--width 64 --height 48 --model " + glb.string() + " -o " + modelPng.string());
-  ASSERT_EQ(head.exitCode, 0) << head.output;
-  ASSERT_EQ(model.exitCode, 0) << model.output;
+  ASSERT_EQ(head.exitCode, 0) << head.out;
+  ASSERT_EQ(model.exitCode, 0) << model.out;
   EXPECT_NE(readFile(headPng), readFile(modelPng));
   CommandResult refused = run("--width 64 --height 48 --model " + bad.string() + " -o " + out.string());
   EXPECT_EQ(refused.exitCode, 2);
-  EXPECT_NE(refused.output.find("--model " + bad.string() + ": "), std::string::npos) << refused.output;
+  EXPECT_NE(refused.out.find("--model " + bad.string() + ": "), std::string::npos) << refused.out;
   EXPECT_FALSE(std::filesystem::exists(out));
   CommandResult missing = run("--model /nonexistent/x.glb -o " + out.string());
   EXPECT_EQ(missing.exitCode, 2);
-  EXPECT_NE(missing.output.find("--model: cannot read /nonexistent/x.glb"), std::string::npos) << missing.output;
+  EXPECT_NE(missing.out.find("--model: cannot read /nonexistent/x.glb"), std::string::npos) << missing.out;
   for (const auto& p : {glb, bad, headPng, modelPng}) std::filesystem::remove(p);
 }
 
@@ -252,28 +241,28 @@ TEST(SssRenderCli, ModelIsFramedUnlessScaleOrCameraAreGiven) {
 // names a built-in too; a broken or missing file is refused naming why.
 TEST(SssRenderCli, EnvironmentIsABuiltinOrAFile) {
   CommandResult byName = run("--environment 'Venice sunset' --print-params");
-  ASSERT_EQ(byName.exitCode, 0) << byName.output;
-  EXPECT_EQ(nlohmann::json::parse(byName.output)["environment"]["id"], "venice_sunset");
+  ASSERT_EQ(byName.exitCode, 0) << byName.out;
+  EXPECT_EQ(nlohmann::json::parse(byName.out)["environment"]["id"], "venice_sunset");
   CommandResult bySet = run("--set environment.id=Studio --print-params");
-  ASSERT_EQ(bySet.exitCode, 0) << bySet.output;
-  EXPECT_EQ(nlohmann::json::parse(bySet.output)["environment"]["id"], "studio_small_03");
+  ASSERT_EQ(bySet.exitCode, 0) << bySet.out;
+  EXPECT_EQ(nlohmann::json::parse(bySet.out)["environment"]["id"], "studio_small_03");
 
   const auto hdr = tempFile("sky.hdr"), bad = tempFile("bad.hdr"), png = tempFile("env.png");
   const std::string sky = sss::test::writeHdr(sss::test::skyPixels(64, 32, 800.0f));
   std::ofstream(hdr, std::ios::binary) << sky;
   std::ofstream(bad, std::ios::binary) << sky.substr(0, sky.size() / 2);
   CommandResult file = run("--environment " + hdr.string() + " --print-params");
-  ASSERT_EQ(file.exitCode, 0) << file.output;
-  EXPECT_EQ(nlohmann::json::parse(file.output)["environment"]["id"].get<std::string>().size(), 64u);
+  ASSERT_EQ(file.exitCode, 0) << file.out;
+  EXPECT_EQ(nlohmann::json::parse(file.out)["environment"]["id"].get<std::string>().size(), 64u);
   CommandResult rendered = run("--width 64 --height 36 --environment " + hdr.string() +
                                " --set environment.background=environment -o " + png.string());
-  ASSERT_EQ(rendered.exitCode, 0) << rendered.output;
+  ASSERT_EQ(rendered.exitCode, 0) << rendered.out;
   EXPECT_TRUE(std::filesystem::exists(png));
   CommandResult refused = run("--environment " + bad.string() + " -o " + png.string());
-  EXPECT_EQ(refused.exitCode, 2) << refused.output;
-  EXPECT_NE(refused.output.find("--environment: " + bad.string() + ": truncated"), std::string::npos) << refused.output;
+  EXPECT_EQ(refused.exitCode, 2) << refused.out;
+  EXPECT_NE(refused.out.find("--environment: " + bad.string() + ": truncated"), std::string::npos) << refused.out;
   CommandResult missing = run("--environment /nonexistent/sky.exr -o " + png.string());
-  EXPECT_EQ(missing.exitCode, 2) << missing.output;
-  EXPECT_NE(missing.output.find("cannot read /nonexistent/sky.exr"), std::string::npos) << missing.output;
+  EXPECT_EQ(missing.exitCode, 2) << missing.out;
+  EXPECT_NE(missing.out.find("cannot read /nonexistent/sky.exr"), std::string::npos) << missing.out;
   for (const auto& p : {hdr, bad, png}) std::filesystem::remove(p);
 }

@@ -9,7 +9,7 @@ add_executable(sss-converge sss_converge.cpp)
 target_link_libraries(sss-converge PRIVATE sss_converge_metrics sss_tool_options nlohmann_json::nlohmann_json)
 
 add_executable(converge_tests converge_metrics_test.cpp converge_cli_test.cpp)
-target_link_libraries(converge_tests PRIVATE sss_converge_metrics sss_proto GTest::gtest_main
+target_link_libraries(converge_tests PRIVATE sss_converge_metrics sss_proto sss_test_command GTest::gtest_main
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(converge_tests PRIVATE SSS_CONVERGE_BIN="$<TARGET_FILE:sss-converge>")
 add_dependencies(converge_tests sss-converge)

@@ -14,30 +14,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "run_command.h"
+
 namespace {
 
-struct CommandResult {
-  int exitCode;
-  std::string out, err;
-};
+using sss::test::CommandResult;
 
-CommandResult run(const std::string& args) {
-  const std::string errFile =
-      (std::filesystem::temp_directory_path() / ("sss_converge_err_" + std::to_string(::getpid()))).string();
-  std::string cmd = std::string(SSS_CONVERGE_BIN) + " " + args + " 2>" + errFile;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return {-1, "", "popen failed"};
-  CommandResult r{-1, "", ""};
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-  int status = pclose(pipe);
-  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(errFile);
-  r.err.assign(std::istreambuf_iterator<char>(in), {});
-  std::filesystem::remove(errFile);
-  return r;
-}
+CommandResult run(const std::string& args) { return sss::test::runCommand(std::string(SSS_CONVERGE_BIN) + " " + args); }
 
 double psnr(const nlohmann::json& row, const char* region) {
   const auto& v = row.at(region).at("psnr_db");
