@@ -577,11 +577,21 @@ std::optional<sss::load::RgbImage> renderStill(const Options& o, const json& par
   return image;
 }
 
-// --fidelity: each kept frame, scaled to the view as the client shows it, against the still of
-// its pose over the model's pixels. PSNR in dB, one per frame; errors are appended.
-std::vector<double> measureFidelity(const Options& o, const std::string& model, const std::vector<FidelityFrame>& frames,
-                                    std::vector<std::string>& errors) {
+// --fidelity's figures: PSNR in dB, one per kept frame; the frames' size; what went wrong.
+struct FidelityFigures {
   std::vector<double> psnr;
+  std::string frameSize;
+  std::vector<std::string> errors;
+};
+
+// --fidelity, after the run: each kept frame, scaled to the view as the client shows it, against
+// the still of its pose over the model's pixels.
+FidelityFigures measureFidelity(const Options& o, const std::string& model, const std::vector<FidelityFrame>& frames) {
+  FidelityFigures out;
+  std::vector<double>& psnr = out.psnr;
+  std::vector<std::string>& errors = out.errors;
+  if (!frames.empty())
+    out.frameSize = std::to_string(frames[0].image.width) + "x" + std::to_string(frames[0].image.height);
   for (const auto& f : frames) {
     json params = {{"camera", f.camera}};
     if (!o.environment.empty()) params["environment"] = {{"id", o.environment}};
@@ -594,24 +604,25 @@ std::vector<double> measureFidelity(const Options& o, const std::string& model, 
     auto depth = still ? renderStill(o, maskParams, 1, error) : std::nullopt;
     if (!depth) {
       errors.push_back("fidelity: " + error);
-      return psnr;
+      return out;
     }
     try {
       psnr.push_back(sss::load::psnrOverMask(sss::load::scaleBilinear(f.image, o.width, o.height), *still,
                                              sss::load::geometryMask(*depth)));
     } catch (const std::invalid_argument& e) {
       errors.push_back(std::string("fidelity: ") + e.what());
-      return psnr;
+      return out;
     }
   }
   if (int(frames.size()) < o.fidelity)
     errors.push_back("fidelity: only " + std::to_string(frames.size()) + " of " + std::to_string(o.fidelity) +
                      " frames kept (too few frames in the run)");
-  return psnr;
+  return out;
 }
 
-// The default scenario's report (every session drags).
-int reportDrag(const Options& o, const std::vector<std::shared_ptr<LoadSession>>& sessions) {
+// The default scenario's report (every session drags), with --fidelity's figures.
+int reportDrag(const Options& o, const std::vector<std::shared_ptr<LoadSession>>& sessions,
+               const FidelityFigures& fidelity) {
   std::vector<double> fps, latency, render, encode, viewerFps, sessionRender;
   json perModel = json::object();
   double totalFps = 0, bytes = 0, interactive = 0, frames = 0, videoFrames = 0, videoBytes = 0,
@@ -653,11 +664,9 @@ int reportDrag(const Options& o, const std::vector<std::shared_ptr<LoadSession>>
   }
   const double p50 = percentile(latency, 50), p95 = percentile(latency, 95),
                p99 = percentile(latency, 99);
-  const auto& kept = sessions.front()->stats().fidelity;
-  const std::vector<double> psnr =
-      o.fidelity > 0 ? measureFidelity(o, sessions.front()->model(), kept, errors) : std::vector<double>{};
-  const std::string frameSize =
-      kept.empty() ? "" : std::to_string(kept[0].image.width) + "x" + std::to_string(kept[0].image.height);
+  errors.insert(errors.end(), fidelity.errors.begin(), fidelity.errors.end());
+  const std::vector<double>& psnr = fidelity.psnr;
+  const std::string& frameSize = fidelity.frameSize;
   if (o.json) {
     json j = {{"sessions", o.sessions},
               {"seconds", o.seconds},
@@ -858,7 +867,9 @@ int main(int argc, char** argv) {
 
   if (o.scenario == Options::Scenario::Drag) {
     const Run run = runSessions(o, endpoints, {});
-    return reportDrag(o, run.sessions);
+    const auto& first = run.sessions.front();
+    return reportDrag(o, run.sessions,
+                      o.fidelity > 0 ? measureFidelity(o, first->model(), first->stats().fidelity) : FidelityFigures{});
   }
   if (o.scenario == Options::Scenario::Converge)
     return reportConverge(o, runSessions(o, endpoints, std::vector<std::optional<RestMode>>(

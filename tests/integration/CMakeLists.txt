@@ -21,7 +21,7 @@ add_dependencies(sss_test_clients sssd)
 add_executable(integration_tests ${SSS_INTEGRATION_TESTS} images.cpp model_client.cpp)
 target_compile_definitions(integration_tests PRIVATE SSSD_PATH="$<TARGET_FILE:sssd>" SSS_LOAD_PATH="$<TARGET_FILE:sss-load>"
                            SSS_FAULT_INJECTION=$<BOOL:${SSS_FAULT_INJECTION}>)
-target_link_libraries(integration_tests PRIVATE sss_test_clients sss_motion_fidelity GTest::gtest_main
+target_link_libraries(integration_tests PRIVATE sss_test_clients sss_test_command sss_motion_fidelity GTest::gtest_main
                       PkgConfig::TURBOJPEG PkgConfig::STB
                       PkgConfig::VPX OpenSSL::SSL sss_test_glb sss_test_hdr OpenSSL::Crypto)
 # Unity batches of three (sss_add_gtests, tests/CMakeLists.txt): these files are the largest.

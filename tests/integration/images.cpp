@@ -5,9 +5,7 @@
 
 #include <turbojpeg.h>
 
-#define STB_IMAGE_IMPLEMENTATION
-#define STBI_ONLY_PNG
-#include <stb_image.h>
+#include "motion_fidelity.h"
 
 namespace sss::test {
 
@@ -21,29 +19,19 @@ std::optional<std::pair<int, int>> jpegSize(const uint8_t* data, size_t size) {
   return std::pair{w, hgt};
 }
 
-std::optional<Image> decodeJpeg(const uint8_t* data, size_t size) {
-  auto dims = jpegSize(data, size);
-  if (!dims) return std::nullopt;
-  Image img;
-  img.width = dims->first;
-  img.height = dims->second;
-  img.rgb.resize(size_t(img.width) * img.height * 3);
-  tjhandle h = tjInitDecompress();
-  int rc = tjDecompress2(h, data, static_cast<unsigned long>(size), img.rgb.data(), img.width, 0,
-                         img.height, TJPF_RGB, 0);
-  tjDestroy(h);
-  if (rc != 0) return std::nullopt;
-  return img;
+namespace {
+
+// sss-load's decoders (server/tools/motion_fidelity.h): the tests read frames as it does.
+std::optional<Image> fromLoad(std::optional<load::RgbImage> decoded) {
+  if (!decoded) return std::nullopt;
+  return Image{int(decoded->width), int(decoded->height), std::move(decoded->rgb)};
 }
 
-std::optional<Image> decodePng(const uint8_t* data, size_t size) {
-  int w = 0, h = 0, n = 0;
-  unsigned char* px = stbi_load_from_memory(data, static_cast<int>(size), &w, &h, &n, 3);
-  if (!px) return std::nullopt;
-  Image img{w, h, std::vector<uint8_t>(px, px + size_t(w) * h * 3)};
-  stbi_image_free(px);
-  return img;
-}
+}  // namespace
+
+std::optional<Image> decodeJpeg(const uint8_t* data, size_t size) { return fromLoad(load::decodeJpeg({data, size})); }
+
+std::optional<Image> decodePng(const uint8_t* data, size_t size) { return fromLoad(load::decodePng({data, size})); }
 
 double meanAbsDiff(const Image& a, const Image& b) {
   if (a.width != b.width || a.height != b.height || a.rgb.empty()) return 1e9;

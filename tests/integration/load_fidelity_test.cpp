@@ -3,15 +3,12 @@
 // picture (the interactive frame is the still's pose at a reduced scale, not its pixels: a frame
 // matched with another pose of the orbit, or decoded wrong, falls far below the bound), and it
 // must rise with the interactive scale.
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "run_command.h"
 #include "sssd_process.h"
 
 using nlohmann::json;
@@ -21,18 +18,12 @@ using sss::test::sssdArgs;
 namespace {
 
 json runLoad(unsigned short port, const std::string& args) {
-  const std::string cmd = std::string(SSS_LOAD_PATH) + " --url ws://127.0.0.1:" + std::to_string(port) +
-                          "/ws --width 320 --height 180 --seconds 3 --json " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return json();
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  json j = json::parse(out, nullptr, false);
-  if (j.is_discarded()) return json{{"output", out}};
-  j["exit_code"] = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const auto r = sss::test::runCommand(std::string(SSS_LOAD_PATH) + " --url ws://127.0.0.1:" + std::to_string(port) +
+                                           "/ws --width 320 --height 180 --seconds 3 --json " + args,
+                                       true);
+  json j = json::parse(r.out, nullptr, false);
+  if (j.is_discarded()) return json{{"output", r.out}};
+  j["exit_code"] = r.exitCode;
   return j;
 }
 
