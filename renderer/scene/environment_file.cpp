@@ -100,6 +100,11 @@ HdrLayout readHdrHeader(std::string_view bytes, std::string_view name, const Env
     return text;
   };
   const std::string_view magic = line("identifier");
+  // A copy made in text mode (FTP, a Windows tool, git's autocrlf) ends the lines in CR LF, and
+  // then the pixel data after them is damaged too: say that, not "not a Radiance file".
+  if (magic == "#?RADIANCE\r" || magic == "#?RGBE\r")
+    fail(Kind::Invalid, name,
+         "corrupt Radiance header: its lines end in CR LF (a copy made in text mode?); Radiance ends them in LF alone");
   if (magic != "#?RADIANCE" && magic != "#?RGBE")
     fail(Kind::Unsupported, name, "not a Radiance .hdr file (its first line is not #?RADIANCE or #?RGBE)");
   bool rgbe = false;

@@ -88,6 +88,9 @@ TEST(EnvironmentFile, RefusesEveryDamagedOrHostileFile) {
   expectRefused("", Kind::Invalid, {"empty"});
   expectRefused("GIF89a.........", Kind::Unsupported, {"not a Radiance .hdr", "OpenEXR", "GIF89a"});
   expectRefused("#?RADIANCX\n", Kind::Unsupported, {"not a Radiance .hdr file"});
+  std::string crlf = hdr;
+  for (size_t at = crlf.find('\n'); at < crlf.find("-Y"); at = crlf.find('\n', at + 2)) crlf.insert(at, "\r");
+  expectRefused(crlf, Kind::Invalid, {"CR LF", "text mode"});
   expectRefused(noFormat, Kind::Unsupported, {"no FORMAT=32-bit_rle_rgbe"});
   expectRefused("#?RADIANCE\nFORMAT=32-bit_rle_xyze\n\n-Y 8 +X 16\n", Kind::Unsupported, {"32-bit_rle_xyze"});
   expectRefused("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n+Y 8 +X 16\n", Kind::Unsupported, {"'+Y 8 +X 16'", "-Y HEIGHT +X WIDTH"});
