@@ -66,9 +66,9 @@ function(sss_add_gtests target label timeout)
   endif()
 endfunction()
 
-# support/: the test glTF writer (models are generated in code), shared by unit, integration
+# support/: running a command line and capturing what it prints (the command-line tools'
+# tests), and the test glTF writer (models are generated in code), shared by unit, integration
 # and fuzz-seed code.
-# Running a command line and capturing what it prints (the command-line tools' tests).
 add_library(sss_test_command STATIC support/run_command.cpp)
 target_include_directories(sss_test_command PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_library(sss_test_glb STATIC support/glb_writer.cpp)

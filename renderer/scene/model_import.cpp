@@ -178,9 +178,8 @@ glm::dmat4 localTransform(const ImportContext& ctx, const tinygltf::Node& node, 
 // A strip or fan of fewer than three vertices has no triangle: empty (refused by the caller).
 std::vector<uint32_t> triangulate(int mode, std::vector<uint32_t> in) {
   if (mode == TINYGLTF_MODE_TRIANGLES) return in;
-  if (in.size() < 3) return {};
   std::vector<uint32_t> out;
-  out.reserve((in.size() - 2) * 3);
+  out.reserve(in.size() < 3 ? 0 : (in.size() - 2) * 3);
   for (size_t i = 0; i + 2 < in.size(); ++i) {
     if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
       out.insert(out.end(), {in[i], in[i + 1 + i % 2], in[i + 2 - i % 2]});

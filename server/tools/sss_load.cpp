@@ -588,8 +588,6 @@ struct FidelityFigures {
 // the still of its pose over the model's pixels.
 FidelityFigures measureFidelity(const Options& o, const std::string& model, const std::vector<FidelityFrame>& frames) {
   FidelityFigures out;
-  std::vector<double>& psnr = out.psnr;
-  std::vector<std::string>& errors = out.errors;
   if (!frames.empty())
     out.frameSize = std::to_string(frames[0].image.width) + "x" + std::to_string(frames[0].image.height);
   for (const auto& f : frames) {
@@ -603,19 +601,19 @@ FidelityFigures measureFidelity(const Options& o, const std::string& model, cons
     maskParams["post"] = {{"aa", "none"}};
     auto depth = still ? renderStill(o, maskParams, 1, error) : std::nullopt;
     if (!depth) {
-      errors.push_back("fidelity: " + error);
+      out.errors.push_back("fidelity: " + error);
       return out;
     }
     try {
-      psnr.push_back(sss::load::psnrOverMask(sss::load::scaleBilinear(f.image, o.width, o.height), *still,
-                                             sss::load::geometryMask(*depth)));
+      out.psnr.push_back(sss::load::psnrOverMask(sss::load::scaleBilinear(f.image, o.width, o.height), *still,
+                                                 sss::load::geometryMask(*depth)));
     } catch (const std::invalid_argument& e) {
-      errors.push_back(std::string("fidelity: ") + e.what());
+      out.errors.push_back(std::string("fidelity: ") + e.what());
       return out;
     }
   }
   if (int(frames.size()) < o.fidelity)
-    errors.push_back("fidelity: only " + std::to_string(frames.size()) + " of " + std::to_string(o.fidelity) +
+    out.errors.push_back("fidelity: only " + std::to_string(frames.size()) + " of " + std::to_string(o.fidelity) +
                      " frames kept (too few frames in the run)");
   return out;
 }

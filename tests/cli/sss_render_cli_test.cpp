@@ -1,14 +1,14 @@
 // The sss-render command as a user runs it: exit codes, the messages for bad input, and the
 // files it writes (decoded back and measured).
-#include <array>
+#include <unistd.h>
+
 #include <cmath>
-#include <vector>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

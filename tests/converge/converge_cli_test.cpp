@@ -2,11 +2,9 @@
 // commands, seconds): masks non-empty, refinement measurably closer to the supersampled
 // reference, an image against itself infinitely close and against another finitely, the crops
 // written at their size, and bad input named (a variant's name never leaves the crops folder).
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>

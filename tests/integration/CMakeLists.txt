@@ -22,7 +22,7 @@ add_executable(integration_tests ${SSS_INTEGRATION_TESTS} images.cpp model_clien
 target_compile_definitions(integration_tests PRIVATE SSSD_PATH="$<TARGET_FILE:sssd>" SSS_LOAD_PATH="$<TARGET_FILE:sss-load>"
                            SSS_FAULT_INJECTION=$<BOOL:${SSS_FAULT_INJECTION}>)
 target_link_libraries(integration_tests PRIVATE sss_test_clients sss_test_command sss_motion_fidelity GTest::gtest_main
-                      PkgConfig::TURBOJPEG PkgConfig::STB
+                      PkgConfig::TURBOJPEG
                       PkgConfig::VPX OpenSSL::SSL sss_test_glb sss_test_hdr OpenSSL::Crypto)
 # Unity batches of three (sss_add_gtests, tests/CMakeLists.txt): these files are the largest.
 set_target_properties(integration_tests PROPERTIES UNITY_BUILD_BATCH_SIZE 3)
