@@ -79,7 +79,10 @@ void runSession(int index, unsigned short port, Clock::time_point end, unsigned 
   while (Clock::now() < end) {
     WsClient c(port);
     if (!c.connect() || !c.readType("hello", std::chrono::seconds(30))) {
-      totals.error(totals.transportErrors, "session " + std::to_string(index) + ": " + c.error());
+      std::string why = c.error();
+      if (const auto& refusal = c.rejected())
+        why += " (" + std::to_string(refusal->result_int()) + ": " + refusal->body() + ")";
+      totals.error(totals.transportErrors, "session " + std::to_string(index) + ": " + why);
       std::this_thread::sleep_for(std::chrono::seconds(1));
       continue;
     }
@@ -173,8 +176,13 @@ std::optional<int> parseOptions(int argc, char** argv, Options& o) {
 int main(int argc, char** argv) {
   Options o;
   if (auto exitCode = parseOptions(argc, argv, o)) return *exitCode;
+  // Room for twice the sessions: a session's slot is freed when its last frame has rendered,
+  // which on a 2-core CPU device with eight sessions' frames queued can be half a second after
+  // its client left, and every client here reconnects at once (a real one waits out the 503's
+  // Retry-After). Sessions that never free their slot are caught at the end instead: the
+  // count must come back to zero.
   std::vector<std::string> args = {"--log-level", "warn", "--max-sessions",
-                                   std::to_string(o.sessions + 2)};
+                                   std::to_string(o.sessions * 2)};
   args.insert(args.end(), o.sssdArgs.begin(), o.sssdArgs.end());
   SssdProcess server(args);
   if (!server.ok()) {
@@ -212,11 +220,13 @@ int main(int argc, char** argv) {
 
   // Idle again: every session closed on the server side too.
   int idleFdsAfter = -1;
+  int sessionsAfter = -1;
   if (!crashed) {
     const auto deadline = Clock::now() + std::chrono::seconds(20);
     while (Clock::now() < deadline) {
       auto h = httpGet(server.port(), "/healthz");
-      if (h.ok && h.json()["sessions"] == 0) break;
+      if (h.ok) sessionsAfter = h.json().value("sessions", -1);
+      if (sessionsAfter == 0) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling: the session count
     }
     std::this_thread::sleep_for(std::chrono::seconds(3));  // lingering HTTP closes end (2 s)
@@ -255,6 +265,8 @@ int main(int argc, char** argv) {
                        std::to_string(growth.medianFirst) + " -> " + std::to_string(growth.medianSecond) +
                        " KiB), the peak " + std::to_string(growth.peak * 100) + " % (" +
                        std::to_string(growth.peakFirst) + " -> " + std::to_string(growth.peakSecond) + " KiB)");
+  if (!crashed && sessionsAfter != 0)
+    failures.push_back(std::to_string(sessionsAfter) + " sessions still open 20 s after every client left");
   if (idleFdsAfter > idleFdsBefore)
     failures.push_back("open descriptors grew from " + std::to_string(idleFdsBefore) + " to " +
                        std::to_string(idleFdsAfter) + " (idle before / after)");
@@ -279,6 +291,7 @@ int main(int argc, char** argv) {
                    {"peak", rssPeak}, {"growth", growth.median}, {"peak_first_half", growth.peakFirst},
                    {"peak_second_half", growth.peakSecond}, {"peak_growth", growth.peak}}},
       {"fds", {{"idle_before", idleFdsBefore}, {"idle_after", idleFdsAfter}}},
+      {"sessions_after", sessionsAfter},
       {"errors", totals.firstErrors},
       {"failures", failures},
       {"ok", failures.empty()},
