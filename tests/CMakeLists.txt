@@ -11,6 +11,13 @@ set(SSS_TEST_ENV "SSS_VALIDATION=1")
 # several under a sanitizer, and was most of the integration suite's time in those stages
 # (docs/ci.md). The gtest output (every test by name) is printed when the binary fails.
 option(SSS_TESTS_PER_BINARY "Register each gtest binary as one ctest test (sanitizer presets)" OFF)
+# SHARDS N (with SSS_TESTS_PER_BINARY): the binary as N ctest tests instead, each running every
+# Nth of its tests (gtest's GTEST_TOTAL_SHARDS / GTEST_SHARD_INDEX), for a suite that keeps only
+# one core of two busy; `ctest -j2` then runs two shards side by side. Under ThreadSanitizer the
+# integration suite took 417 s alone and 260 s as two shards (docs/ci.md). Each shard starts
+# its own fixtures' sssd, a few seconds a fixture under a sanitizer, which is why the shard
+# count is the sanitizer presets' SSS_TEST_SHARDS (default 1) and not always on.
+set(SSS_TEST_SHARDS 1 CACHE STRING "ctest tests per suite binary for sss_add_gtests(... SHARDS) suites")
 #
 # The suites' own code is compiled without optimisation (-O0 comes after the build type's -O):
 # its speed does not matter, since what it tests (sssd, the renderer, the libraries) keeps the
@@ -34,7 +41,7 @@ if(NOT SSS_NODE_EXECUTABLE)
   set(SSS_NODE_EXECUTABLE node) # not found: the tests that need it fail, they are not skipped
 endif()
 function(sss_add_gtests target label timeout)
-  cmake_parse_arguments(ARG "RECORD_CONTRACT" "" "" ${ARGN})
+  cmake_parse_arguments(ARG "RECORD_CONTRACT" "SHARDS" "" ${ARGN})
   set(extra)
   if(ARG_RECORD_CONTRACT)
     set(recording ${CMAKE_BINARY_DIR}/test-output/contract/${target}.jsonl)
@@ -56,7 +63,15 @@ function(sss_add_gtests target label timeout)
     set(batch 4)
   endif()
   set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${batch})
-  if(SSS_TESTS_PER_BINARY)
+  if(SSS_TESTS_PER_BINARY AND ARG_SHARDS GREATER 1)
+    math(EXPR last "${ARG_SHARDS} - 1")
+    foreach(shard RANGE ${last})
+      add_test(NAME ${target}_shard${shard} COMMAND ${target})
+      set_tests_properties(${target}_shard${shard} PROPERTIES
+                           ENVIRONMENT "${SSS_TEST_ENV};GTEST_TOTAL_SHARDS=${ARG_SHARDS};GTEST_SHARD_INDEX=${shard}"
+                           LABELS ${label} TIMEOUT 3600 ${extra})
+    endforeach()
+  elseif(SSS_TESTS_PER_BINARY)
     add_test(NAME ${target} COMMAND ${target})
     set_tests_properties(${target} PROPERTIES ENVIRONMENT "${SSS_TEST_ENV}" LABELS ${label}
                          TIMEOUT 3600 ${extra})

@@ -29,4 +29,5 @@ set_target_properties(integration_tests PROPERTIES UNITY_BUILD_BATCH_SIZE 3)
 add_dependencies(integration_tests sssd sss-load)
 # RECORD_CONTRACT: every message and response the suite receives or sends is checked against
 # proto/ after it (contract_integration_tests_messages; tests/contract/).
-sss_add_gtests(integration_tests integration 120 RECORD_CONTRACT)
+# SHARDS: two side by side in the sanitizer stages (SSS_TEST_SHARDS, CMakePresets.json).
+sss_add_gtests(integration_tests integration 120 RECORD_CONTRACT SHARDS ${SSS_TEST_SHARDS})
