@@ -119,16 +119,13 @@ float bilinearCompare(sampler2DShadow map, vec2 uv, float z, float texel) {
 // Four filtered comparisons one texel apart: a 4x4-texel footprint weighted as a tent, which
 // hides the map's texel steps where a 3x3 box showed them; refinement samples move it by
 // sampleJitter (up to a texel each way), so a converged still averages a wider footprint.
-// The environment's sun takes one filtered comparison, moved across its penumbra's reach by each
-// refinement sample: the converged still is as soft as the sun is large, and a sun map's first
-// still pays a quarter of the lookups (the sun is the one light whose penumbra the still needs wide).
+// (The environment's sun, in a still: sunShadowAndPath below.)
 float shadowVisibility(int i, sampler2DShadow map, float normalScale) {
   vec3 c = shadowCoordOf(lightClip(i, frame.lights[i].shadow.w, normalScale));
   if (any(lessThan(c.xy, vec2(0.0))) || any(greaterThan(c.xy, vec2(1.0))) || c.z >= 1.0) return 1.0;
   float texel = frame.lights[i].shadow.z;
   if (INTERACTIVE == 1) return bilinearCompare(map, c.xy, c.z, texel);
-  float t = texel * frame.lights[i].color.w;  // the filter's reach: a larger sun's wider penumbra
-  if (i == SUN_LIGHT) return bilinearCompare(map, c.xy + frame.sampleJitter.xy * max(t, texel), c.z, texel);
+  float t = texel * frame.lights[i].color.w;
   c.xy += frame.sampleJitter.xy * texel;
   float sum = bilinearCompare(map, c.xy + vec2(-t, -t), c.z, texel) + bilinearCompare(map, c.xy + vec2(t, -t), c.z, texel) +
               bilinearCompare(map, c.xy + vec2(-t, t), c.z, texel) + bilinearCompare(map, c.xy + vec2(t, t), c.z, texel);
@@ -166,6 +163,31 @@ vec2 transmissionPath(int i, sampler2D depthMap, float normalScale, vec3 geomN, 
   float facing = clamp(dot(geomN, -L), 0.0, 1.0);
   return vec2(max(here - first, 0.0), facing * facing);
 }
+// The environment's sun in a still: its shadow and its transmission path from one gather of the
+// raw depths, compared here as the comparison sampler would (LESS_OR_EQUAL), where the other
+// lights take a comparison gather and a depth gather a millimetre apart along the normal (the
+// two texel footprints are the same; about 3 % of the G-buffer under a sun map). One filtered
+// comparison, moved across the penumbra's reach by each refinement sample: the converged still
+// is as soft as the sun is large (the one light whose penumbra the still needs wide).
+// Returns x: the visibility, yz: transmissionPath's thickness and weight.
+vec3 sunShadowAndPath(sampler2D depthMap, float normalScale, vec3 geomN, vec3 L) {
+  const int i = SUN_LIGHT;
+  vec4 clip = lightClip(i, frame.lights[i].shadow.w, normalScale);
+  vec3 c = shadowCoordOf(clip);
+  if (any(lessThan(c.xy, vec2(0.0))) || any(greaterThan(c.xy, vec2(1.0)))) return vec3(1.0, 0.0, 0.0);
+  float texel = frame.lights[i].shadow.z;
+  vec2 uv = c.xy + frame.sampleJitter.xy * max(texel * frame.lights[i].color.w, texel);
+  vec4 d = textureGather(depthMap, uv, 0);  // (-,+) (+,+) (+,-) (-,-) around uv
+  vec4 lit = vec4(lessThanEqual(vec4(c.z), d));
+  vec2 f = fract(uv / texel - 0.5);
+  float visibility = c.z >= 1.0 ? 1.0 : mix(mix(lit.w, lit.z, f.x), mix(lit.x, lit.y, f.x), f.y);
+  float first = linearShadowDepth(i, 0.25 * (d.x + d.y + d.z + d.w));
+  // The view depth 1 mm inside, where transmissionPath measures: w is linear in the offset.
+  float inward = (frame.lights[i].shadow.w + 0.001) * normalScale;
+  float here = clip.w - inward * (frame.lights[i].shadowViewProj * vec4(inNormal, 0.0)).w;
+  float facing = clamp(dot(geomN, -L), 0.0, 1.0);
+  return vec3(visibility, max(here - first, 0.0), facing * facing);
+}
 vec3 transmitted(vec2 path, float mmPerMetre) {
   if (path.y == 0.0) return vec3(0.0);
   return transmittanceProfile(path.x * mmPerMetre) * path.y;
@@ -196,7 +218,9 @@ void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool skin
   vec3 L = normalize(frame.lights[i].position.xyz - inWorld);
   vec3 light = frame.lights[i].color.rgb;
   bool shadowed = lightState(i) == 2;
-  float visibility = shadowed ? shadowVisibility(i, compareMap, normalScale) : 1.0;
+  const bool sunStill = i == SUN_LIGHT && INTERACTIVE == 0;
+  vec3 sun = sunStill && shadowed ? sunShadowAndPath(depthMap, normalScale, geomN, L) : vec3(1.0, 0.0, 0.0);
+  float visibility = sunStill ? sun.x : shadowed ? shadowVisibility(i, compareMap, normalScale) : 1.0;
   vec3 lambert = albedo * light * (max(dot(N, L), 0.0) * visibility);
   diffuse += lambert;
 #ifdef SIDE_B_DIFFUSE
@@ -206,7 +230,7 @@ void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool skin
   bool anyTransmit = frame.transmit.x > 0.5;
 #endif
   if (TRANSMIT == 1 && skin && shadowed && anyTransmit) {
-    vec2 path = transmissionPath(i, depthMap, normalScale, geomN, L);
+    vec2 path = sunStill ? sun.yz : transmissionPath(i, depthMap, normalScale, geomN, L);
     if (frame.transmit.x > 0.5) diffuse += albedo * light * transmitted(path, frame.transmit.y);
 #ifdef SIDE_B_DIFFUSE
     if (frame.transmit.z > 0.5) diffuseB += albedo * light * transmitted(path, frame.transmit.w);
