@@ -108,12 +108,15 @@ float linearShadowDepth(int i, float depth01) {
   return n * f / (f - depth01 * (f - n));
 }
 
+// Four gathered values, (-,+) (+,+) (+,-) (-,-) around uv, weighed bilinearly.
+float bilinearWeigh(vec4 c, vec2 uv, float texel) {
+  vec2 f = fract(uv / texel - 0.5);
+  return mix(mix(c.w, c.z, f.x), mix(c.x, c.y, f.x), f.y);
+}
 // A bilinearly filtered comparison from one gather of four comparisons (the depth format has
 // no linear filtering on every device, so the shader weighs them itself).
 float bilinearCompare(sampler2DShadow map, vec2 uv, float z, float texel) {
-  vec4 c = textureGather(map, uv, z);  // (-,+) (+,+) (+,-) (-,-) around uv
-  vec2 f = fract(uv / texel - 0.5);
-  return mix(mix(c.w, c.z, f.x), mix(c.x, c.y, f.x), f.y);
+  return bilinearWeigh(textureGather(map, uv, z), uv, texel);
 }
 
 // Four filtered comparisons one texel apart: a 4x4-texel footprint weighted as a tent, which
@@ -141,6 +144,20 @@ vec3 transmittanceProfile(float d) {
          vec3(0.358, 0.004, 0.000) * exp(dd / 1.99) + vec3(0.078, 0.000, 0.000) * exp(dd / 7.41);
 }
 
+// transmissionPath's result from four gathered shadow-map depths around the point and its view
+// depth `here`. The mean of four texels (in the projection's depth, linearised once: over a few
+// texels the difference is far below a millimetre): a single one aliased into stripes where the
+// light grazes the head.
+vec2 pathThrough(int i, vec4 d, float here, vec3 geomN, vec3 L) {
+  float first = linearShadowDepth(i, 0.25 * (d.x + d.y + d.z + d.w));
+  // Jimenez weighs by saturate(0.3 + N.-L); on this scan the 0.3 wrap lit a hard band along the
+  // rim light's terminator, where the shadow map's thickness drops to zero, so the weight here
+  // falls to zero at the terminator instead (squared: the chord there is short but the shadow
+  // map cannot resolve it).
+  float facing = clamp(dot(geomN, -L), 0.0, 1.0);
+  return vec2(max(here - first, 0.0), facing * facing);
+}
+
 // Light that enters where the light hits the far side and leaves here: thickness is the
 // distance, along the light's view, from the first surface the shadow map saw to this point
 // (shrunk 1 mm inwards so that the surface itself reads as thin).
@@ -150,18 +167,8 @@ vec2 transmissionPath(int i, sampler2D depthMap, float normalScale, vec3 geomN, 
   vec4 clip = lightClip(i, -0.001, normalScale);
   vec3 c = shadowCoordOf(clip);
   if (any(lessThan(c.xy, vec2(0.0))) || any(greaterThan(c.xy, vec2(1.0)))) return vec2(0.0);
-  // The mean of four texels (in the projection's depth, linearised once: over a few texels the
-  // difference is far below a millimetre): a single one aliased into stripes where the light
-  // grazes the head.
-  vec4 d = textureGather(depthMap, c.xy, 0);
-  float first = linearShadowDepth(i, 0.25 * (d.x + d.y + d.z + d.w));
-  float here = clip.w;  // a perspective projection's w is the view depth
-  // Jimenez weighs by saturate(0.3 + N.-L); on this scan the 0.3 wrap lit a hard band along the
-  // rim light's terminator, where the shadow map's thickness drops to zero, so the weight here
-  // falls to zero at the terminator instead (squared: the chord there is short but the shadow
-  // map cannot resolve it).
-  float facing = clamp(dot(geomN, -L), 0.0, 1.0);
-  return vec2(max(here - first, 0.0), facing * facing);
+  // clip.w: a perspective projection's w is the view depth
+  return pathThrough(i, textureGather(depthMap, c.xy, 0), clip.w, geomN, L);
 }
 // The environment's sun in a still: its shadow and its transmission path from one gather of the
 // raw depths, compared here as the comparison sampler would (LESS_OR_EQUAL), where the other
@@ -177,16 +184,12 @@ vec3 sunShadowAndPath(sampler2D depthMap, float normalScale, vec3 geomN, vec3 L)
   if (any(lessThan(c.xy, vec2(0.0))) || any(greaterThan(c.xy, vec2(1.0)))) return vec3(1.0, 0.0, 0.0);
   float texel = frame.lights[i].shadow.z;
   vec2 uv = c.xy + frame.sampleJitter.xy * max(texel * frame.lights[i].color.w, texel);
-  vec4 d = textureGather(depthMap, uv, 0);  // (-,+) (+,+) (+,-) (-,-) around uv
-  vec4 lit = vec4(lessThanEqual(vec4(c.z), d));
-  vec2 f = fract(uv / texel - 0.5);
-  float visibility = c.z >= 1.0 ? 1.0 : mix(mix(lit.w, lit.z, f.x), mix(lit.x, lit.y, f.x), f.y);
-  float first = linearShadowDepth(i, 0.25 * (d.x + d.y + d.z + d.w));
+  vec4 d = textureGather(depthMap, uv, 0);
+  float visibility = c.z >= 1.0 ? 1.0 : bilinearWeigh(vec4(lessThanEqual(vec4(c.z), d)), uv, texel);
   // The view depth 1 mm inside, where transmissionPath measures: w is linear in the offset.
   float inward = (frame.lights[i].shadow.w + 0.001) * normalScale;
   float here = clip.w - inward * (frame.lights[i].shadowViewProj * vec4(inNormal, 0.0)).w;
-  float facing = clamp(dot(geomN, -L), 0.0, 1.0);
-  return vec3(visibility, max(here - first, 0.0), facing * facing);
+  return vec3(visibility, pathThrough(i, d, here, geomN, L));
 }
 vec3 transmitted(vec2 path, float mmPerMetre) {
   if (path.y == 0.0) return vec3(0.0);
