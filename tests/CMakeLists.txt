@@ -57,7 +57,7 @@ function(sss_add_gtests target label timeout)
     set(extra ENVIRONMENT_MODIFICATION "SSS_CONTRACT_LOG=set:${recording}"
               FIXTURES_REQUIRED contract_${target})
   endif()
-  target_compile_options(${target} PRIVATE -O0 -Wno-subobject-linkage)
+  target_compile_options(${target} PRIVATE -O0 $<$<CXX_COMPILER_ID:GNU>:-Wno-subobject-linkage>)
   get_target_property(batch ${target} UNITY_BUILD_BATCH_SIZE)
   if(NOT batch)
     set(batch 4)

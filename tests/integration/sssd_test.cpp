@@ -547,8 +547,8 @@ TEST_F(SssdStallTimeout, ClientThatNeverReadsKeepsMemoryBoundedAndIsClosed) {
   auto keepSending = [&](std::chrono::milliseconds period) {
     const auto until = std::chrono::steady_clock::now() + period;
     while (std::chrono::steady_clock::now() < until) {
-      if (!slow.sendJson(paramsMsg(seq++, {{"camera", {{"yaw", double(seq % 360) - 180}}}}), 1s))
-        return false;
+      const uint32_t s = seq++;
+      if (!slow.sendJson(paramsMsg(s, {{"camera", {{"yaw", double(s % 360) - 180}}}}), 1s)) return false;
       std::this_thread::sleep_for(50ms);  // the client's own 20 Hz update rate
     }
     return true;
