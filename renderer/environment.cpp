@@ -412,10 +412,9 @@ void prefilterIrradiance(const EnvironmentImage& map, uint32_t size, Prefiltered
   other.join();
 }
 
-glm::vec3 sampleIrradiance(const PrefilteredEnvironment& env, glm::vec3 n) {
+glm::vec3 sampleCubeLevel(std::span<const float> faces, uint32_t size, glm::vec3 n) {
   float s = 0.0f, t = 0.0f;
   const uint32_t face = cubeFaceOf(n, s, t);
-  const uint32_t size = env.irradianceSize;
   const float fx = (s * 0.5f + 0.5f) * float(size) - 0.5f, fy = (t * 0.5f + 0.5f) * float(size) - 0.5f;
   const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
   const float tx = fx - float(x0), ty = fy - float(y0);
@@ -431,10 +430,36 @@ glm::vec3 sampleIrradiance(const PrefilteredEnvironment& env, glm::vec3 n) {
       x = int(std::floor((s2 * 0.5f + 0.5f) * float(size))), y = int(std::floor((t2 * 0.5f + 0.5f) * float(size)));
     }
     x = std::clamp(x, 0, int(size) - 1), y = std::clamp(y, 0, int(size) - 1);
-    const float* p = &env.irradiance[((size_t(f) * size + uint32_t(y)) * size + uint32_t(x)) * 3];
+    const float* p = &faces[((size_t(f) * size + uint32_t(y)) * size + uint32_t(x)) * 3];
     return glm::vec3(p[0], p[1], p[2]);
   };
   return glm::mix(glm::mix(at(x0, y0), at(x0 + 1, y0), tx), glm::mix(at(x0, y0 + 1), at(x0 + 1, y0 + 1), tx), ty);
+}
+
+glm::vec3 sampleIrradiance(const PrefilteredEnvironment& env, glm::vec3 n) {
+  return sampleCubeLevel(env.irradiance, env.irradianceSize, n);
+}
+
+std::vector<float> specularAtLod(const PrefilteredEnvironment& env, float lod, uint32_t& size) {
+  const size_t last = env.cubeLevels.size() - 1;
+  const float clamped = std::clamp(lod, 0.0f, float(last));
+  const size_t level = std::min(size_t(clamped), last);
+  const float toNext = clamped - float(level);
+  size = env.levelSize(level);
+  std::vector<float> out = env.cubeLevels[level];
+  if (level == last || toNext == 0.0f) return out;
+  const std::vector<float>& next = env.cubeLevels[level + 1];
+  const uint32_t nextSize = env.levelSize(level + 1);
+  for (uint32_t face = 0; face < 6; ++face)
+    for (uint32_t y = 0; y < size; ++y)
+      for (uint32_t x = 0; x < size; ++x) {
+        const glm::vec3 d = cubeDirection(face, 2.0f * (float(x) + 0.5f) / float(size) - 1.0f,
+                                          2.0f * (float(y) + 0.5f) / float(size) - 1.0f);
+        const glm::vec3 coarse = sampleCubeLevel(next, nextSize, d);
+        float* p = &out[((size_t(face) * size + y) * size + x) * 3];
+        for (int c = 0; c < 3; ++c) p[c] += (coarse[c] - p[c]) * toNext;
+      }
+  return out;
 }
 
 void prefilterSpecular(const EnvironmentImage& map, uint32_t cubeSize, uint32_t levels, PrefilteredEnvironment& out) {

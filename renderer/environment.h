@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -86,8 +87,17 @@ std::optional<EnvironmentSun> extractSun(const EnvironmentImage& map, Environmen
 
 // The irradiance cube of a map (E(n) / pi at each texel's direction), `size` texels a face.
 void prefilterIrradiance(const EnvironmentImage& map, uint32_t size, PrefilteredEnvironment& out);
+// One cube level (`size` texels a face, RGB floats, the faces as above) at direction n:
+// bilinear, across the faces' edges as a seamless cube sampler filters.
+glm::vec3 sampleCubeLevel(std::span<const float> faces, uint32_t size, glm::vec3 n);
 // E(n) / pi from the cube, bilinear within the face that holds n (as a sampler would).
 glm::vec3 sampleIrradiance(const PrefilteredEnvironment& env, glm::vec3 n);
+// The specular cube at one level of detail: what a trilinear read of the chain at `lod` gives
+// at the texel centres of level floor(lod), whose face size it sets in `size`; the level itself
+// at a whole lod or past the last. Where every pixel of a draw has the same roughness (the
+// skin's, a session parameter), the G-buffer reads it with one bilinear lookup instead of
+// filtering two levels per pixel (lavapipe filters in software: about 4 % of the G-buffer).
+std::vector<float> specularAtLod(const PrefilteredEnvironment& env, float lod, uint32_t& size);
 // The direction of a cube texel's centre, (s, t) in [-1, 1], t downwards (the Vulkan / OpenGL
 // cube map convention), and the inverse: the face and (s, t) of a direction.
 glm::vec3 cubeDirection(uint32_t face, float s, float t);

@@ -229,11 +229,16 @@ class FrameRecording {
     std::array<vkx::Image*, gpu::kMaxLights> maps{};
     for (size_t l = 0; l < maps.size(); ++l) maps[l] = &image(node.reads[l].ref);
     vkx::Image* diffuseB = node.side == 0 && step.writeDiffuseB ? &t_.compareB->diffuse : nullptr;
-    GBufferPass::EnvironmentImages env{&r_.noEnvironment, &r_.noEnvironment, &r_.splitSumTable, &r_.white};
+    GBufferPass::EnvironmentImages env{&r_.noEnvironment, &r_.noEnvironment, &r_.noEnvironment, &r_.splitSumTable,
+                                       &r_.white};
     if (environment_) {
       const SunMode sun = plan_.sides[node.side].params.environment.sun;
       const GpuEnvironment::Cubes& cubes = environment_->cubes(sun);
-      env = {&cubes.irradiance, &cubes.specular, &r_.splitSumTable, &environment_->referenceMap(sun)};
+      // The level of detail gbuffer_shading.glsl reads the skin's roughness at, in the same
+      // float arithmetic (skin.x times envRotation.z).
+      const float lod = ss.uniforms.skin.x * ss.uniforms.envRotation.z;
+      env = {&cubes.irradiance, &cubes.specular, &r_.specularAtLod(*options_.environment, sun, lod), &r_.splitSumTable,
+             &environment_->referenceMap(sun)};
     }
     r_.gbuffer.record(rec, side(node.side), r_.samplers(), drawsOf(node.side).draws, ss.uniforms, kBackgroundColor,
                       maps, env, options_.interactive, diffuseB);

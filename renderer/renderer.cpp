@@ -205,6 +205,29 @@ const GpuEnvironment* Renderer::Impl::gpuEnvironment(const std::shared_ptr<const
   return &it->second.gpu;
 }
 
+const vkx::Image& Renderer::Impl::specularAtLod(const Environment& environment, SunMode sun, float lod) {
+  constexpr size_t kKept = 4;
+  std::vector<EnvironmentEntry::AtLod>& kept = environments.at(&environment).specularAtLod;
+  const uint64_t use = ++specularAtLodUses;
+  for (EnvironmentEntry::AtLod& one : kept)
+    if (one.sun == sun && one.lod == lod) {
+      one.lastUse = use;
+      return one.image;
+    }
+  uint32_t size = 0;
+  const std::vector<float> faces = sss::specularAtLod(environment.prefiltered(sun), lod, size);
+  const std::span<const float> levels[] = {faces};
+  EnvironmentEntry::AtLod made{sun, lod,
+                               vkx::uploadFloatImage(ctx, uploadPool, size, size, true, levels,
+                                                     "environment_specular_at_lod"),
+                               use};
+  if (kept.size() < kKept) return kept.emplace_back(std::move(made)).image;
+  auto oldest = std::min_element(kept.begin(), kept.end(),
+                                 [](const auto& a, const auto& b) { return a.lastUse < b.lastUse; });
+  *oldest = std::move(made);
+  return oldest->image;
+}
+
 void Renderer::Impl::startOcclusionBake() {
   std::call_once(occlusionStarted, [this] {
     occlusionBake = std::async(std::launch::async, [head = std::move(occlusionHead)]() mutable {

@@ -50,9 +50,19 @@ struct Renderer::Impl {
   struct EnvironmentEntry {
     std::weak_ptr<const Environment> source;
     GpuEnvironment gpu;
+    // The specular cube at the level of detail the skin's roughness reads (specularAtLod), by
+    // sun mode: the last few asked for, since each step of a roughness slider asks for another.
+    struct AtLod {
+      SunMode sun;
+      float lod;
+      vkx::Image image;
+      uint64_t lastUse;
+    };
+    std::vector<AtLod> specularAtLod;
   };
   std::unordered_map<const Environment*, EnvironmentEntry> environments;
   uint64_t nextEnvironmentSerial = 1;
+  uint64_t specularAtLodUses = 0;
   vk::raii::Sampler linearClamp;
   vk::raii::Sampler nearestClamp;
   vk::raii::Sampler textureSampler;
@@ -111,6 +121,11 @@ struct Renderer::Impl {
   // The GPU copy of `environment` (made on first use), after dropping the copies nobody owns
   // any more; null for none.
   const GpuEnvironment* gpuEnvironment(const std::shared_ptr<const Environment>& environment);
+  // The specular cube of `environment` (already on the device) at level of detail `lod`, one
+  // level (environment.h: specularAtLod), made on first use. Four are kept an environment: a
+  // frame asks for at most two (an A/B comparison's sides), so the one replaced is never one the
+  // frame being recorded reads, and none is in flight between two renders.
+  const vkx::Image& specularAtLod(const Environment& environment, SunMode sun, float lod);
 
   // What the plan measures rectangles on: the model drawn, or the head's CPU copy.
   SceneShape sceneShape(const GpuModel* model) const {

@@ -28,7 +28,10 @@ layout(set = 0, binding = 10) uniform sampler2D metalRoughTex;
 layout(set = 0, binding = 11) uniform sampler2D occlusionTex;
 // The environment (ENVIRONMENT): irradiance over pi, the GGX-prefiltered radiance by roughness
 // (frame.envRotation.z levels), and the split-sum table (rg: F0's scale and bias, by n.v and
-// roughness). The sun's shadow map (light slot 3).
+// roughness). The sun's shadow map (light slot 3). A draw shaded with the skin's roughness, the
+// same at every pixel, gets the chain's one level at that roughness as envSpecular, made for it
+// and sampled without mipmaps (environment.h: specularAtLod): the read below is then bilinear,
+// not trilinear, for the same value at its texels.
 layout(set = 0, binding = 12) uniform samplerCube envIrradiance;
 layout(set = 0, binding = 13) uniform samplerCube envSpecular;
 layout(set = 0, binding = 14) uniform sampler2D envDfg;

@@ -191,7 +191,11 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
                             metalRough = sampled(samplers.texture, draw.metalRough ? *draw.metalRough : *draw.albedo),
                             occlusion = sampled(samplers.texture, draw.occlusion ? *draw.occlusion : *draw.albedo),
                             irradiance = sampled(samplers.linearClamp, *environment.irradiance),
-                            specular = sampled(samplers.environment, *environment.specular),
+                            // One bilinear read at the skin's roughness (its level made for it)
+                            // instead of two levels filtered per pixel.
+                            specular = draw.constants.surface.y >= 0.0f
+                                           ? sampled(samplers.environment, *environment.specular)
+                                           : sampled(samplers.linearClamp, *environment.specularAtSkin),
                             dfg = sampled(samplers.linearClamp, *environment.dfg),
                             map = sampled(samplers.texture, *environment.map);
     vk::WriteDescriptorSet writes[] = {vkx::uniformBufferWrite(0, ubo), vkx::sampledImageWrite(1, albedo),

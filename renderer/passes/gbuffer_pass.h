@@ -48,10 +48,13 @@ class GBufferPass {
     const vkx::Image* occlusion = nullptr;
   };
   // The environment's images the G-buffer samples (stand-ins when none lights the frame): the
-  // irradiance and specular cubes, and the split-sum table.
+  // irradiance and specular cubes, and the split-sum table. `specularAtSkin`: the specular cube
+  // at the level of detail of the frame's skin roughness, one level, read by every draw that
+  // shades with it (all but glTF materials with their own roughness, which read the chain).
   struct EnvironmentImages {
     const vkx::Image* irradiance;
     const vkx::Image* specular;
+    const vkx::Image* specularAtSkin;
     const vkx::Image* dfg;
     const vkx::Image* map;  // the equirectangular map, for the brute-force reference only
   };

@@ -189,6 +189,39 @@ TEST(Environment, PrefilteredCubeFindsABrightSpotInTheRightFace) {
   EXPECT_EQ(texel(1, 8, 8), 0.0f) << "-x face centre";
 }
 
+// What the G-buffer reads the skin's specular from (specularAtLod): at each texel centre of
+// level floor(lod), a trilinear read of the chain there, the finer level's texel and the
+// coarser level filtered at its direction (across the faces' edges as a cube sampler does).
+TEST(Environment, TheCubeAtOneLevelOfDetailIsATrilinearReadOfTheChain) {
+  EnvironmentImage map = uniformMap(256, 128, 0.5f);
+  for (uint32_t y = 40; y < 70; ++y)
+    for (uint32_t x = 100; x < 140; ++x) map.rgb[(size_t(y) * 256 + x) * 3 + 1] = 20.0f;  // green, near +x
+  PrefilteredEnvironment chain;
+  prefilterSpecular(map, 16, 4, chain);
+  uint32_t size = 0;
+  EXPECT_EQ(specularAtLod(chain, 1.0f, size), chain.cubeLevels[1]) << "a whole lod is its level";
+  EXPECT_EQ(size, 8u);
+  EXPECT_EQ(specularAtLod(chain, 9.0f, size), chain.cubeLevels[3]) << "past the last level";
+  EXPECT_EQ(size, 2u);
+  EXPECT_EQ(specularAtLod(chain, -1.0f, size), chain.cubeLevels[0]);
+  const std::vector<float> at = specularAtLod(chain, 1.25f, size);
+  ASSERT_EQ(size, 8u);
+  ASSERT_EQ(at.size(), chain.cubeLevels[1].size());
+  int differing = 0;
+  for (uint32_t face = 0; face < 6; ++face)
+    for (uint32_t y = 0; y < 8; ++y)
+      for (uint32_t x = 0; x < 8; ++x) {
+        const glm::vec3 d = cubeDirection(face, (float(x) + 0.5f) / 4.0f - 1.0f, (float(y) + 0.5f) / 4.0f - 1.0f);
+        const glm::vec3 fine = sampleCubeLevel(chain.cubeLevels[1], 8, d);
+        const glm::vec3 coarse = sampleCubeLevel(chain.cubeLevels[2], 4, d);
+        const glm::vec3 expected = fine + (coarse - fine) * 0.25f;
+        const float* got = &at[((size_t(face) * 8 + y) * 8 + x) * 3];
+        for (int c = 0; c < 3; ++c) ASSERT_NEAR(got[c], expected[c], 1e-4f * (1.0f + expected[c])) << face << " " << x << " " << y;
+        differing += std::abs(coarse.g - fine.g) > 0.01f;
+      }
+  EXPECT_GT(differing, 10) << "the two levels differ where the patch is, so the blend is seen";
+}
+
 TEST(Environment, SplitSumTableHoldsTheDirectionalAlbedo) {
   const auto table = dfgTable(32);
   ASSERT_EQ(table.size(), 32u * 32u * 2u);
