@@ -96,7 +96,7 @@ glm::vec3 sampleIrradiance(const PrefilteredEnvironment& env, glm::vec3 n);
 // at the texel centres of level floor(lod), whose face size it sets in `size`; the level itself
 // at a whole lod or past the last. Where every pixel of a draw has the same roughness (the
 // skin's, a session parameter), the G-buffer reads it with one bilinear lookup instead of
-// filtering two levels per pixel (lavapipe filters in software: about 4 % of the G-buffer).
+// filtering two levels per pixel (lavapipe filters in software: about 5 % of the G-buffer).
 std::vector<float> specularAtLod(const PrefilteredEnvironment& env, float lod, uint32_t& size);
 // The direction of a cube texel's centre, (s, t) in [-1, 1], t downwards (the Vulkan / OpenGL
 // cube map convention), and the inverse: the face and (s, t) of a direction.
