@@ -14,6 +14,10 @@
 
 namespace sss {
 namespace {
+// The direction through the centre of texel (x, y) of a cube face `size` texels wide.
+glm::vec3 texelCentreDirection(uint32_t face, float x, float y, uint32_t size) {
+  return cubeDirection(face, 2.0f * (x + 0.5f) / float(size) - 1.0f, 2.0f * (y + 0.5f) / float(size) - 1.0f);
+}
 
 constexpr double kPi = std::numbers::pi;
 constexpr glm::vec3 kLuma{0.2126f, 0.7152f, 0.0722f};
@@ -219,8 +223,7 @@ void prefilterLevel(const EquirectPyramid& pyramid, float roughness, uint32_t si
   for (uint32_t face = 0; face < 6; ++face)
     for (uint32_t y = 0; y < size; ++y)
       for (uint32_t x = 0; x < size; ++x) {
-        const glm::vec3 n = cubeDirection(face, 2.0f * (float(x) + 0.5f) / float(size) - 1.0f,
-                                          2.0f * (float(y) + 0.5f) / float(size) - 1.0f);
+        const glm::vec3 n = texelCentreDirection(face, float(x), float(y), size);
         const glm::mat3 frame = frameAround(n);
         glm::vec3 sum(0.0f);
         float weights = 0.0f;
@@ -245,8 +248,7 @@ void mirrorLevel(const EquirectPyramid& pyramid, uint32_t size, std::vector<floa
   for (uint32_t face = 0; face < 6; ++face)
     for (uint32_t y = 0; y < size; ++y)
       for (uint32_t x = 0; x < size; ++x) {
-        const glm::vec3 c = pyramid.sample(cubeDirection(face, 2.0f * (float(x) + 0.5f) / float(size) - 1.0f,
-                                                         2.0f * (float(y) + 0.5f) / float(size) - 1.0f),
+        const glm::vec3 c = pyramid.sample(texelCentreDirection(face, float(x), float(y), size),
                                            lod);
         float* p = &out[((size_t(face) * size + y) * size + x) * 3];
         p[0] = c.r, p[1] = c.g, p[2] = c.b;
@@ -396,8 +398,7 @@ void prefilterIrradiance(const EnvironmentImage& map, uint32_t size, Prefiltered
     for (uint32_t face = from; face < to; ++face)
       for (uint32_t y = 0; y < size; ++y)
         for (uint32_t x = 0; x < size; ++x) {
-          const glm::vec3 n = cubeDirection(face, 2.0f * (float(x) + 0.5f) / float(size) - 1.0f,
-                                            2.0f * (float(y) + 0.5f) / float(size) - 1.0f);
+          const glm::vec3 n = texelCentreDirection(face, float(x), float(y), size);
           float r = 0.0f, g = 0.0f, b = 0.0f;
           for (size_t i = 0; i < count; ++i) {
             const float c = std::max(0.0f, n.x * dx[i] + n.y * dy[i] + n.z * dz[i]);
@@ -424,8 +425,7 @@ glm::vec3 sampleCubeLevel(std::span<const float> faces, uint32_t size, glm::vec3
     uint32_t f = face;
     if (x < 0 || y < 0 || x >= int(size) || y >= int(size)) {
       float s2 = 0.0f, t2 = 0.0f;
-      f = cubeFaceOf(cubeDirection(face, 2.0f * (float(x) + 0.5f) / float(size) - 1.0f,
-                                   2.0f * (float(y) + 0.5f) / float(size) - 1.0f),
+      f = cubeFaceOf(texelCentreDirection(face, float(x), float(y), size),
                      s2, t2);
       x = int(std::floor((s2 * 0.5f + 0.5f) * float(size))), y = int(std::floor((t2 * 0.5f + 0.5f) * float(size)));
     }
@@ -453,8 +453,7 @@ std::vector<float> specularAtLod(const PrefilteredEnvironment& env, float lod, u
   for (uint32_t face = 0; face < 6; ++face)
     for (uint32_t y = 0; y < size; ++y)
       for (uint32_t x = 0; x < size; ++x) {
-        const glm::vec3 d = cubeDirection(face, 2.0f * (float(x) + 0.5f) / float(size) - 1.0f,
-                                          2.0f * (float(y) + 0.5f) / float(size) - 1.0f);
+        const glm::vec3 d = texelCentreDirection(face, float(x), float(y), size);
         const glm::vec3 coarse = sampleCubeLevel(next, nextSize, d);
         float* p = &out[((size_t(face) * size + y) * size + x) * 3];
         for (int c = 0; c < 3; ++c) p[c] += (coarse[c] - p[c]) * toNext;

@@ -193,7 +193,7 @@ void GBufferPass::record(FrameRecorder& rec, RenderTarget::Impl& t, const Sample
                             irradiance = sampled(samplers.linearClamp, *environment.irradiance),
                             // One bilinear read at the skin's roughness (its level made for it)
                             // instead of two levels filtered per pixel.
-                            specular = draw.constants.surface.y >= 0.0f
+                            specular = (variant.material & 1u) != 0  // its own roughness
                                            ? sampled(samplers.environment, *environment.specular)
                                            : sampled(samplers.linearClamp, *environment.specularAtSkin),
                             dfg = sampled(samplers.linearClamp, *environment.dfg),
