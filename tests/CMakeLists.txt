@@ -134,11 +134,11 @@ if(SSS_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/soak/CMakeLists.txt)
 endif()
 
 # cli/: the command-line tools as a user runs them, and the parser they share (cli/).
-add_executable(cli_tests cli/sss_render_cli_test.cpp cli/command_line_test.cpp)
+add_executable(cli_tests cli/sss_render_cli_test.cpp cli/sss_bench_cli_test.cpp cli/command_line_test.cpp)
 target_link_libraries(cli_tests PRIVATE sss_cli sss_proto sss_test_command sss_test_glb sss_test_hdr GTest::gtest_main nlohmann_json::nlohmann_json
                       PkgConfig::TURBOJPEG)
-target_compile_definitions(cli_tests PRIVATE SSS_RENDER_BIN="$<TARGET_FILE:sss-render>")
-add_dependencies(cli_tests sss-render)
+target_compile_definitions(cli_tests PRIVATE SSS_RENDER_BIN="$<TARGET_FILE:sss-render>" SSS_BENCH_BIN="$<TARGET_FILE:sss-bench>")
+add_dependencies(cli_tests sss-render sss-bench)
 sss_add_gtests(cli_tests cli 1500)
 
 # converge/: sss-converge (how far a frame is from the converged image) and its tests; no server needed.

@@ -4,7 +4,7 @@
 //   sss-bench [--width W] [--height H] [--frames N] [--quality Q] [--device D] [--assets DIR]
 //             [--json] [--set KEY=VALUE]... [--modes off,separable,six_gaussian] [--no-features]
 //             [--cold] [--cpu-passes] [--interactive] [--model FILE.glb] [--post-full-frame]
-//             [--environment FILE|ID]
+//             [--environment FILE|ID [--paired]]
 //
 // --model draws an uploaded-style glTF model instead of the built-in head (scene.* applies);
 // every run reports `coverage`, the fraction of the frame's pixels that show geometry, so two
@@ -12,7 +12,11 @@
 //
 // --environment lights every mode with an HDR map (a built-in's id or name, or an .hdr/.exr),
 // prepared before the timing starts as sssd prepares it; environment.* parameters come with
-// --set (e.g. --set environment.background=environment).
+// --set (e.g. --set environment.background=environment). --paired renders every frame a second
+// time without it, on a target of its own (so neither reuses the other's shadow maps), the two
+// in alternating order, and reports the median of the pairs' ratios: on a host whose speed
+// drifts from one second to the next, two runs one after the other differ by more than the
+// environment costs, while the two frames of a pair see the same host.
 //
 // --set changes the base parameters of every mode (e.g. --set camera.distance=1.2), so one
 // command measures a variant side by side with nothing else changed.
@@ -91,7 +95,7 @@ int main(int argc, char** argv) {
   uint32_t width = 1280, height = 720;
   long frames = 20, quality = 80;
   bool json = false, noFeatures = false, cold = false, cpuPasses = false, interactive = false,
-       postFullFrame = false;
+       postFullFrame = false, paired = false;
   std::string device, assets, modelFile, environmentArg;
   std::vector<std::string> sets;
   std::string modeList = "off,separable,six_gaussian";
@@ -121,9 +125,13 @@ int main(int argc, char** argv) {
   cli.flag("--interactive", interactive, "render interactive frames (the quality tier) instead of first stills");
   cli.text("--model", modelFile, "FILE", "measure this glTF model instead of the head");
   sss::tools::addEnvironment(cli, environmentArg);
+  cli.flag("--paired", paired,
+           "with --environment: render each frame without it too, alternately first, and report the ratio");
   cli.flag("--post-full-frame", postFullFrame,
            "run bloom and the composite over the whole frame, as before they were limited to the content");
   if (auto exitCode = cli.parseOrExit(argc, argv)) return *exitCode;
+  if (paired && (environmentArg.empty() || environmentArg == sss::kNoEnvironment))
+    return fail("--paired needs --environment FILE|ID (the frames it compares are with and without it)");
   const bool withFeatures = !noFeatures;
 
   nlohmann::json base = nlohmann::json::object();
@@ -171,6 +179,10 @@ int main(int argc, char** argv) {
     config.postFullFrame = postFullFrame;
     auto renderer = sss::Renderer::create(config);
     auto target = renderer->createTarget(width, height);
+    std::unique_ptr<sss::RenderTarget> baselineTarget;
+    if (paired) baselineTarget = renderer->createTarget(width, height);
+    sss::FrameOptions baselineOptions = options;
+    baselineOptions.environment = nullptr;
     nlohmann::json out = nlohmann::json::object();
     const std::pair<const char*, const char*> modes[] = {
         {"off", R"({"sss":{"enabled":false}})"},
@@ -180,7 +192,9 @@ int main(int argc, char** argv) {
       if (("," + modeList + ",").find("," + std::string(name) + ",") == std::string::npos) continue;
       sss::RenderParams params;
       if (auto err = paramsFor(patch, params)) return fail(*err);
-      std::vector<double> render, readback, encode, wall, cpu;
+      std::vector<double> render, readback, encode, wall, cpu, baseline, ratio;
+      sss::RenderParams baselineParams = params;
+      baselineParams.environment.id = sss::kNoEnvironment;
       std::map<std::string, std::vector<double>> passes, passCpu;
       std::vector<std::string> order;
       const double yaw0 = params.camera.yaw;
@@ -188,6 +202,11 @@ int main(int argc, char** argv) {
       for (long f = -2; f < frames; ++f) {  // two warm-up frames
         params.camera.yaw = yaw0 + 1e-3 * double(f + 3);
         if (cold) params.light.position[0] = light0 + 1e-4 * double(f + 3);
+        baselineParams.camera.yaw = params.camera.yaw;
+        baselineParams.light.position[0] = params.light.position[0];
+        // The pair's baseline: before the frame on even frames, after it on odd ones.
+        auto renderBaseline = [&] { return renderer->render(*baselineTarget, baselineParams, baselineOptions).gpuMs; };
+        double baselineMs = paired && f % 2 == 0 ? renderBaseline() : 0.0;
         auto t0 = std::chrono::steady_clock::now();
         double c0 = processCpuMs();
         sss::Frame frame = renderer->render(*target, params, options);
@@ -195,7 +214,12 @@ int main(int argc, char** argv) {
         auto t1 = std::chrono::steady_clock::now();
         auto jpeg = sss::encodeJpeg(frame.rgba, frame.width, frame.height, int(quality));
         auto t2 = std::chrono::steady_clock::now();
+        if (paired && f % 2 != 0) baselineMs = renderBaseline();
         if (f < 0) continue;
+        if (paired) {
+          baseline.push_back(baselineMs);
+          ratio.push_back(frame.gpuMs / baselineMs);
+        }
         render.push_back(frame.gpuMs);
         readback.push_back(frame.readbackMs);
         wall.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
@@ -218,11 +242,15 @@ int main(int argc, char** argv) {
                    {"render_cpu_ms", toJson(stats(cpu))},
                    {"passes", passJson}};
       if (cpuPasses) out[name]["passes_cpu_ms"] = passCpuJson;
+      if (paired) out[name]["paired"] = {{"baseline_render_ms", toJson(stats(baseline))}, {"ratio", toJson(stats(ratio))}};
       if (!json) {
         Stats r = stats(render), rb = stats(readback), e = stats(encode), w = stats(wall), c = stats(cpu);
         std::printf("%-13s render %7.1f ms (p95 %7.1f)  readback %5.1f (p95 %5.1f)  encode %5.1f (p95 %5.1f)  "
                     "frame wall %7.1f (p95 %7.1f)  render CPU %7.1f (p95 %7.1f)\n",
                     name, r.median, r.p95, rb.median, rb.p95, e.median, e.p95, w.median, w.p95, c.median, c.p95);
+        if (paired)
+          std::printf("    paired: without the environment %7.1f ms (p95 %7.1f); ratio %.3f (p95 %.3f)\n",
+                      stats(baseline).median, stats(baseline).p95, stats(ratio).median, stats(ratio).p95);
         for (const auto& n : order) {
           if (cpuPasses)
             std::printf("    %-14s %7.2f ms   CPU %7.2f ms (min %7.2f)\n", n.c_str(), stats(passes[n]).median,
