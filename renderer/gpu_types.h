@@ -8,11 +8,11 @@
 
 namespace sss::gpu {
 
-// Light slots: the rig's key, fill and rim (params.light, params.lights) in 0..2, and an
-// environment's sun in kSunLight. The first three get their shadow coordinates from the
-// vertex stage (gbuffer.vert), the sun computes them per pixel.
+// Light slots: the rig's key, fill and rim (params.light, params.lights) in 0..kRigLights - 1,
+// and an environment's sun in kSunLight. Each one's shadow coordinates come from the vertex
+// stage (shaders/gbuffer_vertex.glsl; the sun's in the pipelines lit by one).
 constexpr int kMaxLights = 4;
-constexpr int kVertexLights = 3;
+constexpr int kRigLights = 3;
 constexpr int kSunLight = 3;
 
 // shaders/frame_uniforms.glsl: Light.

@@ -73,7 +73,7 @@ std::vector<PointLight> rigLights(const RenderParams& p) {
   key.position = {keyPos.x, keyPos.y, keyPos.z};
   lights.push_back(key);
   for (const PointLight& extra : p.lights) lights.push_back(extra);
-  if (lights.size() > size_t(gpu::kVertexLights)) lights.resize(gpu::kVertexLights);
+  if (lights.size() > size_t(gpu::kRigLights)) lights.resize(gpu::kRigLights);
   return lights;
 }
 

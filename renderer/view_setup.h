@@ -51,7 +51,7 @@ struct ShadowProjection {
 ShadowProjection shadowProjection(glm::vec3 lightPosition, float casterRadius = kShadowCasterRadius);
 
 // The lights of the rig in order (key, then `lights`), with their world positions at `time`:
-// light slots 0..gpu::kVertexLights - 1.
+// light slots 0..gpu::kRigLights - 1.
 std::vector<PointLight> rigLights(const RenderParams& params);
 
 // Everything but the asset-dependent specular-map scale (maps.z), which the renderer sets.

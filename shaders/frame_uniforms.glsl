@@ -3,11 +3,11 @@
 #ifndef SSS_FRAME_UNIFORMS_GLSL
 #define SSS_FRAME_UNIFORMS_GLSL
 
-// Light slots (gpu_types.h): the rig's three in 0..2, whose shadow coordinates come from the
-// vertex stage (VERTEX_LIGHTS), and an environment's sun in 3.
+// Light slots (gpu_types.h): the rig's three in 0..RIG_LIGHTS - 1 and an environment's sun in
+// SUN_LIGHT. The vertex stage gives each one's shadow coordinates (gbuffer_vertex.glsl).
 const int MAX_LIGHTS = 4;
-const int SUN_LIGHT = 3;  // the environment's sun's slot (gpu::kSunLight)
-const int VERTEX_LIGHTS = 3;
+const int RIG_LIGHTS = 3;  // gpu::kRigLights
+const int SUN_LIGHT = 3;   // the environment's sun's slot (gpu::kSunLight)
 
 struct Light {
   vec4 position;        // xyz world; w > 0.5 when on: its specular factor (1, or pi for the sun)

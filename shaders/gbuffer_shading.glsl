@@ -1,14 +1,13 @@
-// G-buffer pass, fragment stage (included by gbuffer.frag, and by gbuffer_compare.frag with
-// SIDE_B_DIFFUSE for an A/B comparison). Deferred MRT: diffuse irradiance times albedo with
-// the linear view depth signed by the skin matte in its alpha, and specular, for up to three
-// point lights with PCF shadow maps plus a small ambient term, or an HDR environment
-// (image-based: its irradiance cube, its GGX-prefiltered cube with the split-sum table, and its
-// sun as a fourth, shadowed light). Diffuse and specular are kept
-// apart so that only diffuse light is scattered under the skin. On the head: tangent-space
-// normal map, specular map, and light transmitted through thin parts (Jimenez et al. 2010),
-// added to diffuse so that the SSS pass blurs it too. On uploaded glTF models (docs/models.md):
-// base colour x factor, normal map x scale, alpha mask; skin materials as the head, others GGX
-// with their roughness and metallic.
+// G-buffer pass, fragment stage (included by gbuffer.frag, by gbuffer_compare.frag with
+// SIDE_B_DIFFUSE for an A/B comparison, and by their _sun twins with SUN_VARYINGS). Deferred MRT:
+// diffuse irradiance times albedo with the linear view depth signed by the skin matte in its alpha,
+// and specular, for up to three point lights with PCF shadow maps plus a small ambient term, or an
+// HDR environment (image-based: its irradiance cube, its GGX-prefiltered cube with the split-sum
+// table, and its sun as a fourth, shadowed light). Diffuse and specular are kept apart so that only
+// diffuse light is scattered under the skin. On the head: tangent-space normal map, specular map,
+// and light transmitted through thin parts (Jimenez et al. 2010), added to diffuse so that the SSS
+// pass blurs it too. On uploaded glTF models (docs/models.md): base colour x factor, normal map x
+// scale, alpha mask; skin materials as the head, others GGX with their roughness and metallic.
 #include "frame_uniforms.glsl"
 #include "brdf.glsl"
 
@@ -77,9 +76,17 @@ vec3 inWorld = inWorldAndOcclusion.xyz;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec2 inUv;
 layout(location = 3) in float inViewDepth;
-layout(location = 4) in vec4 inLightClip[VERTEX_LIGHTS];
-layout(location = 7) in vec4 inLightClipN[VERTEX_LIGHTS];
+layout(location = 4) in vec4 inLightClip[RIG_LIGHTS];
+layout(location = 7) in vec4 inLightClipN[RIG_LIGHTS];
 layout(location = 10) in vec4 inTangent;  // a glTF file's TANGENT (object.textures.z), world space
+#ifdef SUN_VARYINGS
+// The sun's (gbuffer_vertex.glsl). The pipelines whose LIGHT3 is on are made of the _sun
+// stages (gbuffer_pass.cpp), so the other ones never reach lightClip(SUN_LIGHT) below.
+layout(location = 11) in vec4 inSunClip;
+layout(location = 12) in vec4 inSunClipN;
+#else
+const vec4 inSunClip = vec4(0.0, 0.0, 0.0, 1.0), inSunClipN = vec4(0.0);
+#endif
 
 // rgb diffuse; a: view-space distance along -Z signed by the matte (> 0 skin, < 0 other
 // geometry, 0 background). One target instead of three: every SSS tap fetches colour and depth
@@ -94,12 +101,14 @@ layout(location = 1) out vec4 outSpecular;
 layout(location = 2) out vec4 outDiffuseB;
 #endif
 
+// Light i's clip-space position of this point and of its normal direction (w = 0), from the
+// vertex stage.
+vec4 vertexLightClip(int i) { return i == SUN_LIGHT ? inSunClip : inLightClip[min(i, RIG_LIGHTS - 1)]; }
+vec4 vertexLightClipN(int i) { return i == SUN_LIGHT ? inSunClipN : inLightClipN[min(i, RIG_LIGHTS - 1)]; }
 // Light i's clip-space position of this point moved `offset` metres along the (geometric)
-// normal: both are interpolated from the vertex stage for the rig's lights; normalScale =
-// +-1 / |inNormal|. The sun's (slot 3) is computed here: it is on only under an environment.
+// normal; normalScale = +-1 / |inNormal|.
 vec4 lightClip(int i, float offset, float normalScale) {
-  if (i >= VERTEX_LIGHTS) return frame.lights[i].shadowViewProj * vec4(inWorld + inNormal * (offset * normalScale), 1.0);
-  return inLightClip[i] + (offset * normalScale) * inLightClipN[i];
+  return vertexLightClip(i) + (offset * normalScale) * vertexLightClipN(i);
 }
 vec3 shadowCoordOf(vec4 clip) {
   vec3 ndc = clip.xyz / clip.w;
@@ -191,7 +200,7 @@ vec3 sunShadowAndPath(sampler2D depthMap, float normalScale, vec3 geomN, vec3 L)
   float visibility = c.z >= 1.0 ? 1.0 : bilinearWeigh(vec4(lessThanEqual(vec4(c.z), d)), uv, texel);
   // The view depth 1 mm inside, where transmissionPath measures: w is linear in the offset.
   float inward = (frame.lights[i].shadow.w + 0.001) * normalScale;
-  float here = clip.w - inward * (frame.lights[i].shadowViewProj * vec4(inNormal, 0.0)).w;
+  float here = clip.w - inward * vertexLightClipN(i).w;
   return vec3(visibility, pathThrough(i, d, here, geomN, L));
 }
 vec3 transmitted(vec2 path, float mmPerMetre) {

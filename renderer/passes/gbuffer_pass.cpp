@@ -63,17 +63,22 @@ vk::raii::Pipeline makeMaskDepthPipeline(const vk::raii::Device& device, const v
 
 // `interactive`: the quality tier of frames shown while the view moves (gbuffer.frag's
 // INTERACTIVE), cheaper shadow filtering; the still that follows restores the full one.
-// `sideB`: gbuffer_compare.frag, a third target with a comparison's side-B diffuse.
+// `sideB`: gbuffer_compare.frag, a third target with a comparison's side-B diffuse. A sun
+// (light slot gpu::kSunLight on): the _sun stages, whose vertex stage gives its clip
+// coordinates too; the others go without them, which would cost them interpolation.
 vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout,
                                 const GBufferVariant& v) {
   vkx::SpecConstants vertex, fragment;
   vertex.add(int32_t(0));
   // In gbuffer_shading.glsl's constant_id order.
   fragment.add(int32_t(v.interactive ? 1 : 0)).add(int32_t(v.skinBrdf));
-  for (int i = 0; i < gpu::kVertexLights; ++i) fragment.add(int32_t(v.lights[size_t(i)]));
+  for (int i = 0; i < gpu::kRigLights; ++i) fragment.add(int32_t(v.lights[size_t(i)]));
   fragment.add(int32_t(v.transmit ? 1 : 0)).add(int32_t(v.material));
   fragment.add(int32_t(v.lights[gpu::kSunLight])).add(int32_t(v.environment));
-  return meshInput(vkx::PipelineBuilder(device, "gbuffer.vert", v.sideB ? "gbuffer_compare.frag" : "gbuffer.frag"))
+  const bool sun = v.lights[gpu::kSunLight] != 0;
+  const char* fragmentStage = v.sideB ? (sun ? "gbuffer_compare_sun.frag" : "gbuffer_compare.frag")
+                                      : (sun ? "gbuffer_sun.frag" : "gbuffer.frag");
+  return meshInput(vkx::PipelineBuilder(device, sun ? "gbuffer_sun.vert" : "gbuffer.vert", fragmentStage))
       .vertexSpec(vertex)
       .fragmentSpec(fragment)
       .colorFormats(v.sideB ? std::vector<vk::Format>{fmt::kHdr, fmt::kHdr, fmt::kHdr} : std::vector<vk::Format>{fmt::kHdr, fmt::kHdr})

@@ -18,7 +18,7 @@ struct Vertex {
   // occlusion; 1 until baked.
   float occlusion = 1.0f;
 };
-static_assert(sizeof(Vertex) == 52, "Vertex layout is shared with shaders/gbuffer.vert");
+static_assert(sizeof(Vertex) == 52, "Vertex layout is shared with shaders/gbuffer_vertex.glsl");
 
 struct MeshData {
   std::vector<Vertex> vertices;

@@ -1,0 +1,6 @@
+#version 450
+// G-buffer pass, vertex stage, for the pipelines lit by an environment's sun: the sun's clip
+// coordinates too (gbuffer_vertex.glsl).
+#extension GL_GOOGLE_include_directive : require
+#define SUN_VARYINGS
+#include "gbuffer_vertex.glsl"
