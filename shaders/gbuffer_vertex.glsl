@@ -32,9 +32,10 @@ layout(location = 12) out vec4 outSunClipN;
 #endif
 
 void main() {
-  // `precise`: the depth pre-pass (this shader without a fragment stage) and the shading pass
-  // must compute bit-identical positions for the EQUAL depth test; no contraction into FMAs
-  // that one compilation might do and the other not. (`invariant gl_Position` would say the
+  // `precise`: the depth pre-pass (gbuffer.vert without a fragment stage) and the shading pass
+  // (gbuffer.vert, or gbuffer_sun.vert: the same expressions) must compute bit-identical
+  // positions for the EQUAL depth test; no contraction into FMAs that one compilation might do
+  // and the other not. (`invariant gl_Position` would say the
   // same, but Mesa 22's SPIR-V front end warns about it on the gl_PerVertex member.)
   precise vec4 world = object.model * vec4(inPosition, 1.0);
   precise vec4 viewPos = frame.view * world;
