@@ -193,8 +193,6 @@ int main(int argc, char** argv) {
       sss::RenderParams params;
       if (auto err = paramsFor(patch, params)) return fail(*err);
       std::vector<double> render, readback, encode, wall, cpu, baseline, ratio;
-      sss::RenderParams baselineParams = params;
-      baselineParams.environment.id = sss::kNoEnvironment;
       std::map<std::string, std::vector<double>> passes, passCpu;
       std::vector<std::string> order;
       const double yaw0 = params.camera.yaw;
@@ -202,10 +200,13 @@ int main(int argc, char** argv) {
       for (long f = -2; f < frames; ++f) {  // two warm-up frames
         params.camera.yaw = yaw0 + 1e-3 * double(f + 3);
         if (cold) params.light.position[0] = light0 + 1e-4 * double(f + 3);
-        baselineParams.camera.yaw = params.camera.yaw;
-        baselineParams.light.position[0] = params.light.position[0];
-        // The pair's baseline: before the frame on even frames, after it on odd ones.
-        auto renderBaseline = [&] { return renderer->render(*baselineTarget, baselineParams, baselineOptions).gpuMs; };
+        // The pair's baseline, the same frame without the environment: before the frame on even
+        // frames, after it on odd ones.
+        auto renderBaseline = [&] {
+          sss::RenderParams without = params;
+          without.environment.id = sss::kNoEnvironment;
+          return renderer->render(*baselineTarget, without, baselineOptions).gpuMs;
+        };
         double baselineMs = paired && f % 2 == 0 ? renderBaseline() : 0.0;
         auto t0 = std::chrono::steady_clock::now();
         double c0 = processCpuMs();
