@@ -1,6 +1,5 @@
 // The sss-bench command as the figures in the docs are taken with it: the paired comparison of
 // frames with and without an environment.
-#include <cmath>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -24,7 +23,8 @@ TEST(SssBenchCli, PairedNeedsAnEnvironmentToCompareWith) {
 }
 
 TEST(SssBenchCli, PairedReportsEachFramesRatioToTheSameFrameWithoutTheEnvironment) {
-  const std::string common = "--width 160 --height 90 --frames 2 --modes separable --no-features --json --environment venice_sunset";
+  // One measured frame: one pair, whose ratio is exactly the frame's time over its baseline's.
+  const std::string common = "--width 160 --height 90 --frames 1 --modes separable --no-features --json --environment venice_sunset";
   CommandResult plain = runBench(common);
   ASSERT_EQ(plain.exitCode, 0) << plain.out;
   EXPECT_FALSE(nlohmann::json::parse(plain.out)["separable"].contains("paired")) << "only asked for";
@@ -35,10 +35,8 @@ TEST(SssBenchCli, PairedReportsEachFramesRatioToTheSameFrameWithoutTheEnvironmen
   const double frame = j["render_ms"]["median"], baseline = j["paired"]["baseline_render_ms"]["median"];
   const double ratio = j["paired"]["ratio"]["median"];
   EXPECT_GT(baseline, 0.0);
-  // The median of two pairs' ratios lies between the pairs' ratios, so within the spread of
-  // the two frames' times around the ratio of their medians.
   ASSERT_GT(ratio, 0.0);
-  EXPECT_LT(std::abs(ratio - frame / baseline), 0.5 * frame / baseline) << paired.out;
+  EXPECT_NEAR(ratio, frame / baseline, 1e-9 * ratio) << paired.out;
 }
 
 }  // namespace
