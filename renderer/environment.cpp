@@ -440,6 +440,20 @@ glm::vec3 sampleIrradiance(const PrefilteredEnvironment& env, glm::vec3 n) {
   return sampleCubeLevel(env.irradiance, env.irradianceSize, n);
 }
 
+glm::vec3 irradianceAtMappedNormal(const PrefilteredEnvironment& env, glm::vec3 g, glm::vec3 n) {
+  const glm::vec3 t1 =
+      glm::normalize(glm::cross(std::abs(g.y) < 0.9f ? glm::vec3(0.0f, 1.0f, 0.0f) : glm::vec3(1.0f, 0.0f, 0.0f), g));
+  const glm::vec3 t2 = glm::cross(g, t1);
+  const float tilt = 0.25f, across = std::sin(tilt), along = std::cos(tilt);
+  const glm::vec3 luminance(0.2126f, 0.7152f, 0.0722f);
+  const glm::vec3 e0 = sampleIrradiance(env, g);
+  const float l0 = std::max(glm::dot(e0, luminance), 1e-6f);
+  const float l1 = glm::dot(sampleIrradiance(env, along * g + across * t1), luminance);
+  const float l2 = glm::dot(sampleIrradiance(env, along * g + across * t2), luminance);
+  const glm::vec3 slope = ((l1 - l0) * t1 + (l2 - l0) * t2) / (across * l0);
+  return e0 * std::max(1.0f + glm::dot(slope, n - g), 0.0f);
+}
+
 std::vector<float> specularAtLod(const PrefilteredEnvironment& env, float lod, uint32_t& size) {
   const size_t last = env.cubeLevels.size() - 1;
   const float clamped = std::clamp(lod, 0.0f, float(last));

@@ -92,6 +92,11 @@ void prefilterIrradiance(const EnvironmentImage& map, uint32_t size, Prefiltered
 glm::vec3 sampleCubeLevel(std::span<const float> faces, uint32_t size, glm::vec3 n);
 // E(n) / pi from the cube, bilinear within the face that holds n (as a sampler would).
 glm::vec3 sampleIrradiance(const PrefilteredEnvironment& env, glm::vec3 n);
+// E(n) / pi at a normal map's normal n on skin whose geometric normal is g (both of unit
+// length), as the G-buffer gives it: the cube at g, read per vertex, scaled by its luminance's
+// slope over the tilt n - g, found by forward differences a quarter radian along two directions
+// across g (gbuffer_vertex.glsl).
+glm::vec3 irradianceAtMappedNormal(const PrefilteredEnvironment& env, glm::vec3 g, glm::vec3 n);
 // The specular cube at one level of detail: what a trilinear read of the chain at `lod` gives
 // at the texel centres of level floor(lod), whose face size it sets in `size`; the level itself
 // at a whole lod or past the last. Where every pixel of a draw has the same roughness (the

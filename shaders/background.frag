@@ -17,8 +17,7 @@ const float PI = 3.14159265358979;
 void main() {
   vec4 far = frame.invViewProj * vec4(inUv * 2.0 - 1.0, 1.0, 1.0);
   vec3 d = normalize(far.xyz / far.w - frame.cameraPos.xyz);
-  float c = frame.envRotation.x, s = frame.envRotation.y;
-  d = vec3(c * d.x - s * d.z, d.y, s * d.x + c * d.z);  // into the map's frame (about +y by -rotation)
+  d = toEnvironment(d);
   vec3 radiance;
   if (frame.envSettings.z > 1.5) {
     radiance = textureLod(envSpecular, d, frame.envSettings.w).rgb;

@@ -32,6 +32,12 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
   vec4 envSettings;   // x on, y occlusion, z background (0 solid, 1 map, 2 blurred), w the blurred level
 } frame;
 
+// A direction of the world in the environment map's frame (about +y by -rotation).
+vec3 toEnvironment(vec3 d) {
+  float c = frame.envRotation.x, s = frame.envRotation.y;
+  return vec3(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
+}
+
 layout(push_constant, std140) uniform ObjectConstants {
   mat4 model;
   vec4 color;     // rgb albedo multiplier

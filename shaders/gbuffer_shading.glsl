@@ -1,11 +1,12 @@
 // G-buffer pass, fragment stage (included by gbuffer.frag, by gbuffer_compare.frag with
-// SIDE_B_DIFFUSE for an A/B comparison, and by their _sun twins with SUN_VARYINGS). Deferred MRT:
-// diffuse irradiance times albedo with the linear view depth signed by the skin matte in its alpha,
-// and specular, for up to three point lights with PCF shadow maps plus a small ambient term, or an
-// HDR environment (image-based: its irradiance cube, its GGX-prefiltered cube with the split-sum
-// table, and its sun as a fourth, shadowed light). Diffuse and specular are kept apart so that only
-// diffuse light is scattered under the skin. On the head: tangent-space normal map, specular map,
-// and light transmitted through thin parts (Jimenez et al. 2010), added to diffuse so that the SSS
+// SIDE_B_DIFFUSE for an A/B comparison, by their _environment twins with ENVIRONMENT_VARYINGS,
+// and by their _sun twins with SUN_VARYINGS too). Deferred MRT: diffuse irradiance times albedo
+// with the linear view depth signed by the skin matte in its alpha, and specular, for up to three
+// point lights with PCF shadow maps plus a small ambient term, or an HDR environment
+// (image-based: its irradiance cube, its GGX-prefiltered cube with the split-sum table, and its
+// sun as a fourth, shadowed light). Diffuse and specular are kept apart so that only diffuse
+// light is scattered under the skin. On the head: tangent-space normal map, specular map, and
+// light transmitted through thin parts (Jimenez et al. 2010), added to diffuse so that the SSS
 // pass blurs it too. On uploaded glTF models (docs/models.md): base colour x factor, normal map x
 // scale, alpha mask; skin materials as the head, others GGX with their roughness and metallic.
 #include "frame_uniforms.glsl"
@@ -86,6 +87,12 @@ layout(location = 11) in vec4 inSunClip;
 layout(location = 12) in vec4 inSunClipN;
 #else
 const vec4 inSunClip = vec4(0.0, 0.0, 0.0, 1.0), inSunClipN = vec4(0.0);
+#endif
+#ifdef ENVIRONMENT_VARYINGS
+// The environment's irradiance at the vertex normal and its luminance's slope across it
+// (gbuffer_vertex.glsl): environmentIrradiance below.
+layout(location = 13) in vec3 inIrradiance;
+layout(location = 14) in vec3 inIrradianceSlope;
 #endif
 
 // rgb diffuse; a: view-space distance along -Z signed by the matte (> 0 skin, < 0 other
@@ -265,12 +272,6 @@ void shadeLight(int i, sampler2DShadow compareMap, sampler2D depthMap, bool skin
   specular += light * (spec * visibility * frame.lights[i].position.w);
 }
 
-// A direction of the world in the environment map's frame (about +y by -rotation).
-vec3 toEnvironment(vec3 d) {
-  float c = frame.envRotation.x, s = frame.envRotation.y;
-  return vec3(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
-}
-
 // The environment's light on this surface: diffuse from the irradiance cube, specular by the
 // split sum (Karis 2013) with a multiple-scattering energy compensation, 1 + f0 (1 / (A + B) - 1)
 // (Turquin 2019, as Filament does: single-scatter GGX loses energy as roughness grows), each
@@ -324,7 +325,21 @@ void referenceEnvironment(vec3 N, vec3 V, vec3 albedo, float roughness, float f0
   specular += reflected * (intensity * compensation / float(kReferenceSamples));
 }
 
-void shadeEnvironment(vec3 N, vec3 V, vec3 albedo, float roughness, float f0, float occlusion, inout vec3 diffuse,
+// E(N) / pi at the shading normal N. On skin, in the environment's stages: the irradiance at the
+// vertex normal, read by the vertex stage, changed by its slope over the normal map's tilt
+// N - geomN (first order: within a few percent of the cube at N for tilts up to 15 degrees,
+// environment_test.cpp); the skin's SSS blurs its diffuse anyway. The cube read per pixel cost
+// about 3 % of a frame under an environment (docs/environment.md). Back faces (inside the
+// scan's open neck) take their front's light, as they take its baked occlusion. Other
+// materials keep the read at N: they have no blur to hide a coarse mesh's interpolation.
+vec3 environmentIrradiance(vec3 N, vec3 geomN) {
+#ifdef ENVIRONMENT_VARYINGS
+  if (kSkin) return inIrradiance * max(1.0 + dot(inIrradianceSlope, N - geomN), 0.0);
+#endif
+  return texture(envIrradiance, toEnvironment(N)).rgb;
+}
+
+void shadeEnvironment(vec3 N, vec3 geomN, vec3 V, vec3 albedo, float roughness, float f0, float occlusion, inout vec3 diffuse,
                       inout vec3 specular) {
   if (ENVIRONMENT == 2) {
     referenceEnvironment(N, V, albedo, roughness, f0, diffuse, specular);
@@ -332,7 +347,7 @@ void shadeEnvironment(vec3 N, vec3 V, vec3 albedo, float roughness, float f0, fl
   }
   float intensity = frame.envRotation.w;
   float ao = frame.envSettings.y > 0.5 ? occlusion : 1.0;
-  diffuse += albedo * texture(envIrradiance, toEnvironment(N)).rgb * (intensity * ao);
+  diffuse += albedo * environmentIrradiance(N, geomN) * (intensity * ao);
   float nDotV = max(dot(N, V), 1e-4);
   // The lobe's dominant direction leans from the mirror direction towards the normal as the
   // surface roughens (Lagarde and de Rousiers 2014; Filament's lerp by alpha): the prefilter
@@ -407,7 +422,7 @@ void main() {
   if (ENVIRONMENT != 0) {
     float roughness = kOwnBrdf ? ownRoughness : frame.skin.x;
     float f0 = kOwnBrdf ? mix(0.04, 1.0, metallic) : frame.skin.z;
-    shadeEnvironment(N, V, albedo, roughness, f0, environmentOcclusion, diffuse, specular);
+    shadeEnvironment(N, geomN, V, albedo, roughness, f0, environmentOcclusion, diffuse, specular);
   }
   vec3 diffuseB = diffuse;
   shadeLight(0, shadowCompare0, shadowDepth0, skin, N, geomN, normalScale, V, albedo, ownRoughness, metallic, diffuse, diffuseB, specular);

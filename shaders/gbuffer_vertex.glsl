@@ -1,7 +1,8 @@
-// G-buffer pass, vertex stage (gbuffer.vert, and gbuffer_sun.vert with SUN_VARYINGS): world
-// position, normal, linear view depth, and each light's clip coordinates of the point and its
-// normal (for shadows and thickness). (The normal map's tangent frame is built per pixel in
-// gbuffer_shading.glsl; see cotangentFrame.)
+// G-buffer pass, vertex stage (gbuffer.vert; gbuffer_environment.vert with ENVIRONMENT_VARYINGS,
+// gbuffer_sun.vert with SUN_VARYINGS too): world position, normal, linear view depth, and each
+// light's clip coordinates of the point and its normal (for shadows and thickness); under an
+// environment, its irradiance at the vertex normal. (The normal map's tangent frame is built per
+// pixel in gbuffer_shading.glsl; see cotangentFrame.)
 #include "frame_uniforms.glsl"
 
 // 1 for the depth pre-pass, which has no fragment stage: only gl_Position is needed.
@@ -30,6 +31,15 @@ layout(location = 10) out vec4 outTangent;
 layout(location = 11) out vec4 outSunClip;
 layout(location = 12) out vec4 outSunClipN;
 #endif
+#ifdef ENVIRONMENT_VARYINGS
+// The environment's irradiance (E / pi) at the vertex normal, and the slope of its luminance,
+// relative to itself, as the normal tilts (world space, across the normal): the fragment stage
+// follows the normal map's tilt from these to first order (gbuffer_shading.glsl,
+// environmentIrradiance; environment.h, irradianceAtMappedNormal).
+layout(set = 0, binding = 12) uniform samplerCube envIrradiance;
+layout(location = 13) out vec3 outIrradiance;
+layout(location = 14) out vec3 outIrradianceSlope;
+#endif
 
 void main() {
   // `precise`: the depth pre-pass (gbuffer.vert without a fragment stage) and the shading pass
@@ -56,5 +66,19 @@ void main() {
 #ifdef SUN_VARYINGS
   outSunClip = frame.lights[SUN_LIGHT].shadowViewProj * world;
   outSunClipN = frame.lights[SUN_LIGHT].shadowViewProj * vec4(outNormal, 0.0);
+#endif
+#ifdef ENVIRONMENT_VARYINGS
+  // Forward differences over a quarter radian (14 degrees, a normal map's typical tilt) along
+  // two directions across the normal.
+  vec3 n = normalize(outNormal);
+  vec3 t1 = normalize(cross(abs(n.y) < 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0), n));
+  vec3 t2 = cross(n, t1);
+  const float tilt = 0.25, across = sin(tilt), along = cos(tilt);
+  const vec3 luminance = vec3(0.2126, 0.7152, 0.0722);
+  outIrradiance = textureLod(envIrradiance, toEnvironment(n), 0.0).rgb;
+  float l0 = max(dot(outIrradiance, luminance), 1e-6);
+  float l1 = dot(textureLod(envIrradiance, toEnvironment(along * n + across * t1), 0.0).rgb, luminance);
+  float l2 = dot(textureLod(envIrradiance, toEnvironment(along * n + across * t2), 0.0).rgb, luminance);
+  outIrradianceSlope = ((l1 - l0) * t1 + (l2 - l0) * t2) / (across * l0);
 #endif
 }

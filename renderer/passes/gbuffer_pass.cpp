@@ -63,9 +63,11 @@ vk::raii::Pipeline makeMaskDepthPipeline(const vk::raii::Device& device, const v
 
 // `interactive`: the quality tier of frames shown while the view moves (gbuffer.frag's
 // INTERACTIVE), cheaper shadow filtering; the still that follows restores the full one.
-// `sideB`: gbuffer_compare.frag, a third target with a comparison's side-B diffuse. A sun
-// (light slot gpu::kSunLight on): the _sun stages, whose vertex stage gives its clip
-// coordinates too; the others go without them, which would cost them interpolation.
+// `sideB`: gbuffer_compare.frag, a third target with a comparison's side-B diffuse. An
+// environment: the _environment stages, whose vertex stage reads its irradiance at the vertex
+// normal; with its sun (light slot gpu::kSunLight on), the _sun stages, whose vertex stage gives
+// the sun's clip coordinates too. Each pipeline goes without the varyings it does not read,
+// which would cost it interpolation.
 vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout,
                                 const GBufferVariant& v) {
   vkx::SpecConstants vertex, fragment;
@@ -75,10 +77,9 @@ vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::
   for (int i = 0; i < gpu::kRigLights; ++i) fragment.add(int32_t(v.lights[size_t(i)]));
   fragment.add(int32_t(v.transmit ? 1 : 0)).add(int32_t(v.material));
   fragment.add(int32_t(v.lights[gpu::kSunLight])).add(int32_t(v.environment));
-  const bool sun = v.lights[gpu::kSunLight] != 0;
-  const char* fragmentStage = v.sideB ? (sun ? "gbuffer_compare_sun.frag" : "gbuffer_compare.frag")
-                                      : (sun ? "gbuffer_sun.frag" : "gbuffer.frag");
-  return meshInput(vkx::PipelineBuilder(device, sun ? "gbuffer_sun.vert" : "gbuffer.vert", fragmentStage))
+  const std::string stages = v.lights[gpu::kSunLight] != 0 ? "_sun" : v.environment != 0 ? "_environment" : "";
+  const std::string fragmentStage = (v.sideB ? "gbuffer_compare" : "gbuffer") + stages + ".frag";
+  return meshInput(vkx::PipelineBuilder(device, "gbuffer" + stages + ".vert", fragmentStage))
       .vertexSpec(vertex)
       .fragmentSpec(fragment)
       .colorFormats(v.sideB ? std::vector<vk::Format>{fmt::kHdr, fmt::kHdr, fmt::kHdr} : std::vector<vk::Format>{fmt::kHdr, fmt::kHdr})

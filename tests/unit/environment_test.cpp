@@ -142,6 +142,49 @@ TEST(Environment, IrradianceMatchesNumericalIntegrationOnTheSharedMaps) {
   }
 }
 
+// What the G-buffer gives skin at a normal map's normal n (the cube at the geometric normal g,
+// read per vertex, and its slope over the tilt n - g) against the cosine integral at n, for
+// normals tilted 7.5 and 15 degrees from each test normal four ways, with the sun taken out, on
+// the shared maps; against the cube at g alone, which leaves the tilt out.
+TEST(Environment, IrradianceAtAMappedNormalFollowsItsTilt) {
+  for (const char* file : {"studio_small_03_1k.hdr", "venice_sunset_1k.hdr", "potsdamer_platz_1k.hdr"}) {
+    SCOPED_TRACE(file);
+    EnvironmentImage withoutSun;
+    extractSun(sharedMap(file), &withoutSun);
+    PrefilteredEnvironment env;
+    prefilterIrradiance(withoutSun, 32, env);
+    const PixelTable table(withoutSun);
+    float mean = 0.0f;
+    for (glm::vec3 n : testNormals()) mean += integratedIrradiance(table, n).g;
+    mean /= float(testNormals().size());
+    float worst = 0.0f, worstUntilted = 0.0f;
+    double squares = 0.0, squaresUntilted = 0.0;
+    int count = 0;
+    for (glm::vec3 g : testNormals()) {
+      const glm::vec3 t = glm::normalize(glm::cross(std::abs(g.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0), g));
+      const glm::vec3 b = glm::cross(g, t);
+      for (float degrees : {7.5f, 15.0f})
+        for (int k = 0; k < 4; ++k) {
+          const float a = glm::radians(degrees), phi = float(k) * kPi / 2.0f;
+          const glm::vec3 n = glm::normalize(g * std::cos(a) + (t * std::cos(phi) + b * std::sin(phi)) * std::sin(a));
+          const glm::vec3 exact = integratedIrradiance(table, n);
+          const glm::vec3 mapped = irradianceAtMappedNormal(env, g, n), untilted = sampleIrradiance(env, g);
+          for (int c = 0; c < 3; ++c) {
+            const float error = std::abs(mapped[c] - exact[c]) / mean, errorUntilted = std::abs(untilted[c] - exact[c]) / mean;
+            worst = std::max(worst, error), worstUntilted = std::max(worstUntilted, errorUntilted);
+            squares += double(error) * error, squaresUntilted += double(errorUntilted) * errorUntilted, ++count;
+          }
+        }
+    }
+    const double rms = std::sqrt(squares / count), rmsUntilted = std::sqrt(squaresUntilted / count);
+    std::printf("%s: irradiance at a mapped normal off by %.2f %% of the mean (rms; worst %.2f %%), the geometric "
+                "normal's alone by %.2f %% (worst %.2f %%)\n",
+                file, 100.0 * rms, 100.0 * worst, 100.0 * rmsUntilted, 100.0 * worstUntilted);
+    EXPECT_LT(rms, 0.5 * rmsUntilted);
+    EXPECT_LT(worst, worstUntilted);
+  }
+}
+
 TEST(Environment, TheSunOfTheSunsetIsFoundNearTheHorizonAndPowerIsConserved) {
   const EnvironmentImage map = sharedMap("venice_sunset_1k.hdr");
   EnvironmentImage removed;
