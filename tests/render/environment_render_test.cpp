@@ -260,7 +260,7 @@ TEST_F(EnvironmentRenderTest, OcclusionDarkensTheCreasesAndNotTheForehead) {
 // same map (RendererConfig::environmentReference: 4096 samples of each integral per pixel, no
 // occlusion), on a glossy sphere and on the head, for the three shared maps: at least 35 dB
 // over the pixels with geometry, after tone mapping. The sun goes out as a light in both. The
-// weakest case is the head under the studio's soft boxes (36.7 dB; 34.6 before the prefiltered
+// weakest case is the head under the studio's soft boxes (36.5 dB; 34.6 before the prefiltered
 // cube was read along the lobe's dominant direction instead of the mirror direction).
 class EnvironmentReferenceTest : public RenderTest {
  public:
