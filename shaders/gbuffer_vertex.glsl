@@ -7,6 +7,9 @@
 
 // 1 for the depth pre-pass, which has no fragment stage: only gl_Position is needed.
 layout(constant_id = 0) const int DEPTH_ONLY = 0;
+// 1 for a skin material's draw (gbuffer_shading.glsl's MATERIAL bit 16), the one draw whose
+// fragment stage reads the environment's irradiance from here (ENVIRONMENT_VARYINGS).
+layout(constant_id = 1) const int SKIN = 0;
 
 layout(location = 0) in vec3 inPosition;
 layout(location = 1) in vec3 inNormal;
@@ -68,6 +71,9 @@ void main() {
   outSunClipN = frame.lights[SUN_LIGHT].shadowViewProj * vec4(outNormal, 0.0);
 #endif
 #ifdef ENVIRONMENT_VARYINGS
+  outIrradiance = vec3(0.0);
+  outIrradianceSlope = vec3(0.0);
+  if (SKIN == 0) return;  // other materials read the cube per pixel
   // Forward differences over a quarter radian (14 degrees, a normal map's typical tilt) along
   // two directions across the normal.
   vec3 n = normalize(outNormal);

@@ -71,7 +71,7 @@ vk::raii::Pipeline makeMaskDepthPipeline(const vk::raii::Device& device, const v
 vk::raii::Pipeline makePipeline(const vk::raii::Device& device, const vk::raii::PipelineLayout& layout,
                                 const GBufferVariant& v) {
   vkx::SpecConstants vertex, fragment;
-  vertex.add(int32_t(0));
+  vertex.add(int32_t(0)).add(int32_t((v.material & 16u) != 0 ? 1 : 0));  // DEPTH_ONLY, SKIN
   // In gbuffer_shading.glsl's constant_id order.
   fragment.add(int32_t(v.interactive ? 1 : 0)).add(int32_t(v.skinBrdf));
   for (int i = 0; i < gpu::kRigLights; ++i) fragment.add(int32_t(v.lights[size_t(i)]));
